@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.16)
+project(smoothbeta VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SMOOTHBETA_NATIVE "Compile for the instruction set of the build machine (-march=native)" OFF)
+option(SMOOTHBETA_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SMOOTHBETA_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(SMOOTHBETA_BUILD_APPS "Build the smoothbeta command-line tool" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.71 REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(OpenMP REQUIRED)
+
+# Compile options shared by every target of ours, never forced on downstream users.
+add_library(smoothbeta_flags INTERFACE)
+target_compile_options(smoothbeta_flags INTERFACE -Wall -Wextra -Wpedantic
+  # GCC 12 warns inside its own AVX-512 intrinsics as Eigen uses them (a known false positive).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+if(SMOOTHBETA_NATIVE)
+  target_compile_options(smoothbeta_flags INTERFACE -march=native)
+endif()
+
+add_library(smoothbeta_core
+  src/beta.cpp
+  src/kernel.cpp
+  src/model.cpp
+  src/bandwidth.cpp
+  src/loo_loss.cpp
+  src/error.cpp
+  src/atomic_file.cpp
+  src/csv.cpp
+  src/model_file.cpp
+)
+add_library(smoothbeta::core ALIAS smoothbeta_core)
+set_target_properties(smoothbeta_core PROPERTIES EXPORT_NAME core OUTPUT_NAME smoothbeta)
+target_include_directories(smoothbeta_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+# Eigen's heap alignment otherwise follows the instruction set (64 bytes with AVX-512, 16
+# without), and memory allocated on one side of our API and freed on the other would then be
+# freed wrongly. Fixing it for the library and everything that links it makes the ABI the same
+# whatever -march each side was built with.
+target_compile_definitions(smoothbeta_core PUBLIC EIGEN_MAX_ALIGN_BYTES=64)
+target_link_libraries(smoothbeta_core
+  PUBLIC Eigen3::Eigen Boost::boost
+  PRIVATE NLopt::nlopt OpenMP::OpenMP_CXX $<BUILD_INTERFACE:smoothbeta_flags>)
+
+if(SMOOTHBETA_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_subdirectory(apps)
+endif()
+
+if(SMOOTHBETA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(SMOOTHBETA_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# An exported CMake package, so that downstream builds can find_package(smoothbeta).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS smoothbeta_core EXPORT smoothbetaTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/smoothbeta DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT smoothbetaTargets NAMESPACE smoothbeta::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smoothbeta)
+configure_package_config_file(cmake/smoothbetaConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/smoothbetaConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smoothbeta)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/smoothbetaConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/smoothbetaConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/smoothbetaConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smoothbeta)

@@ -1,0 +1,119 @@
+#include "cli_common.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
+
+#include "smoothbeta/error.hpp"
+
+namespace smoothbeta::cli {
+namespace {
+
+std::string quoted(const std::string& text) { return "'" + text + "'"; }
+
+}  // namespace
+
+double parse_double_option(const std::string& option, const std::string& text) {
+  double value = 0.0;
+  if (!parse_number(text, value))
+    throw std::invalid_argument(option + ": " + quoted(text) + " is not a number");
+  if (!std::isfinite(value))
+    throw std::invalid_argument(option + ": " + quoted(text) + " is not a finite number");
+  return value;
+}
+
+double parse_positive_option(const std::string& option, const std::string& text) {
+  const double value = parse_double_option(option, text);
+  if (!(value > 0.0))
+    throw std::invalid_argument(option + " must be > 0, got " + text);
+  return value;
+}
+
+std::int64_t parse_integer_option(const std::string& option, const std::string& text,
+                                  std::int64_t min, std::int64_t max) {
+  std::int64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value);
+  if (result.ec == std::errc::result_out_of_range)
+    throw std::invalid_argument(option + ": " + quoted(text) + " is out of range");
+  if (text.empty() || result.ec != std::errc() || result.ptr != end)
+    throw std::invalid_argument(option + ": " + quoted(text) + " is not an integer");
+  if (value < min || value > max)
+    throw std::invalid_argument(option + " must be in [" + std::to_string(min) + ", " +
+                                std::to_string(max) + "], got " + text);
+  return value;
+}
+
+std::uint64_t parse_unsigned_option(const std::string& option, const std::string& text) {
+  std::uint64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value);
+  if (result.ec == std::errc::result_out_of_range)
+    throw std::invalid_argument(option + ": " + quoted(text) + " is out of range");
+  if (text.empty() || result.ec != std::errc() || result.ptr != end)
+    throw std::invalid_argument(option + ": " + quoted(text) +
+                                " is not a non-negative integer");
+  return value;
+}
+
+VectorXd parse_precision_list(const std::string& option, const std::string& text) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string which = option + " value " + std::to_string(values.size() + 1);
+    const double value = parse_double_option(which, item);
+    if (value < 0.0)
+      throw std::invalid_argument(which + " is " + item + ": precisions must be >= 0");
+    values.push_back(value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return Eigen::Map<const VectorXd>(values.data(), static_cast<Index>(values.size()));
+}
+
+void check_output_path(const std::string& option, const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw std::invalid_argument(option + ": empty file name");
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw std::invalid_argument(option + ": " + quoted(path) + " is a folder, not a file");
+  const fs::path folder = fs::path(path).parent_path();
+  if (!folder.empty() && !fs::is_directory(folder, ec))
+    throw std::invalid_argument(option + ": folder " + quoted(folder.string()) + " of " +
+                                quoted(path) + " does not exist");
+}
+
+Index require_column(const CsvTable& table, const std::string& name, const std::string& hint) {
+  const Index column = table.column(name);
+  if (column < 0)
+    throw FileError(table.path, "no column named " + quoted(name) + hint +
+                                    "; the columns are: " + join(table.header));
+  return column;
+}
+
+std::string format_number(double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string count_of(Index count, const std::string& noun) {
+  return std::to_string(count) + " " + noun + (count == 1 ? "" : "s");
+}
+
+std::string join(const std::vector<std::string>& items, const std::string& separator) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i > 0) out += separator;
+    out += items[i];
+  }
+  return out;
+}
+
+}  // namespace smoothbeta::cli

@@ -1,0 +1,81 @@
+// The smoothbeta command line: the subcommands (one file each) and the helpers they share.
+//
+// Every subcommand is registered on the CLI11 app by add_<name>_command, which binds its
+// options to an <Name>Args struct; main() parses, then calls run_<name> for the subcommand the
+// user chose. run_* functions validate everything before doing any work, throw (FileError,
+// std::invalid_argument) on bad input, and write their output file at the very end, atomically.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "smoothbeta/csv.hpp"
+#include "smoothbeta/kernel.hpp"
+
+namespace smoothbeta::cli {
+
+struct FitArgs {
+  std::string data;
+  std::string model;
+  std::string successes = "successes";
+  std::string failures = "failures";
+  std::string alpha0 = "1";
+  std::string beta0 = "1";
+  std::string loss = "least-squares";
+  std::string precision;
+  bool precision_given = false;  // set when --precision appears (even with an empty value)
+  std::string seed = "0";
+  std::string restarts = "0";
+  std::string max_evaluations;  // empty: BandwidthOptions' default
+};
+
+struct PredictArgs {
+  std::string model;
+  std::string data;
+  std::string out;
+  std::string level = "0.95";
+};
+
+struct InfoArgs {
+  std::string model;
+};
+
+CLI::App* add_fit_command(CLI::App& app, FitArgs& args);
+CLI::App* add_predict_command(CLI::App& app, PredictArgs& args);
+CLI::App* add_info_command(CLI::App& app, InfoArgs& args);
+
+void run_fit(const FitArgs& args);
+void run_predict(const PredictArgs& args);
+void run_info(const InfoArgs& args);
+
+// Numbers given on the command line are parsed here rather than by CLI11, so that they follow
+// the same strict syntax as the CSV files (no hex, no octal, no trailing text, no negative
+// numbers wrapping around to huge unsigned ones) and errors name the option.
+double parse_double_option(const std::string& option, const std::string& text);
+// A finite value > 0.
+double parse_positive_option(const std::string& option, const std::string& text);
+// A base-10 integer in [min, max].
+std::int64_t parse_integer_option(const std::string& option, const std::string& text,
+                                  std::int64_t min, std::int64_t max);
+std::uint64_t parse_unsigned_option(const std::string& option, const std::string& text);
+// Comma-separated finite values >= 0, as --precision takes them.
+VectorXd parse_precision_list(const std::string& option, const std::string& text);
+
+// Fails early, before any work, if `path` cannot be an output file: empty, a folder, or in a
+// folder that does not exist.
+void check_output_path(const std::string& option, const std::string& path);
+
+// The index of column `name` of `table`; otherwise a FileError naming the file, the column,
+// `hint` (how to fix it) and the columns there are.
+Index require_column(const CsvTable& table, const std::string& name, const std::string& hint);
+
+// Shortest text that reads back as the same double.
+std::string format_number(double value);
+// "1 trial", "2 trials".
+std::string count_of(Index count, const std::string& noun);
+std::string join(const std::vector<std::string>& items, const std::string& separator = ", ");
+
+}  // namespace smoothbeta::cli

@@ -1,0 +1,195 @@
+// smoothbeta fit: trials from a CSV file -> precisions (learned or given) -> a model file.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+#include "cli_common.hpp"
+#include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/error.hpp"
+#include "smoothbeta/loo_loss.hpp"
+#include "smoothbeta/model.hpp"
+#include "smoothbeta/model_file.hpp"
+
+namespace smoothbeta::cli {
+namespace {
+
+// Everything the command line says, checked and converted, before any file is read.
+struct FitSettings {
+  double alpha0 = 1.0;
+  double beta0 = 1.0;
+  bool learn = true;
+  VectorXd precision;  // when not learned
+  BandwidthOptions bandwidth;
+};
+
+FitSettings settings_from(const FitArgs& args) {
+  FitSettings s;
+  s.alpha0 = parse_positive_option("--alpha0", args.alpha0);
+  s.beta0 = parse_positive_option("--beta0", args.beta0);
+  try {
+    s.bandwidth.loss = parse_loss(args.loss);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--loss: ") + e.what());
+  }
+  s.learn = !args.precision_given;
+  if (!s.learn) s.precision = parse_precision_list("--precision", args.precision);
+  s.bandwidth.seed = parse_unsigned_option("--seed", args.seed);
+  constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
+  s.bandwidth.restarts =
+      static_cast<int>(parse_integer_option("--restarts", args.restarts, 0, kIntMax));
+  if (!args.max_evaluations.empty())
+    s.bandwidth.max_evaluations = static_cast<int>(
+        parse_integer_option("--max-evaluations", args.max_evaluations, 1, kIntMax));
+  if (args.successes == args.failures)
+    throw std::invalid_argument("--successes and --failures both name the column '" +
+                                args.successes + "'");
+  check_output_path("--model", args.model);
+  return s;
+}
+
+struct TrainingSet {
+  RowMatrix x;
+  VectorXd successes;
+  VectorXd failures;
+  std::vector<std::string> names;
+};
+
+// Splits the table into counts and features and checks every row, so that problems are
+// reported with the file line and column rather than as a row index from deep inside.
+TrainingSet training_set(const CsvTable& table, const FitArgs& args) {
+  const Index s_col = require_column(table, args.successes,
+                                     " for the successes (choose another with --successes)");
+  const Index f_col = require_column(table, args.failures,
+                                     " for the failures (choose another with --failures)");
+  std::vector<Index> features;
+  TrainingSet set;
+  for (Index c = 0; c < static_cast<Index>(table.header.size()); ++c) {
+    if (c == s_col || c == f_col) continue;
+    features.push_back(c);
+    set.names.push_back(table.header[static_cast<std::size_t>(c)]);
+  }
+  if (features.empty())
+    throw FileError(table.path, "no feature columns: every column besides '" + args.successes +
+                                    "' and '" + args.failures + "' is a feature");
+  const Index n = table.values.rows();
+  if (n == 0) throw FileError(table.path, "no trials: the file has a header but no data rows");
+
+  set.x.resize(n, static_cast<Index>(features.size()));
+  set.successes.resize(n);
+  set.failures.resize(n);
+  for (Index i = 0; i < n; ++i) {
+    const std::size_t line = table.row_lines[static_cast<std::size_t>(i)];
+    for (const Index c : {s_col, f_col}) {
+      if (table.values(i, c) < 0.0)
+        throw FileError(table.path,
+                        "column '" + table.header[static_cast<std::size_t>(c)] + "': " +
+                            format_number(table.values(i, c)) +
+                            " is negative (counts must be >= 0)",
+                        line, static_cast<std::size_t>(c) + 1);
+    }
+    set.successes(i) = table.values(i, s_col);
+    set.failures(i) = table.values(i, f_col);
+    if (!(set.successes(i) + set.failures(i) > 0.0))
+      throw FileError(table.path,
+                      args.successes + " + " + args.failures +
+                          " = 0: every trial needs at least one outcome",
+                      line);
+    for (std::size_t k = 0; k < features.size(); ++k)
+      set.x(i, static_cast<Index>(k)) = table.values(i, features[k]);
+  }
+  return set;
+}
+
+void print_given_precision(const SmoothedBeta& model, const ModelMetadata& metadata) {
+  std::cout << std::setprecision(6);  // as in BandwidthSummary's report
+  std::cout << "precisions given with --precision, not learned";
+  if (!std::isnan(metadata.loss))
+    std::cout << "; leave-one-out " << metadata.loss_name << " loss " << metadata.loss;
+  else
+    std::cout << "; no leave-one-out loss (it needs at least 2 trials)";
+  const std::vector<Index> active = active_features(model.precision());
+  std::cout << "; " << active.size() << " of " << model.dims() << " features active\n";
+  for (const Index k : active)
+    std::cout << "  " << model.feature_names()[static_cast<std::size_t>(k)] << "  precision "
+              << model.precision()(k) << "\n";
+}
+
+}  // namespace
+
+CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
+  CLI::App* cmd = app.add_subcommand("fit", "Learn a model from success/failure trials");
+  cmd->footer(
+      "The training CSV has a header row; the columns named by --successes and --failures hold "
+      "the counts of each trial, every other column is a feature, in order. Without "
+      "--precision the kernel precisions are learned by minimising the leave-one-out loss.");
+  cmd->add_option("--data", args.data, "training CSV file")->required()->type_name("CSV");
+  cmd->add_option("--model", args.model, "model file to write")->required()->type_name("SBM");
+  cmd->add_option("--successes", args.successes, "name of the success-count column")
+      ->capture_default_str()->type_name("NAME");
+  cmd->add_option("--failures", args.failures, "name of the failure-count column")
+      ->capture_default_str()->type_name("NAME");
+  cmd->add_option("--alpha0", args.alpha0, "prior Beta alpha (> 0)")
+      ->capture_default_str()->type_name("A");
+  cmd->add_option("--beta0", args.beta0, "prior Beta beta (> 0)")
+      ->capture_default_str()->type_name("B");
+  cmd->add_option("--loss", args.loss,
+                  "leave-one-out loss the precisions minimise: least-squares or "
+                  "pseudo-likelihood")
+      ->capture_default_str()->type_name("NAME");
+  cmd->add_option("--precision", args.precision,
+                  "comma-separated precisions, one per feature column (>= 0, 0 switches a "
+                  "feature off); given, nothing is learned")
+      ->type_name("W1,W2,...")
+      ->each([&args](const std::string&) { args.precision_given = true; });
+  cmd->add_option("--seed", args.seed, "seed of the random restarts")
+      ->capture_default_str()->type_name("N");
+  cmd->add_option("--restarts", args.restarts, "extra random starts of the search")
+      ->capture_default_str()->type_name("K");
+  cmd->add_option("--max-evaluations", args.max_evaluations,
+                  "loss evaluations per start of the search")
+      ->default_str(std::to_string(BandwidthOptions{}.max_evaluations))->type_name("N");
+  return cmd;
+}
+
+void run_fit(const FitArgs& args) {
+  const FitSettings settings = settings_from(args);
+  const TrainingSet set = training_set(read_csv(args.data), args);
+  const Index n = set.x.rows();
+  const Index d = set.x.cols();
+  if (!settings.learn && settings.precision.size() != d)
+    throw std::invalid_argument("--precision has " + count_of(settings.precision.size(), "value") +
+                                ", but " + args.data + " has " + count_of(d, "feature column") +
+                                " (" + join(set.names) + ")");
+  if (settings.learn && n < 2)
+    throw std::invalid_argument(args.data + " has 1 trial: learning the precisions needs at "
+                                "least 2 (or give them with --precision)");
+
+  // A learned model starts from any valid precision: learn_precision replaces it.
+  const VectorXd precision = settings.learn ? VectorXd(VectorXd::Ones(d)) : settings.precision;
+  SmoothedBeta model(set.x, set.successes, set.failures, precision, settings.alpha0,
+                     settings.beta0);
+  model.set_feature_names(set.names);
+
+  ModelMetadata metadata;  // the loss stays NaN, and unnamed, if there is none
+  const std::string loss_name = to_string(settings.bandwidth.loss);
+  if (settings.learn) {
+    const BandwidthSummary summary = learn_precision(model, settings.bandwidth);
+    metadata = {summary.loss, loss_name, true};
+    std::cout << summary.full_report(model.feature_names());
+  } else {
+    // The loss at given precisions still tells how well they fit, in the same units as a
+    // learned model's, so that `info` can compare the two.
+    if (n >= 2)
+      metadata = {loo_loss(model, model.precision(), settings.bandwidth.loss, false).value,
+                  loss_name, false};
+    print_given_precision(model, metadata);
+  }
+  save_model(args.model, model, metadata);
+  std::cout << "saved " << args.model << ": " << count_of(n, "trial") << ", "
+            << count_of(d, "feature") << "\n";
+}
+
+}  // namespace smoothbeta::cli

@@ -1,0 +1,79 @@
+// smoothbeta: the command-line tool. Parses the command line, runs the chosen subcommand and
+// turns every failure into one line "smoothbeta: error: ..." on stderr and exit status 2.
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "cli_common.hpp"
+
+namespace {
+
+constexpr int kErrorStatus = 2;
+
+int report_error(const std::string& message) {
+  std::cerr << "smoothbeta: error: " << message << std::endl;
+  return kErrorStatus;
+}
+
+// CLI11's messages say what is wrong but not in which subcommand, nor where to look.
+std::string usage_message(const CLI::App& app, const CLI::ParseError& error, int argc,
+                          char** argv) {
+  const std::vector<CLI::App*> chosen = app.get_subcommands();
+  if (!chosen.empty()) {
+    const std::string name = chosen.front()->get_name();
+    return name + ": " + error.what() + " (see 'smoothbeta " + name + " --help')";
+  }
+  // Without a subcommand CLI11 only says one is required, even when the user mistyped one.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      names.push_back(sub->get_name());
+    return "unknown subcommand '" + std::string(argv[1]) + "': choose one of " +
+           smoothbeta::cli::join(names) + " (see 'smoothbeta --help')";
+  }
+  return std::string(error.what()) + " (see 'smoothbeta --help')";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace cli = smoothbeta::cli;
+  CLI::App app{
+      "smoothbeta: success probabilities from few trials with smoothed Beta distributions "
+      "(Montesano & Lopes 2012)",
+      "smoothbeta"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "smoothbeta " SMOOTHBETA_VERSION);
+  app.footer("Run 'smoothbeta <subcommand> --help' for the options of each subcommand.");
+
+  cli::FitArgs fit_args;
+  cli::PredictArgs predict_args;
+  cli::InfoArgs info_args;
+  CLI::App* fit = cli::add_fit_command(app, fit_args);
+  CLI::App* predict = cli::add_predict_command(app, predict_args);
+  CLI::App* info = cli::add_info_command(app, info_args);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version arrive as "errors" with a success status.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    return report_error(usage_message(app, e, argc, argv));
+  }
+
+  try {
+    if (fit->parsed()) cli::run_fit(fit_args);
+    if (predict->parsed()) cli::run_predict(predict_args);
+    if (info->parsed()) cli::run_info(info_args);
+  } catch (const std::exception& e) {
+    return report_error(e.what());
+  } catch (...) {
+    return report_error("unexpected failure");
+  }
+  std::cout.flush();
+  if (!std::cout) return report_error("cannot write to the standard output");
+  return 0;
+}

@@ -1,0 +1,31 @@
+// One bandwidth fit (Sec. 3.3) at the size of the paper's batch experiment: n = 550, d = 151.
+#include <benchmark/benchmark.h>
+
+#include "bench_data.hpp"
+#include "smoothbeta/bandwidth.hpp"
+
+namespace smoothbeta::bench {
+namespace {
+
+void BM_LooLossAndGradient(benchmark::State& state) {
+  const SmoothedBeta model = grasp_like_model(state.range(0), state.range(1), 12, 3);
+  const VectorXd w = VectorXd::Constant(state.range(1), 1.0 / static_cast<double>(state.range(1)));
+  for (auto _ : state) benchmark::DoNotOptimize(loo_loss(model, w).value);
+}
+BENCHMARK(BM_LooLossAndGradient)->Args({550, 151})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_BandwidthFit(benchmark::State& state) {
+  const SmoothedBeta data = grasp_like_model(state.range(0), state.range(1), 12, 3);
+  BandwidthSummary summary;
+  for (auto _ : state) {
+    SmoothedBeta model = data;
+    summary = learn_precision(model);
+  }
+  state.counters["evaluations"] = summary.evaluations;
+  state.counters["active"] = static_cast<double>(summary.active.size());
+  state.counters["loss"] = summary.loss;
+}
+BENCHMARK(BM_BandwidthFit)->Args({550, 151})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace smoothbeta::bench

@@ -1,0 +1,59 @@
+// Learning the kernel precisions (paper Sec. 3.3): minimise a leave-one-out loss (loo_loss.hpp)
+// over w >= 0 with a bound-constrained quasi-Newton search (NLopt's L-BFGS). A feature whose
+// best precision is the bound 0 is switched off exactly (w_k = 0), not left at a tiny value.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "smoothbeta/loo_loss.hpp"
+#include "smoothbeta/model.hpp"
+
+namespace smoothbeta {
+
+struct BandwidthOptions {
+  Loss loss = Loss::kLeastSquares;
+  // Starting precisions in feature units (empty: the default start). The default is
+  // 3 / (d_eff * spread_k^2), d_eff being the number of features with non-zero spread (spread =
+  // standard deviation over the trials): a typical kernel between two trials is then exp(-3)
+  // however many features there are, so the leave-one-out kernels stay alive in high
+  // dimension. A feature with zero spread starts (and stays) at 0.
+  VectorXd initial_precision;
+  // Bounds in feature units (empty: lower 0, upper 1e6 / spread_k^2). lower >= 0.
+  VectorXd lower_bound;
+  VectorXd upper_bound;
+  int max_evaluations = 500;          // loss+gradient evaluations per start
+  double relative_tolerance = 1e-9;   // stop when the loss changes by less than this, relatively
+  double max_seconds = 0.0;           // wall-clock limit per start; 0 = none
+  // Extra starts after the first, drawn log-uniformly around the default start within a factor
+  // of 100 either way, from `seed`. The best start wins.
+  int restarts = 0;
+  std::uint64_t seed = 0;
+
+  void validate(Index dims) const;  // std::invalid_argument naming the bad option
+};
+
+struct BandwidthSummary {
+  VectorXd precision;        // the result, in feature units
+  double loss = 0.0;         // loss at `precision`
+  double initial_loss = 0.0; // loss at the first start
+  int evaluations = 0;       // loss+gradient evaluations, over all starts
+  int iterations = 0;        // evaluations of the winning start
+  std::string termination;   // why the winning start's search stopped
+  std::vector<Index> active; // features with precision > 0
+  std::vector<double> start_losses;  // final loss of every start, in order
+  Loss loss_kind = Loss::kLeastSquares;
+
+  std::string brief_report() const;
+  // Multi-line: the brief report plus one line per active feature (name and precision).
+  std::string full_report(const std::vector<std::string>& feature_names) const;
+};
+
+// Finds the precisions and sets them on the model. Needs at least 2 trials.
+BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& options = {});
+BandwidthSummary learn_precision(SmoothedDirichlet& model, const BandwidthOptions& options = {});
+
+}  // namespace smoothbeta

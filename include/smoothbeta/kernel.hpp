@@ -1,0 +1,46 @@
+// The ARD Gaussian kernel of Eq. 4-5 and kernel-weighted sums over trials.
+//
+//   K(x, y) = exp(-1/2 * sum_k w_k (x_k - y_k)^2),   w_k >= 0 (w_k = 1 / bandwidth_k^2).
+//
+// A feature with w_k = 0 is switched off: it is left out of the arithmetic altogether, which is
+// what makes prediction fast once the bandwidth search has switched most features off.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace smoothbeta {
+
+// Row-major so that an n x d feature set maps a C-ordered numpy array without a copy.
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Eigen::Index;
+using Eigen::VectorXd;
+
+// Throws std::invalid_argument unless every w_k is finite and >= 0 and the size is `dims`.
+void validate_precision(const VectorXd& precision, Index dims);
+
+// The indices k with w_k > 0, in increasing order.
+std::vector<Index> active_features(const VectorXd& precision);
+
+// K(x, y) for two points (Eq. 4), summing over the active features only.
+double kernel(const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& y,
+              const VectorXd& precision);
+
+struct KernelSumOptions {
+  Index query_tile = 256;  // queries per unit of work handed to a thread
+  void validate() const;
+};
+
+// out(q, j) = sum_i K(queries_q, trials_i) * weights(i, j) for every query q and column j
+// (Eq. 7 without the prior when weights = [S U]). Each query's sums are formed in one fused
+// pass over the trials (distance, exponential, weighted sum) without storing a kernel value:
+// memory is O(tile), never an m x n array. Queries are split across threads in tiles, and each
+// query's sum runs in a fixed order, so the result does not depend on the thread count.
+// Non-finite values are an error only in active features: switched-off ones are never read.
+RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
+                               const Eigen::Ref<const RowMatrix>& trials,
+                               const Eigen::Ref<const RowMatrix>& weights,
+                               const VectorXd& precision, const KernelSumOptions& options = {});
+
+}  // namespace smoothbeta

@@ -1,0 +1,41 @@
+// Leave-one-out losses for choosing the kernel precisions (paper Sec. 3.3, Eq. 10, footnote 1).
+//
+// For trial i, alpha_i and beta_i are the posterior at x_i computed from every other trial:
+//   alpha_i = alpha0 + sum_{j != i} k_ij S_j,   beta_i = beta0 + sum_{j != i} k_ij U_j.
+// Both losses are means over the n training rows, so they do not grow with n:
+// - least-squares (Eq. 10 / n): the Brier score of the leave-one-out means against the observed
+//   rate S_i / (S_i + U_i). For the Dirichlet model it is summed over the classes.
+// - pseudo-likelihood: the negative log of the leave-one-out beta-binomial (Dirichlet-multinomial)
+//   probability of trial i's own counts, averaged over i.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "smoothbeta/kernel.hpp"
+#include "smoothbeta/model.hpp"
+
+namespace smoothbeta {
+
+enum class Loss { kLeastSquares, kPseudoLikelihood };
+
+// "least-squares" / "pseudo-likelihood"; parse_loss throws std::invalid_argument otherwise.
+const char* to_string(Loss loss) noexcept;
+Loss parse_loss(const std::string& name);
+
+struct LossValue {
+  double value = 0.0;
+  VectorXd gradient;  // d/d precision, in the units of the features; empty if not asked for
+};
+
+// The loss of the model's trials at `precision` (in feature units, one per feature; the
+// model's own precision is not used). The gradient is analytic: O(n^2 d) time by matrix
+// products, in row tiles, never an n x n x d array. Throws std::invalid_argument for a model
+// with fewer than 2 trials or a bad precision vector.
+LossValue loo_loss(const SmoothedBeta& model, const VectorXd& precision,
+                   Loss loss = Loss::kLeastSquares, bool with_gradient = true);
+LossValue loo_loss(const SmoothedDirichlet& model, const VectorXd& precision,
+                   Loss loss = Loss::kLeastSquares, bool with_gradient = true);
+
+}  // namespace smoothbeta

@@ -1,0 +1,119 @@
+// The smoothed beta model (paper Sec. 3.2, Eq. 6-8) and its multi-class form (Eq. 9).
+//
+// Every trial i has features x_i and class counts y_i (successes and failures in the binary
+// case; real and non-negative, so fractional or already-smoothed counts are allowed). The
+// posterior at a query x* is the prior plus the kernel-weighted counts of all trials:
+//
+//   alpha_j(x*) = alpha0_j + sum_i K(x*, x_i) y_ij          (Eq. 7, Eq. 9)
+//
+// Nothing is fitted besides the precisions of K (see bandwidth.hpp), so adding a trial is
+// appending a row: a model built by add() equals one built from all trials at once.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "smoothbeta/beta.hpp"
+#include "smoothbeta/kernel.hpp"
+
+namespace smoothbeta {
+
+// The Dirichlet posterior of M outcome classes over d features (Eq. 9). The binary SmoothedBeta
+// below is this model with M = 2; both share every computation.
+class SmoothedDirichlet {
+ public:
+  // An empty model: it predicts the prior everywhere until trials are added.
+  // precision: d values >= 0 (d >= 1); prior: M >= 2 values > 0.
+  SmoothedDirichlet(VectorXd precision, VectorXd prior);
+  // trials: n x d finite features; counts: n x M, finite, >= 0, every row summing to > 0.
+  SmoothedDirichlet(RowMatrix trials, RowMatrix counts, VectorXd precision, VectorXd prior);
+
+  // Appends trials (rows of x with their counts) without refitting anything. Validates all
+  // rows before changing the model, so a bad row leaves the model as it was.
+  void add(const Eigen::Ref<const RowMatrix>& x, const Eigen::Ref<const RowMatrix>& counts);
+
+  // The m x M Dirichlet parameters at each query row (queries: m x d, finite).
+  RowMatrix posterior(const Eigen::Ref<const RowMatrix>& queries,
+                      const KernelSumOptions& options = {}) const;
+
+  Index dims() const noexcept { return precision_.size(); }
+  Index classes() const noexcept { return prior_.size(); }
+  Index size() const noexcept { return size_; }
+  Eigen::Ref<const RowMatrix> trials() const { return trials_.topRows(size_); }
+  Eigen::Ref<const RowMatrix> counts() const { return counts_.topRows(size_); }
+  const VectorXd& precision() const noexcept { return precision_; }
+  const VectorXd& prior() const noexcept { return prior_; }
+  void set_precision(VectorXd precision);
+
+  // Names of the d features; "x0", "x1", ... unless set. Saved with the model, and used to find
+  // the feature columns of a query file.
+  const std::vector<std::string>& feature_names() const noexcept { return feature_names_; }
+  void set_feature_names(std::vector<std::string> names);
+
+ private:
+  void reserve_rows(Index rows);
+
+  VectorXd precision_;
+  VectorXd prior_;
+  // Storage grows geometrically, so n single-row add() calls cost O(n d) amortised in total;
+  // rows [0, size_) are the trials.
+  RowMatrix trials_;
+  RowMatrix counts_;
+  Index size_ = 0;
+  std::vector<std::string> feature_names_;
+};
+
+// Posterior Beta parameters at m query points.
+struct BetaPosterior {
+  VectorXd alpha;
+  VectorXd beta;
+
+  Index size() const noexcept { return alpha.size(); }
+  BetaDist at(Index i) const { return BetaDist(alpha(i), beta(i)); }
+  VectorXd mean() const;
+  VectorXd variance() const;
+};
+
+// The binary model of Eq. 6-8: successes S and failures U per trial, prior Be(alpha0, beta0).
+class SmoothedBeta {
+ public:
+  SmoothedBeta(VectorXd precision, double alpha0 = 1.0, double beta0 = 1.0);
+  SmoothedBeta(RowMatrix trials, const VectorXd& successes, const VectorXd& failures,
+               VectorXd precision, double alpha0 = 1.0, double beta0 = 1.0);
+  // Views a two-class Dirichlet model (class 0 = success) as a beta model.
+  explicit SmoothedBeta(SmoothedDirichlet engine);
+
+  void add(const Eigen::Ref<const VectorXd>& x, double successes, double failures);
+  void add(const Eigen::Ref<const RowMatrix>& x, const VectorXd& successes,
+           const VectorXd& failures);
+
+  BetaPosterior posterior(const Eigen::Ref<const RowMatrix>& queries,
+                          const KernelSumOptions& options = {}) const;
+  BetaDist posterior_at(const Eigen::Ref<const VectorXd>& x) const;
+
+  Index dims() const noexcept { return engine_.dims(); }
+  Index size() const noexcept { return engine_.size(); }
+  double alpha0() const noexcept { return engine_.prior()(0); }
+  double beta0() const noexcept { return engine_.prior()(1); }
+  Eigen::Ref<const RowMatrix> trials() const { return engine_.trials(); }
+  VectorXd successes() const { return engine_.counts().col(0); }
+  VectorXd failures() const { return engine_.counts().col(1); }
+  const VectorXd& precision() const noexcept { return engine_.precision(); }
+  void set_precision(VectorXd precision) { engine_.set_precision(std::move(precision)); }
+  const std::vector<std::string>& feature_names() const noexcept {
+    return engine_.feature_names();
+  }
+  void set_feature_names(std::vector<std::string> names) {
+    engine_.set_feature_names(std::move(names));
+  }
+
+  // The two-class model this one is built on (counts columns: successes, failures).
+  const SmoothedDirichlet& engine() const noexcept { return engine_; }
+
+ private:
+  SmoothedDirichlet engine_;
+};
+
+}  // namespace smoothbeta

@@ -1,0 +1,54 @@
+// Model files (.sbm): everything needed to predict (feature names, precisions, prior, trials),
+// in a versioned binary format with a checksum, written atomically.
+//
+// Layout, all integers and doubles little-endian:
+//   magic    8 bytes  "SMBETA\r\n" (the CR LF catches text-mode transfers)
+//   version  uint32   kModelFormatVersion
+//   length   uint64   payload length in bytes
+//   payload  length bytes (see model_file.cpp)
+//   crc32    uint32   CRC-32 of version, length and payload
+// A file that is truncated, has a flipped bit, is not a model, or was written by a newer
+// version of smoothbeta is rejected with a FileError that says which.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "smoothbeta/model.hpp"
+
+namespace smoothbeta {
+
+inline constexpr std::uint32_t kModelFormatVersion = 1;
+
+enum class ModelKind : std::uint32_t { kBeta = 1, kDirichlet = 2 };
+
+// What is known about how the precisions were chosen.
+struct ModelMetadata {
+  // Leave-one-out loss at the saved precisions (Eq. 10 / n for least-squares); NaN if unknown.
+  double loss = std::numeric_limits<double>::quiet_NaN();
+  std::string loss_name;  // "least-squares", "pseudo-likelihood", or empty
+  bool learned = false;   // true if the precisions came from the bandwidth search
+};
+
+struct LoadedModel {
+  ModelKind kind;
+  SmoothedDirichlet engine;  // a beta model is its two-class engine: SmoothedBeta(engine)
+  ModelMetadata metadata;
+};
+
+// Byte-level form, for files and for tests that corrupt bytes without touching the disk.
+std::string serialize_model(const SmoothedDirichlet& engine, ModelKind kind,
+                            const ModelMetadata& metadata);
+// `source` names the origin in error messages (usually the path).
+LoadedModel deserialize_model(const std::string& bytes, const std::string& source);
+
+void save_model(const std::string& path, const SmoothedBeta& model,
+                const ModelMetadata& metadata = {});
+void save_model(const std::string& path, const SmoothedDirichlet& model,
+                const ModelMetadata& metadata = {});
+LoadedModel load_model(const std::string& path);
+// Loads a file that must hold a beta model (FileError otherwise).
+SmoothedBeta load_beta_model(const std::string& path, ModelMetadata* metadata = nullptr);
+
+}  // namespace smoothbeta

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs the Debian bookworm packages smoothbeta needs to build, test and benchmark.
+# Idempotent: packages already present are skipped, and when all are present nothing is
+# downloaded and the script returns in well under a second.
+set -euo pipefail
+
+packages=(
+  build-essential cmake make pkg-config
+  libeigen3-dev          # Eigen: matrices and vectorised kernel arithmetic
+  libboost-dev           # Boost.Math (beta quantiles, digamma), Boost.Random, Boost.CRC
+  libnlopt-dev           # NLopt: bound-constrained L-BFGS for the bandwidth search
+  libcli11-dev           # CLI11: the command line
+  nlohmann-json3-dev     # JSON output of `smoothbeta info`
+  libgtest-dev libgmock-dev  # GoogleTest
+  libbenchmark-dev       # Google Benchmark (`make bench`)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}" >&2
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then sudo="sudo"; else
+    echo "install-deps: need root (or sudo) to install: ${missing[*]}" >&2; exit 1
+  fi
+fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

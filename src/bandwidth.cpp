@@ -1,0 +1,267 @@
+#include "smoothbeta/bandwidth.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <boost/random/mersenne_twister.hpp>
+#include <boost/random/uniform_real_distribution.hpp>
+#include <nlopt.h>
+
+#include "loo_problem.hpp"
+
+namespace smoothbeta {
+namespace {
+
+// Default upper bound, in standardised units: a bandwidth of 1/1000 of a feature's spread.
+constexpr double kDefaultUpper = 1e6;
+constexpr double kStartScale = 3.0;
+
+void check_vector(const VectorXd& v, Index dims, const char* name) {
+  if (v.size() == 0) return;
+  if (v.size() != dims) {
+    std::ostringstream msg;
+    msg << "BandwidthOptions::" << name << ": expected " << dims << " values, got " << v.size();
+    throw std::invalid_argument(msg.str());
+  }
+  for (Index k = 0; k < dims; ++k) {
+    if (!std::isfinite(v(k)) || v(k) < 0.0) {
+      std::ostringstream msg;
+      msg << "BandwidthOptions::" << name << "[" << k << "] = " << v(k)
+          << ": must be finite and >= 0";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
+const char* describe(nlopt_result r) {
+  switch (r) {
+    case NLOPT_SUCCESS: return "converged";
+    case NLOPT_STOPVAL_REACHED: return "loss reached the stop value";
+    case NLOPT_FTOL_REACHED: return "relative change of the loss below tolerance";
+    case NLOPT_XTOL_REACHED: return "change of the precisions below tolerance";
+    case NLOPT_MAXEVAL_REACHED: return "evaluation limit reached";
+    case NLOPT_MAXTIME_REACHED: return "time limit reached";
+    case NLOPT_ROUNDOFF_LIMITED: return "stopped by round-off (best point kept)";
+    case NLOPT_FORCED_STOP: return "stopped by an error in the loss";
+    case NLOPT_OUT_OF_MEMORY: return "out of memory";
+    case NLOPT_INVALID_ARGS: return "invalid arguments to NLopt";
+    default: return "line search failed (best point kept)";
+  }
+}
+
+// One bound-constrained L-BFGS search over the free (non-constant) features.
+struct Search {
+  const internal::LooProblem& problem;
+  const std::vector<Index>& free;
+  VectorXd full;  // scratch: all d standardised precisions
+  VectorXd gradient;
+  int evaluations = 0;
+  double best_value = std::numeric_limits<double>::infinity();
+  std::vector<double> best_x;
+  std::exception_ptr error;
+
+  double evaluate(const double* x, double* grad) {
+    for (std::size_t i = 0; i < free.size(); ++i) full(free[i]) = x[i];
+    const double value = problem.evaluate(full, grad != nullptr ? &gradient : nullptr);
+    ++evaluations;
+    if (grad != nullptr)
+      for (std::size_t i = 0; i < free.size(); ++i) grad[i] = gradient(free[i]);
+    if (value < best_value) {
+      best_value = value;
+      best_x.assign(x, x + free.size());
+    }
+    return value;
+  }
+
+  static double callback(unsigned, const double* x, double* grad, void* data) {
+    auto* self = static_cast<Search*>(data);
+    try {
+      return self->evaluate(x, grad);
+    } catch (...) {  // never unwind through NLopt's C code
+      self->error = std::current_exception();
+      return std::numeric_limits<double>::infinity();
+    }
+  }
+};
+
+struct StartResult {
+  VectorXd v;
+  double value;
+  int evaluations;
+  std::string termination;
+};
+
+StartResult run_start(const internal::LooProblem& problem, const std::vector<Index>& free,
+                      VectorXd start, const VectorXd& lower, const VectorXd& upper,
+                      const BandwidthOptions& options) {
+  const unsigned nfree = static_cast<unsigned>(free.size());
+  Search search{problem, free, start, VectorXd(problem.dims()), 0, 0.0, {}, nullptr};
+  search.best_value = std::numeric_limits<double>::infinity();
+  StartResult result{start, 0.0, 0, ""};
+  if (nfree == 0) {
+    result.value = problem.evaluate(start, nullptr);
+    result.evaluations = 1;
+    result.termination = "no feature varies: nothing to learn";
+    return result;
+  }
+  std::vector<double> x(nfree), lo(nfree), hi(nfree);
+  for (unsigned i = 0; i < nfree; ++i) {
+    lo[i] = lower(free[i]);
+    hi[i] = upper(free[i]);
+    x[i] = std::clamp(start(free[i]), lo[i], hi[i]);
+  }
+  nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, nfree);
+  if (opt == nullptr) throw std::runtime_error("NLopt could not create the L-BFGS search");
+  nlopt_set_lower_bounds(opt, lo.data());
+  nlopt_set_upper_bounds(opt, hi.data());
+  nlopt_set_min_objective(opt, &Search::callback, &search);
+  nlopt_set_ftol_rel(opt, options.relative_tolerance);
+  nlopt_set_maxeval(opt, options.max_evaluations);
+  if (options.max_seconds > 0.0) nlopt_set_maxtime(opt, options.max_seconds);
+  double value = 0.0;
+  const nlopt_result status = nlopt_optimize(opt, x.data(), &value);
+  nlopt_destroy(opt);
+  if (search.error) std::rethrow_exception(search.error);
+
+  // NLopt's line search may end on a failure code after good progress; the best point
+  // evaluated is the answer either way.
+  for (unsigned i = 0; i < nfree; ++i) result.v(free[i]) = search.best_x[i];
+  result.value = search.best_value;
+  result.evaluations = search.evaluations;
+  result.termination = describe(status);
+
+  // A precision that L-BFGS left at a tiny positive value, where its best is the bound 0, is
+  // set to exactly 0 if that does not raise the loss: Sec. 3.3's positivity constraint is then
+  // active, the feature is switched off, and prediction skips it.
+  const double vmax = result.v.maxCoeff();
+  VectorXd snapped = result.v;
+  bool changed = false;
+  for (Index k : free) {
+    if (snapped(k) > lower(k) && snapped(k) <= 1e-6 * vmax && lower(k) == 0.0) {
+      snapped(k) = 0.0;
+      changed = true;
+    }
+  }
+  if (changed) {
+    const double snapped_value = problem.evaluate(snapped, nullptr);
+    ++result.evaluations;
+    if (snapped_value <= result.value + 1e-12 * std::abs(result.value)) {
+      result.v = snapped;
+      result.value = std::min(result.value, snapped_value);
+    }
+  }
+  return result;
+}
+
+}  // namespace
+
+void BandwidthOptions::validate(Index dims) const {
+  check_vector(initial_precision, dims, "initial_precision");
+  check_vector(lower_bound, dims, "lower_bound");
+  check_vector(upper_bound, dims, "upper_bound");
+  if (lower_bound.size() > 0 && upper_bound.size() > 0)
+    for (Index k = 0; k < dims; ++k)
+      if (lower_bound(k) > upper_bound(k))
+        throw std::invalid_argument("BandwidthOptions: lower_bound[" + std::to_string(k) +
+                                    "] > upper_bound[" + std::to_string(k) + "]");
+  if (max_evaluations < 1) throw std::invalid_argument("BandwidthOptions::max_evaluations must be >= 1");
+  if (!(relative_tolerance >= 0.0))
+    throw std::invalid_argument("BandwidthOptions::relative_tolerance must be >= 0");
+  if (!(max_seconds >= 0.0)) throw std::invalid_argument("BandwidthOptions::max_seconds must be >= 0");
+  if (restarts < 0) throw std::invalid_argument("BandwidthOptions::restarts must be >= 0");
+}
+
+namespace {
+
+BandwidthSummary learn(const SmoothedDirichlet& engine, bool binary,
+                       const BandwidthOptions& options) {
+  options.validate(engine.dims());
+  const internal::LooProblem problem(engine, options.loss, binary);
+  const Index d = problem.dims();
+  const VectorXd& spread = problem.spread();
+
+  std::vector<Index> free;
+  for (Index k = 0; k < d; ++k)
+    if (spread(k) > 0.0) free.push_back(k);
+  const double d_eff = std::max<double>(1.0, static_cast<double>(free.size()));
+
+  VectorXd lower = options.lower_bound.size() > 0 ? problem.to_standard(options.lower_bound)
+                                                  : VectorXd::Zero(d);
+  VectorXd upper = options.upper_bound.size() > 0 ? problem.to_standard(options.upper_bound)
+                                                  : VectorXd::Constant(d, kDefaultUpper);
+  // Default start: the mean squared standardised distance between two trials is 2 per feature,
+  // so v = kStartScale / d_eff gives a typical kernel between two trials of exp(-kStartScale)
+  // in any dimension, alive however many features there are, yet local enough that the first
+  // steps see which features matter (a flatter start more often ends in a local minimum that
+  // has dropped a relevant feature).
+  VectorXd base = VectorXd::Zero(d);
+  for (Index k : free) base(k) = kStartScale / d_eff;
+  const VectorXd first = options.initial_precision.size() > 0
+                             ? problem.to_standard(options.initial_precision)
+                             : base;
+
+  BandwidthSummary summary;
+  summary.loss_kind = options.loss;
+  summary.initial_loss = problem.evaluate(first, nullptr);
+  boost::random::mt19937_64 rng(options.seed);
+  boost::random::uniform_real_distribution<double> log_factor(-std::log(100.0), std::log(100.0));
+  StartResult best{};
+  for (int s = 0; s <= options.restarts; ++s) {
+    VectorXd start = first;
+    if (s > 0)
+      for (Index k : free) start(k) = base(k) * std::exp(log_factor(rng));
+    StartResult r = run_start(problem, free, start, lower, upper, options);
+    summary.evaluations += r.evaluations;
+    summary.start_losses.push_back(r.value);
+    if (s == 0 || r.value < best.value) best = std::move(r);
+  }
+  summary.precision = problem.to_feature_units(best.v);
+  summary.loss = best.value;
+  summary.iterations = best.evaluations;
+  summary.termination = best.termination;
+  summary.active = active_features(summary.precision);
+  return summary;
+}
+
+}  // namespace
+
+BandwidthSummary learn_precision(SmoothedDirichlet& model, const BandwidthOptions& options) {
+  BandwidthSummary summary = learn(model, false, options);
+  model.set_precision(summary.precision);
+  return summary;
+}
+
+BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& options) {
+  BandwidthSummary summary = learn(model.engine(), true, options);
+  model.set_precision(summary.precision);
+  return summary;
+}
+
+std::string BandwidthSummary::brief_report() const {
+  std::ostringstream out;
+  out << to_string(loss_kind) << " loss " << std::setprecision(6) << loss << " (start "
+      << initial_loss << ") after " << iterations << " evaluations";
+  if (start_losses.size() > 1) out << " (" << evaluations << " over " << start_losses.size() << " starts)";
+  out << ": " << termination << "; " << active.size() << " of " << precision.size()
+      << " features active";
+  return out.str();
+}
+
+std::string BandwidthSummary::full_report(const std::vector<std::string>& feature_names) const {
+  std::ostringstream out;
+  out << brief_report() << "\n";
+  for (Index k : active) {
+    const std::string name = static_cast<std::size_t>(k) < feature_names.size()
+                                 ? feature_names[static_cast<std::size_t>(k)]
+                                 : "x" + std::to_string(k);
+    out << "  " << name << "  precision " << std::setprecision(6) << precision(k) << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace smoothbeta

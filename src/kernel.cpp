@@ -1,0 +1,224 @@
+#include "smoothbeta/kernel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "kernel_internal.hpp"
+
+namespace smoothbeta {
+
+void validate_precision(const VectorXd& precision, Index dims) {
+  if (precision.size() != dims) {
+    std::ostringstream msg;
+    msg << "precision: expected " << dims << " values (one per feature), got "
+        << precision.size();
+    throw std::invalid_argument(msg.str());
+  }
+  for (Index k = 0; k < dims; ++k) {
+    if (!std::isfinite(precision(k)) || precision(k) < 0.0) {
+      std::ostringstream msg;
+      msg << "precision[" << k << "] = " << precision(k) << ": must be finite and >= 0";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
+std::vector<Index> active_features(const VectorXd& precision) {
+  std::vector<Index> active;
+  for (Index k = 0; k < precision.size(); ++k)
+    if (precision(k) > 0.0) active.push_back(k);
+  return active;
+}
+
+double kernel(const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& y,
+              const VectorXd& precision) {
+  if (x.size() != precision.size() || y.size() != precision.size())
+    throw std::invalid_argument("kernel: x, y and precision must have the same length");
+  double exponent = 0.0;
+  for (Index k = 0; k < precision.size(); ++k) {
+    if (precision(k) == 0.0) continue;  // switched off: not even read (Eq. 4 with w_k = 0)
+    const double diff = x(k) - y(k);
+    exponent += precision(k) * diff * diff;
+  }
+  return std::exp(-0.5 * exponent);
+}
+
+void KernelSumOptions::validate() const {
+  if (query_tile < 1) throw std::invalid_argument("KernelSumOptions::query_tile must be >= 1");
+}
+
+namespace internal {
+
+ScaledTrials::ScaledTrials(const Eigen::Ref<const RowMatrix>& trials, const VectorXd& precision)
+    : active(active_features(precision)) {
+  const Index n = trials.rows();
+  const Index a = static_cast<Index>(active.size());
+  scale.resize(a);
+  center.resize(a);
+  for (Index j = 0; j < a; ++j) {
+    scale(j) = std::sqrt(precision(active[j]));
+    center(j) = n > 0 ? trials.col(active[j]).mean() : 0.0;
+  }
+  z.resize(n, a);
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < a; ++j) z(i, j) = scale(j) * (trials(i, active[j]) - center(j));
+  half_norm = 0.5 * z.rowwise().squaredNorm();
+}
+
+Index ScaledTrials::project(const Eigen::Ref<const RowMatrix>& points, Index first, Index count,
+                            RowMatrix& zq, VectorXd& half_norm_q) const {
+  const Index a = static_cast<Index>(active.size());
+  zq.resize(count, a);
+  for (Index r = 0; r < count; ++r) {
+    const auto row = points.row(first + r);
+    for (Index j = 0; j < a; ++j) {
+      const double v = row(active[j]);
+      if (!std::isfinite(v)) return first + r;
+      zq(r, j) = scale(j) * (v - center(j));
+    }
+  }
+  half_norm_q = 0.5 * zq.rowwise().squaredNorm();
+  return -1;
+}
+
+void kernel_block(const Eigen::Ref<const RowMatrix>& zq,
+                  const Eigen::Ref<const VectorXd>& half_norm_q, const ScaledTrials& st,
+                  Index first, Index count, RowMatrix& k) {
+  // -1/2 |zq - zx|^2 = zq.zx - |zq|^2/2 - |zx|^2/2: one matrix product for the whole block.
+  // Coordinates are centred on the trials' mean, which keeps the cancellation error of the
+  // expansion near machine precision for points near the data, where kernels are not tiny.
+  k.noalias() = zq * st.z.middleRows(first, count).transpose();
+  const double* hx = st.half_norm.data() + first;
+  for (Index r = 0; r < k.rows(); ++r) {
+    double* row = k.row(r).data();
+    const double hq = half_norm_q(r);
+    for (Index c = 0; c < count; ++c)  // the exact exponent is <= 0; rounding may exceed it
+      row[c] = exp_nonpositive(std::min(row[c] - hq - hx[c], 0.0));
+  }
+}
+
+namespace {
+
+// Trials handled per step of the fused loop: two vectors, for instruction-level parallelism.
+constexpr Index kStep = 2 * kVecWidth;
+
+// The trials, their |z|^2/2 and the weights transposed to one contiguous row per feature (per
+// weight column), padded with zero-weight trials to a multiple of kStep, so that the fused
+// loop below reads each in unit stride and needs no remainder loop.
+struct LaneLayout {
+  LaneLayout(const ScaledTrials& st, const Eigen::Ref<const RowMatrix>& weights)
+      : n(st.z.rows()),
+        padded((n + kStep - 1) / kStep * kStep),
+        active(st.z.cols()),
+        cols(weights.cols()),
+        zt(static_cast<std::size_t>(active * padded), 0.0),
+        hx(static_cast<std::size_t>(padded), 0.0),
+        w(static_cast<std::size_t>(cols * padded), 0.0) {
+    for (Index i = 0; i < n; ++i) {
+      for (Index k = 0; k < active; ++k) zt[static_cast<std::size_t>(k * padded + i)] = st.z(i, k);
+      for (Index j = 0; j < cols; ++j) w[static_cast<std::size_t>(j * padded + i)] = weights(i, j);
+      hx[static_cast<std::size_t>(i)] = st.half_norm(i);
+    }
+  }
+  Index n, padded, active, cols;
+  std::vector<double> zt, hx, w;
+};
+
+// out[j] = sum_i K(query, trial i) w_ij for one projected query (zq, hq): distance, exp and
+// weighted sum in one pass, 16 trials at a time in registers, never storing a kernel value.
+// acc holds 2 * cols vectors of partial sums, one per lane, added up in a fixed order at the
+// end, so the rounding is the same at every vector width.
+void fused_query_sums(const LaneLayout& lay, const double* zq, double hq, Vec8* acc,
+                      double* out) {
+  const Index cols = lay.cols, padded = lay.padded;
+  for (Index j = 0; j < 2 * cols; ++j) acc[j] = Vec8{};
+  for (Index t0 = 0; t0 < padded; t0 += kStep) {
+    Vec8 e0 = -(hq + load8(&lay.hx[t0]));
+    Vec8 e1 = -(hq + load8(&lay.hx[t0 + kVecWidth]));
+    const double* z = lay.zt.data() + t0;
+    for (Index k = 0; k < lay.active; ++k, z += padded) {
+      e0 += zq[k] * load8(z);
+      e1 += zq[k] * load8(z + kVecWidth);
+    }
+    const Vec8 zero{};
+    // The exact exponent is <= 0; rounding may push it slightly above.
+    const Vec8 k0 = exp_nonpositive(e0 > zero ? zero : e0);
+    const Vec8 k1 = exp_nonpositive(e1 > zero ? zero : e1);
+    const double* w = lay.w.data() + t0;
+    for (Index j = 0; j < cols; ++j, w += padded) {
+      acc[2 * j] += k0 * load8(w);
+      acc[2 * j + 1] += k1 * load8(w + kVecWidth);
+    }
+  }
+  for (Index j = 0; j < cols; ++j) {
+    double sum = 0.0;
+    for (int l = 0; l < kVecWidth; ++l) sum += acc[2 * j][l];
+    for (int l = 0; l < kVecWidth; ++l) sum += acc[2 * j + 1][l];
+    out[j] = sum;
+  }
+}
+
+}  // namespace
+}  // namespace internal
+
+RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
+                               const Eigen::Ref<const RowMatrix>& trials,
+                               const Eigen::Ref<const RowMatrix>& weights,
+                               const VectorXd& precision, const KernelSumOptions& options) {
+  options.validate();
+  const Index d = trials.cols();
+  if (queries.cols() != d) {
+    std::ostringstream msg;
+    msg << "queries have " << queries.cols() << " features, the trials " << d;
+    throw std::invalid_argument(msg.str());
+  }
+  if (weights.rows() != trials.rows())
+    throw std::invalid_argument("weights must have one row per trial");
+  validate_precision(precision, d);
+
+  const Index m = queries.rows();
+  const Index n = trials.rows();
+  const Index cols = weights.cols();
+  RowMatrix out = RowMatrix::Zero(m, cols);
+  if (m == 0 || n == 0) return out;
+
+  const internal::ScaledTrials st(trials, precision);
+  const internal::LaneLayout layout(st, weights);
+  const Index qt = options.query_tile;
+  const Index tiles = (m + qt - 1) / qt;
+  Index first_bad = std::numeric_limits<Index>::max();
+
+  // Query tiles are shared out among threads; every output row is computed by one thread in
+  // the same order, so the result does not depend on the number of threads.
+#pragma omp parallel
+  {
+    RowMatrix zq;
+    VectorXd hq;
+    std::vector<internal::Vec8> acc(static_cast<std::size_t>(2 * cols));
+#pragma omp for schedule(static) reduction(min : first_bad)
+    for (Index t = 0; t < tiles; ++t) {
+      const Index q0 = t * qt;
+      const Index qn = std::min(qt, m - q0);
+      const Index bad = st.project(queries, q0, qn, zq, hq);
+      if (bad >= 0) {
+        first_bad = std::min(first_bad, bad);
+        continue;
+      }
+      for (Index r = 0; r < qn; ++r)
+        internal::fused_query_sums(layout, zq.row(r).data(), hq(r), acc.data(),
+                                   out.row(q0 + r).data());
+    }
+  }
+  if (first_bad != std::numeric_limits<Index>::max()) {
+    std::ostringstream msg;
+    msg << "query row " << first_bad << " has a NaN or infinite value in a feature the kernel uses";
+    throw std::invalid_argument(msg.str());
+  }
+  return out;
+}
+
+}  // namespace smoothbeta

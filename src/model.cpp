@@ -1,0 +1,186 @@
+#include "smoothbeta/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace smoothbeta {
+namespace {
+
+void validate_prior(const VectorXd& prior) {
+  if (prior.size() < 2) throw std::invalid_argument("prior: needs at least 2 classes");
+  for (Index j = 0; j < prior.size(); ++j) {
+    if (!std::isfinite(prior(j)) || prior(j) <= 0.0) {
+      std::ostringstream msg;
+      msg << "prior[" << j << "] = " << prior(j) << ": must be finite and > 0";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
+// Checks trial rows before anything is stored, so a bad row never half-updates a model.
+void validate_trials(const Eigen::Ref<const RowMatrix>& x, const Eigen::Ref<const RowMatrix>& counts,
+                     Index dims, Index classes) {
+  if (x.cols() != dims) {
+    std::ostringstream msg;
+    msg << "trials have " << x.cols() << " features, the model " << dims;
+    throw std::invalid_argument(msg.str());
+  }
+  if (counts.cols() != classes) {
+    std::ostringstream msg;
+    msg << "counts have " << counts.cols() << " columns, the model has " << classes
+        << " classes";
+    throw std::invalid_argument(msg.str());
+  }
+  if (counts.rows() != x.rows()) {
+    std::ostringstream msg;
+    msg << x.rows() << " trial rows but " << counts.rows() << " count rows";
+    throw std::invalid_argument(msg.str());
+  }
+  for (Index i = 0; i < x.rows(); ++i) {
+    for (Index k = 0; k < dims; ++k) {
+      if (!std::isfinite(x(i, k))) {
+        std::ostringstream msg;
+        msg << "trial row " << i << ", feature " << k << ": value " << x(i, k)
+            << " is not finite";
+        throw std::invalid_argument(msg.str());
+      }
+    }
+    double total = 0.0;
+    for (Index j = 0; j < classes; ++j) {
+      const double c = counts(i, j);
+      if (!std::isfinite(c) || c < 0.0) {
+        std::ostringstream msg;
+        msg << "trial row " << i << ", count column " << j << ": " << c
+            << " (counts must be finite and >= 0)";
+        throw std::invalid_argument(msg.str());
+      }
+      total += c;
+    }
+    if (!(total > 0.0)) {
+      std::ostringstream msg;
+      msg << "trial row " << i << ": counts sum to 0 (a trial needs an outcome)";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
+std::vector<std::string> default_names(Index dims) {
+  std::vector<std::string> names;
+  names.reserve(static_cast<std::size_t>(dims));
+  for (Index k = 0; k < dims; ++k) names.push_back("x" + std::to_string(k));
+  return names;
+}
+
+RowMatrix two_columns(const VectorXd& successes, const VectorXd& failures) {
+  if (successes.size() != failures.size())
+    throw std::invalid_argument("successes and failures must have the same length");
+  RowMatrix counts(successes.size(), 2);
+  counts.col(0) = successes;
+  counts.col(1) = failures;
+  return counts;
+}
+
+}  // namespace
+
+SmoothedDirichlet::SmoothedDirichlet(VectorXd precision, VectorXd prior)
+    : precision_(std::move(precision)), prior_(std::move(prior)) {
+  if (precision_.size() < 1) throw std::invalid_argument("a model needs at least 1 feature");
+  validate_precision(precision_, precision_.size());
+  validate_prior(prior_);
+  trials_.resize(0, dims());
+  counts_.resize(0, classes());
+  feature_names_ = default_names(dims());
+}
+
+SmoothedDirichlet::SmoothedDirichlet(RowMatrix trials, RowMatrix counts, VectorXd precision,
+                                     VectorXd prior)
+    : SmoothedDirichlet(std::move(precision), std::move(prior)) {
+  validate_trials(trials, counts, dims(), classes());
+  size_ = trials.rows();
+  trials_ = std::move(trials);
+  counts_ = std::move(counts);
+}
+
+void SmoothedDirichlet::reserve_rows(Index rows) {
+  if (rows <= trials_.rows()) return;
+  const Index capacity = std::max<Index>(rows, 2 * trials_.rows());
+  trials_.conservativeResize(capacity, Eigen::NoChange);
+  counts_.conservativeResize(capacity, Eigen::NoChange);
+}
+
+void SmoothedDirichlet::add(const Eigen::Ref<const RowMatrix>& x,
+                            const Eigen::Ref<const RowMatrix>& counts) {
+  validate_trials(x, counts, dims(), classes());
+  reserve_rows(size_ + x.rows());
+  trials_.middleRows(size_, x.rows()) = x;
+  counts_.middleRows(size_, x.rows()) = counts;
+  size_ += x.rows();
+}
+
+RowMatrix SmoothedDirichlet::posterior(const Eigen::Ref<const RowMatrix>& queries,
+                                       const KernelSumOptions& options) const {
+  // Eq. 7 / Eq. 9: prior plus the kernel-weighted counts of every trial.
+  RowMatrix out = kernel_weighted_sums(queries, trials(), counts(), precision_, options);
+  out.rowwise() += prior_.transpose();
+  return out;
+}
+
+void SmoothedDirichlet::set_precision(VectorXd precision) {
+  validate_precision(precision, dims());
+  precision_ = std::move(precision);
+}
+
+void SmoothedDirichlet::set_feature_names(std::vector<std::string> names) {
+  if (static_cast<Index>(names.size()) != dims()) {
+    std::ostringstream msg;
+    msg << "feature names: expected " << dims() << ", got " << names.size();
+    throw std::invalid_argument(msg.str());
+  }
+  feature_names_ = std::move(names);
+}
+
+VectorXd BetaPosterior::mean() const { return alpha.array() / (alpha + beta).array(); }
+
+VectorXd BetaPosterior::variance() const {
+  const auto t = (alpha + beta).array();
+  return (alpha.array() * beta.array()) / (t * t * (t + 1.0));
+}
+
+SmoothedBeta::SmoothedBeta(VectorXd precision, double alpha0, double beta0)
+    : engine_(std::move(precision), Eigen::Vector2d(alpha0, beta0)) {}
+
+SmoothedBeta::SmoothedBeta(RowMatrix trials, const VectorXd& successes, const VectorXd& failures,
+                           VectorXd precision, double alpha0, double beta0)
+    : engine_(std::move(trials), two_columns(successes, failures), std::move(precision),
+              Eigen::Vector2d(alpha0, beta0)) {}
+
+SmoothedBeta::SmoothedBeta(SmoothedDirichlet engine) : engine_(std::move(engine)) {
+  if (engine_.classes() != 2)
+    throw std::invalid_argument("a beta model needs a two-class engine, this one has " +
+                                std::to_string(engine_.classes()));
+}
+
+void SmoothedBeta::add(const Eigen::Ref<const VectorXd>& x, double successes, double failures) {
+  engine_.add(x.transpose(), Eigen::RowVector2d(successes, failures));
+}
+
+void SmoothedBeta::add(const Eigen::Ref<const RowMatrix>& x, const VectorXd& successes,
+                       const VectorXd& failures) {
+  engine_.add(x, two_columns(successes, failures));
+}
+
+BetaPosterior SmoothedBeta::posterior(const Eigen::Ref<const RowMatrix>& queries,
+                                      const KernelSumOptions& options) const {
+  const RowMatrix ab = engine_.posterior(queries, options);
+  return BetaPosterior{ab.col(0), ab.col(1)};
+}
+
+BetaDist SmoothedBeta::posterior_at(const Eigen::Ref<const VectorXd>& x) const {
+  const RowMatrix ab = engine_.posterior(x.transpose());
+  return BetaDist(ab(0, 0), ab(0, 1));
+}
+
+}  // namespace smoothbeta

@@ -1,0 +1,17 @@
+include(GoogleTest)
+# One test executable per concept, as the layout promises: tests/<concept>_test.cpp.
+file(GLOB SMOOTHBETA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(source IN LISTS SMOOTHBETA_TEST_SOURCES)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source} test_util.cpp)
+  target_link_libraries(${name} PRIVATE smoothbeta::core GTest::gtest_main OpenMP::OpenMP_CXX smoothbeta_flags)
+  target_compile_definitions(${name} PRIVATE
+    SMOOTHBETA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    SMOOTHBETA_PEERS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/peers")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endforeach()
+# The command line, end to end (tests/cli_test.sh).
+if(SMOOTHBETA_BUILD_APPS)
+  add_test(NAME cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:smoothbeta>
+    ${CMAKE_CURRENT_SOURCE_DIR}/data)
+endif()

@@ -1,0 +1,163 @@
+#include "smoothbeta/atomic_file.hpp"
+
+#include <sys/resource.h>
+#include <sys/stat.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "smoothbeta/error.hpp"
+#include "test_util.hpp"
+
+namespace smoothbeta {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Read with the standard library, not with read_file, so the writer is checked independently.
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::size_t entries_in(const std::string& dir) {
+  return static_cast<std::size_t>(
+      std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+std::string binary_bytes() {
+  std::string bytes;
+  for (int i = 0; i < 3000; ++i) bytes += static_cast<char>((i * 37) & 0xFF);  // NULs included
+  return bytes;
+}
+
+TEST(AtomicFile, WritesExactBytesAndLeavesNoTemporaryFile) {
+  const std::string dir = testing::temp_dir("atomic");
+  const std::string path = dir + "/out.bin";
+  const std::string bytes = binary_bytes();
+  write_file_atomic(path, bytes);
+  EXPECT_EQ(slurp(path), bytes);
+  EXPECT_EQ(read_file(path), bytes);
+  EXPECT_EQ(entries_in(dir), 1u);
+}
+
+TEST(AtomicFile, EmptyContentsGiveAnEmptyFile) {
+  const std::string path = testing::temp_dir("atomic") + "/empty";
+  write_file_atomic(path, "");
+  EXPECT_TRUE(fs::exists(path));
+  EXPECT_EQ(fs::file_size(path), 0u);
+  EXPECT_EQ(read_file(path), "");
+}
+
+TEST(AtomicFile, ReplacesAnExistingFileAndKeepsItsPermissions) {
+  const std::string dir = testing::temp_dir("atomic");
+  const std::string path = dir + "/model";
+  write_file_atomic(path, "old contents, longer than the new ones");
+  ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
+  write_file_atomic(path, "new");
+  EXPECT_EQ(slurp(path), "new");
+  struct stat info {};
+  ASSERT_EQ(::stat(path.c_str(), &info), 0);
+  EXPECT_EQ(info.st_mode & 07777, 0640u);
+  EXPECT_EQ(entries_in(dir), 1u);
+}
+
+TEST(AtomicFile, NewFileGetsOrdinaryPermissions) {
+  // mkstemp makes 0600 files; a result file should be as readable as any other.
+  const std::string path = testing::temp_dir("atomic") + "/fresh";
+  const mode_t mask = ::umask(022);
+  write_file_atomic(path, "x");
+  ::umask(mask);
+  struct stat info {};
+  ASSERT_EQ(::stat(path.c_str(), &info), 0);
+  EXPECT_EQ(info.st_mode & 07777, 0644u);
+}
+
+TEST(AtomicFile, RelativePathInTheCurrentFolder) {
+  const std::string dir = testing::temp_dir("atomic");
+  const fs::path before = fs::current_path();
+  fs::current_path(dir);
+  write_file_atomic("relative.txt", "abc");
+  fs::current_path(before);
+  EXPECT_EQ(slurp(dir + "/relative.txt"), "abc");
+}
+
+TEST(AtomicFile, MissingFolderIsAFileErrorNamingThePath) {
+  const std::string path = testing::temp_dir("atomic") + "/no/such/folder/out.csv";
+  try {
+    write_file_atomic(path, "data");
+    FAIL() << "expected FileError";
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), path);
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(AtomicFile, DirectoryAsDestinationIsRefused) {
+  const std::string dir = testing::temp_dir("atomic");
+  EXPECT_THROW(write_file_atomic(dir, "data"), FileError);
+  EXPECT_TRUE(fs::is_directory(dir));
+  EXPECT_THROW(write_file_atomic("", "data"), FileError);
+}
+
+// A write that fails half-way (here: the file-size limit is hit, which stops even root) must
+// leave the old destination exactly as it was and remove its temporary file.
+TEST(AtomicFile, FailedWriteLeavesTheDestinationUntouched) {
+  const std::string dir = testing::temp_dir("atomic");
+  const std::string path = dir + "/precious";
+  write_file_atomic(path, "the old, complete contents");
+
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of a signal
+  rlimit old_limit{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old_limit), 0);
+  rlimit small = old_limit;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  bool threw = false;
+  try {
+    write_file_atomic(path, std::string(100000, 'x'));
+  } catch (const FileError& e) {
+    threw = true;
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("too large"), std::string::npos) << e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+
+  EXPECT_TRUE(threw);
+  EXPECT_EQ(slurp(path), "the old, complete contents");
+  EXPECT_EQ(entries_in(dir), 1u) << "the temporary file was left behind";
+}
+
+TEST(AtomicFile, ReadErrorsNameThePath) {
+  const std::string dir = testing::temp_dir("atomic");
+  const std::string missing = dir + "/missing.csv";
+  try {
+    read_file(missing);
+    FAIL() << "expected FileError";
+  } catch (const FileError& e) {
+    EXPECT_EQ(std::string(e.what()), missing + ": cannot open: No such file or directory");
+  }
+  EXPECT_THROW(read_file(dir), FileError);  // a folder is not a file
+}
+
+TEST(FileErrorFormat, PathLineColumn) {
+  EXPECT_STREQ(FileError("a.csv", "bad", 3, 7).what(), "a.csv:3:7: bad");
+  EXPECT_STREQ(FileError("a.csv", "bad", 3).what(), "a.csv:3: bad");
+  EXPECT_STREQ(FileError("a.csv", "bad").what(), "a.csv: bad");
+  const FileError e("m.sbm", "corrupt", 2, 5);
+  EXPECT_EQ(e.path(), "m.sbm");
+  EXPECT_EQ(e.line(), 2u);
+  EXPECT_EQ(e.column(), 5u);
+}
+
+}  // namespace
+}  // namespace smoothbeta

@@ -1,0 +1,291 @@
+#include "smoothbeta/model_file.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <string>
+
+#include <boost/crc.hpp>
+#include <gtest/gtest.h>
+
+#include "smoothbeta/error.hpp"
+#include "test_util.hpp"
+
+namespace smoothbeta {
+namespace {
+
+// Offsets of the version 1 layout, written out here from model_file.hpp and the payload table
+// in model_file.cpp, so that tests can patch single fields.
+constexpr std::size_t kVersionAt = 8;
+constexpr std::size_t kPayloadAt = 20;
+constexpr std::size_t kTrialCountAt = kPayloadAt + 4 + 8 + 8;  // the uint64 n
+
+std::uint64_t bits_of(double value) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &value, sizeof bits);
+  return bits;
+}
+
+void put_le(std::string& bytes, std::size_t at, std::uint64_t value, int size) {
+  for (int b = 0; b < size; ++b)
+    bytes[at + static_cast<std::size_t>(b)] = static_cast<char>((value >> (8 * b)) & 0xFF);
+}
+
+// Recomputes the trailing CRC-32 (of everything after the magic) after a deliberate edit.
+void reseal(std::string& bytes) {
+  boost::crc_32_type crc;
+  crc.process_bytes(bytes.data() + kVersionAt, bytes.size() - kVersionAt - 4);
+  put_le(bytes, bytes.size() - 4, crc.checksum(), 4);
+}
+
+std::string error_of(const std::string& bytes) {
+  try {
+    deserialize_model(bytes, "model.sbm");
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), "model.sbm");
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("not a FileError: ") + e.what();
+  }
+  return "no error";
+}
+
+void expect_rejected(const std::string& bytes, const std::string& fragment) {
+  const std::string what = error_of(bytes);
+  EXPECT_EQ(what.rfind("model.sbm: ", 0), 0u) << what;
+  EXPECT_NE(what.find(fragment), std::string::npos) << what;
+}
+
+SmoothedBeta beta_model(Index n) {
+  RowMatrix x = testing::random_matrix(n, 3, 11, -2.0, 2.0);
+  const RowMatrix sf = testing::random_matrix(n, 2, 12, 0.5, 4.0);
+  VectorXd w(3);
+  w << 0.7, 0.0, 1.0 / 3.0;  // an inactive feature must survive too
+  SmoothedBeta model(x, sf.col(0), sf.col(1), w, 1.5, 0.25);
+  model.set_feature_names({"width", "h\xC3\xB6he", "noise, really"});
+  return model;
+}
+
+SmoothedDirichlet dirichlet_model() {
+  RowMatrix x = testing::random_matrix(25, 2, 21);
+  const RowMatrix counts = testing::random_matrix(25, 4, 22, 0.1, 3.0);
+  VectorXd w(2);
+  w << 2.0, 1e-7;
+  VectorXd prior(4);
+  prior << 1.0, 0.5, 2.0, 0.125;
+  return SmoothedDirichlet(x, counts, w, prior);
+}
+
+ModelMetadata metadata() {
+  ModelMetadata m;
+  m.loss = 0.123456789012345;
+  m.loss_name = "least-squares";
+  m.learned = true;
+  return m;
+}
+
+void expect_bitwise_equal(const Eigen::Ref<const RowMatrix>& a,
+                          const Eigen::Ref<const RowMatrix>& b) {
+  ASSERT_EQ(a.rows(), b.rows());
+  ASSERT_EQ(a.cols(), b.cols());
+  for (Index i = 0; i < a.rows(); ++i)
+    for (Index j = 0; j < a.cols(); ++j) ASSERT_EQ(bits_of(a(i, j)), bits_of(b(i, j)));
+}
+
+void expect_same(const SmoothedDirichlet& a, const SmoothedDirichlet& b) {
+  expect_bitwise_equal(a.trials(), b.trials());
+  expect_bitwise_equal(a.counts(), b.counts());
+  expect_bitwise_equal(a.precision().transpose(), b.precision().transpose());
+  expect_bitwise_equal(a.prior().transpose(), b.prior().transpose());
+  EXPECT_EQ(a.feature_names(), b.feature_names());
+}
+
+TEST(ModelFile, BetaRoundTripIsExact) {
+  const SmoothedBeta model = beta_model(40);
+  const std::string path = testing::temp_dir("model") + "/beta.sbm";
+  save_model(path, model, metadata());
+  ModelMetadata loaded_meta;
+  const SmoothedBeta loaded = load_beta_model(path, &loaded_meta);
+  expect_same(model.engine(), loaded.engine());
+  EXPECT_EQ(bits_of(loaded_meta.loss), bits_of(metadata().loss));
+  EXPECT_EQ(loaded_meta.loss_name, "least-squares");
+  EXPECT_TRUE(loaded_meta.learned);
+  EXPECT_EQ(load_model(path).kind, ModelKind::kBeta);
+}
+
+TEST(ModelFile, DirichletRoundTripIsExact) {
+  const SmoothedDirichlet model = dirichlet_model();
+  const std::string path = testing::temp_dir("model") + "/dir.sbm";
+  save_model(path, model);
+  const LoadedModel loaded = load_model(path);
+  EXPECT_EQ(loaded.kind, ModelKind::kDirichlet);
+  expect_same(model, loaded.engine);
+  EXPECT_TRUE(std::isnan(loaded.metadata.loss));
+  EXPECT_EQ(loaded.metadata.loss_name, "");
+  EXPECT_FALSE(loaded.metadata.learned);
+}
+
+TEST(ModelFile, EmptyModelRoundTrip) {
+  VectorXd w(2);
+  w << 1.0, 4.0;
+  const SmoothedBeta model(w, 2.0, 3.0);
+  const LoadedModel loaded =
+      deserialize_model(serialize_model(model.engine(), ModelKind::kBeta, {}), "empty.sbm");
+  EXPECT_EQ(loaded.engine.size(), 0);
+  expect_same(model.engine(), loaded.engine);
+  EXPECT_EQ(loaded.engine.feature_names(), (std::vector<std::string>{"x0", "x1"}));
+}
+
+// Many trials of one feature: the trials and counts are nearly the whole file, so a size check
+// that is too strict would show here.
+TEST(ModelFile, LargeModelRoundTrip) {
+  const Index n = 5000;
+  const RowMatrix x = testing::random_matrix(n, 1, 31);
+  const RowMatrix sf = testing::random_matrix(n, 2, 32, 0.0, 5.0);
+  const SmoothedBeta model(x, sf.col(0), sf.col(1), VectorXd::Constant(1, 3.0));
+  const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, {});
+  EXPECT_EQ(bytes.size(), 24 + 4 + 24 + (4 + 2) + 8 + 16 + 8 * 3 * n + 8 + 4 + 1);
+  expect_same(model.engine(), deserialize_model(bytes, "large.sbm").engine);
+}
+
+TEST(ModelFile, FrameMatchesTheDocumentedLayout) {
+  const std::string bytes = serialize_model(beta_model(3).engine(), ModelKind::kBeta, {});
+  EXPECT_EQ(bytes.substr(0, 8), std::string("SMBETA\r\n"));
+  EXPECT_EQ(bytes[kVersionAt], 1);
+  EXPECT_EQ(bytes[kVersionAt + 1], 0);
+  std::uint64_t length = 0;
+  for (int b = 7; b >= 0; --b)
+    length = (length << 8) | static_cast<unsigned char>(bytes[12 + static_cast<std::size_t>(b)]);
+  EXPECT_EQ(length + 24, bytes.size());
+  std::string copy = bytes;
+  reseal(copy);
+  EXPECT_EQ(copy, bytes) << "the CRC is not CRC-32 of version, length and payload";
+}
+
+TEST(ModelFile, EveryTruncationIsRejected) {
+  const std::string bytes = serialize_model(beta_model(5).engine(), ModelKind::kBeta, metadata());
+  for (std::size_t size = 0; size < bytes.size(); ++size) {
+    const std::string what = error_of(bytes.substr(0, size));
+    ASSERT_EQ(what.rfind("model.sbm: ", 0), 0u) << "size " << size << ": " << what;
+    if (size >= 24) {
+      EXPECT_NE(what.find("truncated (expected " + std::to_string(bytes.size()) +
+                          " bytes, found " + std::to_string(size) + ")"),
+                std::string::npos)
+          << what;
+    }
+  }
+}
+
+TEST(ModelFile, BitFlipsAreRejected) {
+  const std::string bytes = serialize_model(beta_model(30).engine(), ModelKind::kBeta, metadata());
+  auto flipped = [&](std::size_t bit) {
+    std::string copy = bytes;
+    copy[bit / 8] = static_cast<char>(copy[bit / 8] ^ (1 << (bit % 8)));
+    return copy;
+  };
+  std::vector<std::size_t> bits;
+  for (std::size_t bit = 0; bit < 8 * kPayloadAt; ++bit) bits.push_back(bit);  // the header
+  for (std::size_t bit = 8 * (bytes.size() - 4); bit < 8 * bytes.size(); ++bit)
+    bits.push_back(bit);  // the CRC itself
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<std::size_t> payload_bit(8 * kPayloadAt,
+                                                         8 * (bytes.size() - 4) - 1);
+  for (int i = 0; i < 400; ++i) bits.push_back(payload_bit(rng));
+  for (const std::size_t bit : bits) {
+    const std::string what = error_of(flipped(bit));
+    ASSERT_EQ(what.rfind("model.sbm: ", 0), 0u) << "bit " << bit << ": " << what;
+  }
+  EXPECT_NE(error_of(flipped(8 * kPayloadAt + 3)).find("checksum mismatch: the file is corrupt"),
+            std::string::npos);
+}
+
+TEST(ModelFile, ForeignFilesAreNotModels) {
+  expect_rejected(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\0\x10\0\0\0\x10", 24),
+                  "not a smoothbeta model file");
+  expect_rejected("successes,failures,x\n1,0,0.5\n", "not a smoothbeta model file");
+  expect_rejected("SMB", "truncated");
+  expect_rejected("", "empty file");
+}
+
+TEST(ModelFile, NewerVersionSaysSo) {
+  std::string bytes = serialize_model(beta_model(4).engine(), ModelKind::kBeta, {});
+  put_le(bytes, kVersionAt, 2, 4);
+  reseal(bytes);
+  expect_rejected(bytes, "written by a newer smoothbeta (format version 2, this build reads up to 1)");
+  put_le(bytes, kVersionAt, 0, 4);
+  reseal(bytes);
+  expect_rejected(bytes, "format version 0");
+}
+
+TEST(ModelFile, TrailingGarbageIsRejected) {
+  const std::string bytes = serialize_model(beta_model(4).engine(), ModelKind::kBeta, {});
+  expect_rejected(bytes + "x", "trailing garbage: 1 bytes after the end of the model");
+}
+
+// A correct checksum proves nothing about the values: a file edited and resealed by hand must
+// still go through the model's validation.
+TEST(ModelFile, ResealedBadValuesAreRejected) {
+  const SmoothedBeta model = beta_model(2);
+  const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, {});
+  std::size_t names = 0;
+  for (const std::string& name : model.feature_names()) names += 4 + name.size();
+  const std::size_t precision_at = kTrialCountAt + 8 + names;
+  const std::size_t trials_at = precision_at + 8 * 3 + 8 * 2;
+  const std::size_t counts_at = trials_at + 8 * 2 * 3;
+
+  auto patched = [&](std::size_t at, double value) {
+    std::string copy = bytes;
+    put_le(copy, at, bits_of(value), 8);
+    reseal(copy);
+    return copy;
+  };
+  ASSERT_EQ(error_of(patched(counts_at, model.successes()(0))), "no error");  // offsets right
+  expect_rejected(patched(counts_at + 8, -1.0), "invalid model");
+  expect_rejected(patched(trials_at + 8, std::nan("")), "invalid model");
+  expect_rejected(patched(precision_at, -0.5), "invalid model");
+  expect_rejected(patched(precision_at + 3 * 8, 0.0), "invalid model");  // alpha0 = 0
+}
+
+TEST(ModelFile, HugeCountsFailWithoutAllocating) {
+  const std::string bytes = serialize_model(beta_model(3).engine(), ModelKind::kBeta, {});
+  for (const std::uint64_t n : {std::uint64_t{1} << 60, std::uint64_t{1} << 33, std::uint64_t{4}}) {
+    std::string copy = bytes;
+    put_le(copy, kTrialCountAt, n, 8);
+    reseal(copy);
+    expect_rejected(copy, "malformed model file");
+  }
+  std::string copy = bytes;
+  put_le(copy, kPayloadAt + 4, ~std::uint64_t{0}, 8);  // d
+  reseal(copy);
+  expect_rejected(copy, "malformed model file");
+}
+
+TEST(ModelFile, KindsAreChecked) {
+  const std::string dir = testing::temp_dir("model");
+  save_model(dir + "/dir.sbm", dirichlet_model());
+  try {
+    load_beta_model(dir + "/dir.sbm");
+    FAIL() << "expected FileError";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a beta"), std::string::npos) << e.what();
+  }
+  std::string bytes = serialize_model(beta_model(3).engine(), ModelKind::kBeta, {});
+  put_le(bytes, kPayloadAt, 9, 4);
+  reseal(bytes);
+  expect_rejected(bytes, "unknown model kind 9");
+  EXPECT_THROW(serialize_model(dirichlet_model(), ModelKind::kBeta, {}), std::invalid_argument);
+}
+
+TEST(ModelFile, MissingFileAndFailedSave) {
+  const std::string dir = testing::temp_dir("model");
+  EXPECT_THROW(load_model(dir + "/missing.sbm"), FileError);
+  EXPECT_THROW(save_model(dir + "/no/such/dir/m.sbm", beta_model(2)), FileError);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/no"));
+}
+
+}  // namespace
+}  // namespace smoothbeta
