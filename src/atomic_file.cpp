@@ -85,6 +85,14 @@ class TempFile {
   void commit() {
     if (::rename(name_.c_str(), dest_.c_str()) != 0) fail("cannot replace the file");
     committed_ = true;
+    // The rename itself lives in the folder; syncing the folder makes it survive a power cut.
+    // Best effort: the new file is complete and in place whether or not this succeeds.
+    const std::string folder = std::filesystem::path(dest_).parent_path().string();
+    const int dir = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY);
+    if (dir >= 0) {
+      ::fsync(dir);
+      ::close(dir);
+    }
   }
 
  private:

@@ -36,8 +36,8 @@ inline void store8(double* p, Vec8 v) { std::memcpy(p, &v, sizeof v); }
 
 // exp(x) for x <= 0 (Real = double with Int = int64_t, or Vec8 with Vec8i).
 // exp(x) = 2^n exp(r), n = round(x / ln 2), |r| <= ln(2)/2, with ln 2 split in two parts so
-// that r is exact; exp(r) from its Taylor series to degree 13 (truncation below 1e-17
-// relative); n is rounded by adding 1.5 * 2^52, which leaves it in the low mantissa bits, where
+// that r is exact; exp(r) from a polynomial of degree 11 whose own error, 4e-18 relative, is
+// far below double rounding; n is rounded by adding 1.5 * 2^52, which leaves it in the low mantissa bits, where
 // it is moved into an exponent field. Within a few ulp of exp. Below x = -708 the true value
 // is under 3.3e-308 and the result is exactly 0: a kernel that small cannot change a
 // posterior whose prior is representable.
@@ -53,18 +53,17 @@ inline Real exp_nonpositive(Real x) {
   const Real shifted = x * kLog2e + kShift;
   const Real n = shifted - kShift;
   const Real r = (x - n * kLn2Hi) - n * kLn2Lo;
-  Real p = Real{} + 1.0 / 6227020800.0;  // 1/13!
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
+  // Chebyshev interpolant of degree 11 (scripts/fast_exp_coefficients.py).
+  Real p = Real{} + 2.5110037605963777e-08;
+  p = p * r + 2.763263963904103e-07;
+  p = p * r + 2.755724091857897e-06;
+  p = p * r + 2.4801485482328494e-05;
+  p = p * r + 0.00019841269890047113;
+  p = p * r + 0.0013888888952314775;
+  p = p * r + 0.008333333333319601;
+  p = p * r + 0.0416666666664881;
+  p = p * r + 0.1666666666666668;
+  p = p * r + 0.5000000000000019;
   p = p * r + 1.0;
   p = p * r + 1.0;
   const Int exponent = bit_cast<Int>(shifted) - bit_cast<std::int64_t>(kShift) + 1023;

@@ -105,6 +105,8 @@ namespace {
 
 // Trials handled per step of the fused loop: two vectors, for instruction-level parallelism.
 constexpr Index kStep = 2 * kVecWidth;
+// Queries handled together by the fused loop.
+constexpr int kQueryBlock = 4;
 
 // The trials, their |z|^2/2 and the weights transposed to one contiguous row per feature (per
 // weight column), padded with zero-weight trials to a multiple of kStep, so that the fused
@@ -128,38 +130,55 @@ struct LaneLayout {
   std::vector<double> zt, hx, w;
 };
 
-// out[j] = sum_i K(query, trial i) w_ij for one projected query (zq, hq): distance, exp and
+// out[q][j] = sum_i K(query q, trial i) w_ij for Q projected queries at once (rows of zq with
+// stride `active`, their |zq|^2/2 in hq, outputs with stride `cols`): distance, exp and
 // weighted sum in one pass, 16 trials at a time in registers, never storing a kernel value.
-// acc holds 2 * cols vectors of partial sums, one per lane, added up in a fixed order at the
-// end, so the rounding is the same at every vector width.
-void fused_query_sums(const LaneLayout& lay, const double* zq, double hq, Vec8* acc,
-                      double* out) {
-  const Index cols = lay.cols, padded = lay.padded;
-  for (Index j = 0; j < 2 * cols; ++j) acc[j] = Vec8{};
+// Handling Q queries together reads each trial coordinate once for all of them. acc holds
+// Q * 2 * cols vectors of per-lane partial sums, added up in a fixed order at the end, so the
+// rounding is the same at every vector width and for every Q.
+template <int Q>
+void fused_sums(const LaneLayout& lay, const double* zq, const double* hq, Vec8* acc,
+                double* out) {
+  const Index cols = lay.cols, padded = lay.padded, active = lay.active;
+  for (Index j = 0; j < Q * 2 * cols; ++j) acc[j] = Vec8{};
   for (Index t0 = 0; t0 < padded; t0 += kStep) {
-    Vec8 e0 = -(hq + load8(&lay.hx[t0]));
-    Vec8 e1 = -(hq + load8(&lay.hx[t0 + kVecWidth]));
+    const Vec8 hx0 = load8(&lay.hx[t0]), hx1 = load8(&lay.hx[t0 + kVecWidth]);
+    Vec8 e[Q][2];
+    for (int q = 0; q < Q; ++q) {
+      e[q][0] = -(hq[q] + hx0);
+      e[q][1] = -(hq[q] + hx1);
+    }
     const double* z = lay.zt.data() + t0;
-    for (Index k = 0; k < lay.active; ++k, z += padded) {
-      e0 += zq[k] * load8(z);
-      e1 += zq[k] * load8(z + kVecWidth);
+    for (Index k = 0; k < active; ++k, z += padded) {
+      const Vec8 z0 = load8(z), z1 = load8(z + kVecWidth);
+      for (int q = 0; q < Q; ++q) {
+        const double c = zq[q * active + k];
+        e[q][0] += c * z0;
+        e[q][1] += c * z1;
+      }
     }
     const Vec8 zero{};
-    // The exact exponent is <= 0; rounding may push it slightly above.
-    const Vec8 k0 = exp_nonpositive(e0 > zero ? zero : e0);
-    const Vec8 k1 = exp_nonpositive(e1 > zero ? zero : e1);
     const double* w = lay.w.data() + t0;
-    for (Index j = 0; j < cols; ++j, w += padded) {
-      acc[2 * j] += k0 * load8(w);
-      acc[2 * j + 1] += k1 * load8(w + kVecWidth);
+    for (int q = 0; q < Q; ++q) {
+      // The exact exponent is <= 0; rounding may push it slightly above.
+      const Vec8 k0 = exp_nonpositive(e[q][0] > zero ? zero : e[q][0]);
+      const Vec8 k1 = exp_nonpositive(e[q][1] > zero ? zero : e[q][1]);
+      Vec8* a = acc + q * 2 * cols;
+      const double* wj = w;
+      for (Index j = 0; j < cols; ++j, wj += padded) {
+        a[2 * j] += k0 * load8(wj);
+        a[2 * j + 1] += k1 * load8(wj + kVecWidth);
+      }
     }
   }
-  for (Index j = 0; j < cols; ++j) {
-    double sum = 0.0;
-    for (int l = 0; l < kVecWidth; ++l) sum += acc[2 * j][l];
-    for (int l = 0; l < kVecWidth; ++l) sum += acc[2 * j + 1][l];
-    out[j] = sum;
-  }
+  for (int q = 0; q < Q; ++q)
+    for (Index j = 0; j < cols; ++j) {
+      const Vec8* a = acc + q * 2 * cols + 2 * j;
+      double sum = 0.0;
+      for (int l = 0; l < kVecWidth; ++l) sum += a[0][l];
+      for (int l = 0; l < kVecWidth; ++l) sum += a[1][l];
+      out[q * cols + j] = sum;
+    }
 }
 
 }  // namespace
@@ -198,7 +217,7 @@ RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
   {
     RowMatrix zq;
     VectorXd hq;
-    std::vector<internal::Vec8> acc(static_cast<std::size_t>(2 * cols));
+    std::vector<internal::Vec8> acc(static_cast<std::size_t>(internal::kQueryBlock * 2 * cols));
 #pragma omp for schedule(static) reduction(min : first_bad)
     for (Index t = 0; t < tiles; ++t) {
       const Index q0 = t * qt;
@@ -208,9 +227,13 @@ RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
         first_bad = std::min(first_bad, bad);
         continue;
       }
-      for (Index r = 0; r < qn; ++r)
-        internal::fused_query_sums(layout, zq.row(r).data(), hq(r), acc.data(),
-                                   out.row(q0 + r).data());
+      Index r = 0;
+      for (; r + internal::kQueryBlock <= qn; r += internal::kQueryBlock)
+        internal::fused_sums<internal::kQueryBlock>(layout, zq.row(r).data(), hq.data() + r,
+                                                    acc.data(), out.row(q0 + r).data());
+      for (; r < qn; ++r)
+        internal::fused_sums<1>(layout, zq.row(r).data(), hq.data() + r, acc.data(),
+                                out.row(q0 + r).data());
     }
   }
   if (first_bad != std::numeric_limits<Index>::max()) {
