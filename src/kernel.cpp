@@ -106,7 +106,9 @@ namespace {
 // Trials handled per step of the fused loop: two vectors, for instruction-level parallelism.
 constexpr Index kStep = 2 * kVecWidth;
 // Queries handled together by the fused loop.
-constexpr int kQueryBlock = 4;
+constexpr int kQueryBlock = 2;
+// Trials per chunk: 128 trials of 12 active features, their weights and norms take 15 KB.
+constexpr Index kTrialChunk = 128;
 
 // The trials, their |z|^2/2 and the weights transposed to one contiguous row per feature (per
 // weight column), padded with zero-weight trials to a multiple of kStep, so that the fused
@@ -130,18 +132,16 @@ struct LaneLayout {
   std::vector<double> zt, hx, w;
 };
 
-// out[q][j] = sum_i K(query q, trial i) w_ij for Q projected queries at once (rows of zq with
-// stride `active`, their |zq|^2/2 in hq, outputs with stride `cols`): distance, exp and
-// weighted sum in one pass, 16 trials at a time in registers, never storing a kernel value.
-// Handling Q queries together reads each trial coordinate once for all of them. acc holds
-// Q * 2 * cols vectors of per-lane partial sums, added up in a fixed order at the end, so the
-// rounding is the same at every vector width and for every Q.
+// Adds K(query q, trial i) w_ij for trials [t_begin, t_end) to the per-lane partial sums of
+// Q projected queries at once (rows of zq with stride `active`, their |zq|^2/2 in hq; acc holds
+// 2 * cols vectors per query): distance, exp and weighted sum in one pass, 16 trials at a time
+// in registers, never storing a kernel value. Handling Q queries together reads each trial
+// coordinate once for all of them.
 template <int Q>
-void fused_sums(const LaneLayout& lay, const double* zq, const double* hq, Vec8* acc,
-                double* out) {
+void fused_sums(const LaneLayout& lay, Index t_begin, Index t_end, const double* zq,
+                const double* hq, Vec8* acc) {
   const Index cols = lay.cols, padded = lay.padded, active = lay.active;
-  for (Index j = 0; j < Q * 2 * cols; ++j) acc[j] = Vec8{};
-  for (Index t0 = 0; t0 < padded; t0 += kStep) {
+  for (Index t0 = t_begin; t0 < t_end; t0 += kStep) {
     const Vec8 hx0 = load8(&lay.hx[t0]), hx1 = load8(&lay.hx[t0 + kVecWidth]);
     Vec8 e[Q][2];
     for (int q = 0; q < Q; ++q) {
@@ -171,13 +171,33 @@ void fused_sums(const LaneLayout& lay, const double* zq, const double* hq, Vec8*
       }
     }
   }
-  for (int q = 0; q < Q; ++q)
+}
+
+// The posterior sums of `count` projected queries, written to out (stride cols). Trials are
+// taken in chunks small enough to stay in L1 cache while every query of the tile passes over
+// them. Each lane of a query's partial sums sees its trials in the same order whatever the
+// chunking and the vector width, and the lanes are added up in a fixed order at the end, so
+// the result is the same on every machine and for every thread count.
+void tile_sums(const LaneLayout& lay, const RowMatrix& zq, const VectorXd& hq, Index count,
+               std::vector<Vec8>& acc, double* out) {
+  const Index cols = lay.cols, per_query = 2 * cols;
+  acc.assign(static_cast<std::size_t>(count * per_query), Vec8{});
+  for (Index c0 = 0; c0 < lay.padded; c0 += kTrialChunk) {
+    const Index c1 = std::min(lay.padded, c0 + kTrialChunk);
+    Index r = 0;
+    for (; r + kQueryBlock <= count; r += kQueryBlock)
+      fused_sums<kQueryBlock>(lay, c0, c1, zq.row(r).data(), hq.data() + r,
+                              acc.data() + r * per_query);
+    for (; r < count; ++r)
+      fused_sums<1>(lay, c0, c1, zq.row(r).data(), hq.data() + r, acc.data() + r * per_query);
+  }
+  for (Index r = 0; r < count; ++r)
     for (Index j = 0; j < cols; ++j) {
-      const Vec8* a = acc + q * 2 * cols + 2 * j;
+      const Vec8* a = acc.data() + r * per_query + 2 * j;
       double sum = 0.0;
       for (int l = 0; l < kVecWidth; ++l) sum += a[0][l];
       for (int l = 0; l < kVecWidth; ++l) sum += a[1][l];
-      out[q * cols + j] = sum;
+      out[r * cols + j] = sum;
     }
 }
 
@@ -217,7 +237,7 @@ RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
   {
     RowMatrix zq;
     VectorXd hq;
-    std::vector<internal::Vec8> acc(static_cast<std::size_t>(internal::kQueryBlock * 2 * cols));
+    std::vector<internal::Vec8> acc;
 #pragma omp for schedule(static) reduction(min : first_bad)
     for (Index t = 0; t < tiles; ++t) {
       const Index q0 = t * qt;
@@ -227,13 +247,7 @@ RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
         first_bad = std::min(first_bad, bad);
         continue;
       }
-      Index r = 0;
-      for (; r + internal::kQueryBlock <= qn; r += internal::kQueryBlock)
-        internal::fused_sums<internal::kQueryBlock>(layout, zq.row(r).data(), hq.data() + r,
-                                                    acc.data(), out.row(q0 + r).data());
-      for (; r < qn; ++r)
-        internal::fused_sums<1>(layout, zq.row(r).data(), hq.data() + r, acc.data(),
-                                out.row(q0 + r).data());
+      internal::tile_sums(layout, zq, hq, qn, acc, out.row(q0).data());
     }
   }
   if (first_bad != std::numeric_limits<Index>::max()) {

@@ -28,7 +28,7 @@ double kernel(const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const Vector
               const VectorXd& precision);
 
 struct KernelSumOptions {
-  Index query_tile = 256;  // queries per unit of work handed to a thread
+  Index query_tile = 32;  // queries per unit of work handed to a thread
   void validate() const;
 };
 
