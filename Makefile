@@ -1,6 +1,7 @@
 # The two commands: `make demo` and `make test` do all the set-up on a fresh Debian bookworm
 # machine (install missing packages, configure, build in Release) and then run.
 BUILD_DIR ?= build
+MAKEFLAGS += --no-print-directory
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 # Build for this machine (AVX2/AVX-512 where present). Tests compare with tolerances, so results
 # do not depend on the instruction set; set NATIVE=OFF for a portable binary.

@@ -245,7 +245,8 @@ BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& op
 std::string BandwidthSummary::brief_report() const {
   std::ostringstream out;
   out << to_string(loss_kind) << " loss " << std::setprecision(6) << loss << " (start "
-      << initial_loss << ") after " << iterations << " evaluations";
+      << initial_loss << ") after " << iterations
+      << (iterations == 1 ? " evaluation" : " evaluations");
   if (start_losses.size() > 1) out << " (" << evaluations << " over " << start_losses.size() << " starts)";
   out << ": " << termination << "; " << active.size() << " of " << precision.size()
       << " features active";

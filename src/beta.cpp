@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <exception>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -243,22 +244,52 @@ double BetaDist::cdf(double p) const {
   return boost::math::ibeta(alpha_, beta_, p, QuietPolicy());
 }
 
+namespace {
+
+// Boost's inverse incomplete beta gives up (its root finder throws, whatever the policy) or
+// returns bounds in the wrong order once a parameter exceeds about 1e19, far beyond any count
+// of real trials; such a request becomes a clear std::invalid_argument instead.
+template <class Inverse>
+double checked_inverse(const char* where, double alpha, double beta, Inverse inverse) {
+  double x = std::numeric_limits<double>::quiet_NaN();
+  try {
+    x = inverse();
+  } catch (const std::exception&) {
+  }
+  if (!(x >= 0.0 && x <= 1.0))
+    fail(where, "quantile not computable for Be(" + show(alpha) + ", " + show(beta) +
+                    "): the parameters are too large");
+  return x;
+}
+
+}  // namespace
+
 double BetaDist::quantile(double q) const {
   if (!(q >= 0.0 && q <= 1.0))  // also catches NaN
     fail("BetaDist::quantile", "q must be in [0, 1], got " + show(q));
   if (q == 0.0) return 0.0;
   if (q == 1.0) return 1.0;
-  return boost::math::ibeta_inv(alpha_, beta_, q, QuietPolicy());
+  return checked_inverse("BetaDist::quantile", alpha_, beta_,
+                         [&] { return boost::math::ibeta_inv(alpha_, beta_, q, QuietPolicy()); });
 }
 
 Interval BetaDist::credible_interval(double level) const {
   if (!(level > 0.0 && level < 1.0))  // also catches NaN
     fail("BetaDist::credible_interval", "level must be in (0, 1), got " + show(level));
   const double tail = 0.5 * (1.0 - level);
+  const char* where = "BetaDist::credible_interval";
   // The upper bound comes from the complement, so that for levels close to 1 the small upper
   // tail is not lost in 1 - tail.
-  return {boost::math::ibeta_inv(alpha_, beta_, tail, QuietPolicy()),
-          boost::math::ibetac_inv(alpha_, beta_, tail, QuietPolicy())};
+  const Interval interval{
+      checked_inverse(where, alpha_, beta_,
+                      [&] { return boost::math::ibeta_inv(alpha_, beta_, tail, QuietPolicy()); }),
+      checked_inverse(where, alpha_, beta_, [&] {
+        return boost::math::ibetac_inv(alpha_, beta_, tail, QuietPolicy());
+      })};
+  if (interval.lower > interval.upper)
+    fail(where, "interval not computable for Be(" + show(alpha_) + ", " + show(beta_) +
+                    "): the parameters are too large");
+  return interval;
 }
 
 std::vector<double> BetaDist::sample(std::size_t count, std::uint64_t seed) const {

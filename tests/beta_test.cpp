@@ -357,6 +357,10 @@ TEST(BetaDist, RejectsBadArguments) {
     EXPECT_THROW(beta.quantile(bad), std::invalid_argument) << bad;
   for (double bad : {0.0, 1.0, -0.5, 1.5, kNaN, kInf})
     EXPECT_THROW(beta.credible_interval(bad), std::invalid_argument) << bad;
+  // Parameters far beyond any real count, where Boost's inverse cannot answer: a clear error.
+  EXPECT_THROW(BetaDist(1e50, 2.0).credible_interval(0.95), std::invalid_argument);
+  EXPECT_THROW(BetaDist(1e20, 1e20).credible_interval(0.95), std::invalid_argument);
+  EXPECT_THROW(BetaDist(1e50, 2.0).quantile(0.5), std::invalid_argument);
   expect_invalid([&] { beta.quantile(1.5); }, {"q ", "1.5"});
   expect_invalid([&] { beta.credible_interval(1.0); }, {"level", "got 1"});
   expect_invalid([&] { beta.log_pdf(kNaN); }, {"p ", "NaN"});
