@@ -27,8 +27,7 @@ double parse_double_option(const std::string& option, const std::string& text) {
 
 double parse_positive_option(const std::string& option, const std::string& text) {
   const double value = parse_double_option(option, text);
-  if (!(value > 0.0))
-    throw std::invalid_argument(option + " must be > 0, got " + text);
+  if (!(value > 0.0)) throw std::invalid_argument(option + " must be > 0, got " + text);
   return value;
 }
 
@@ -54,8 +53,7 @@ std::uint64_t parse_unsigned_option(const std::string& option, const std::string
   if (result.ec == std::errc::result_out_of_range)
     throw std::invalid_argument(option + ": " + quoted(text) + " is out of range");
   if (text.empty() || result.ec != std::errc() || result.ptr != end)
-    throw std::invalid_argument(option + ": " + quoted(text) +
-                                " is not a non-negative integer");
+    throw std::invalid_argument(option + ": " + quoted(text) + " is not a non-negative integer");
   return value;
 }
 

@@ -6,11 +6,10 @@
 // std::invalid_argument) on bad input, and write their output file at the very end, atomically.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "smoothbeta/csv.hpp"
 #include "smoothbeta/kernel.hpp"

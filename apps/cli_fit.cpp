@@ -60,10 +60,10 @@ struct TrainingSet {
 // Splits the table into counts and features and checks every row, so that problems are
 // reported with the file line and column rather than as a row index from deep inside.
 TrainingSet training_set(const CsvTable& table, const FitArgs& args) {
-  const Index s_col = require_column(table, args.successes,
-                                     " for the successes (choose another with --successes)");
-  const Index f_col = require_column(table, args.failures,
-                                     " for the failures (choose another with --failures)");
+  const Index s_col =
+      require_column(table, args.successes, " for the successes (choose another with --successes)");
+  const Index f_col =
+      require_column(table, args.failures, " for the failures (choose another with --failures)");
   std::vector<Index> features;
   TrainingSet set;
   for (Index c = 0; c < static_cast<Index>(table.header.size()); ++c) {
@@ -85,18 +85,18 @@ TrainingSet training_set(const CsvTable& table, const FitArgs& args) {
     for (const Index c : {s_col, f_col}) {
       if (table.values(i, c) < 0.0)
         throw FileError(table.path,
-                        "column '" + table.header[static_cast<std::size_t>(c)] + "': " +
-                            format_number(table.values(i, c)) +
+                        "column '" + table.header[static_cast<std::size_t>(c)] +
+                            "': " + format_number(table.values(i, c)) +
                             " is negative (counts must be >= 0)",
                         line, static_cast<std::size_t>(c) + 1);
     }
     set.successes(i) = table.values(i, s_col);
     set.failures(i) = table.values(i, f_col);
     if (!(set.successes(i) + set.failures(i) > 0.0))
-      throw FileError(table.path,
-                      args.successes + " + " + args.failures +
-                          " = 0: every trial needs at least one outcome",
-                      line);
+      throw FileError(
+          table.path,
+          args.successes + " + " + args.failures + " = 0: every trial needs at least one outcome",
+          line);
     for (std::size_t k = 0; k < features.size(); ++k)
       set.x(i, static_cast<Index>(k)) = table.values(i, features[k]);
   }
@@ -128,29 +128,37 @@ CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
   cmd->add_option("--data", args.data, "training CSV file")->required()->type_name("CSV");
   cmd->add_option("--model", args.model, "model file to write")->required()->type_name("SBM");
   cmd->add_option("--successes", args.successes, "name of the success-count column")
-      ->capture_default_str()->type_name("NAME");
+      ->capture_default_str()
+      ->type_name("NAME");
   cmd->add_option("--failures", args.failures, "name of the failure-count column")
-      ->capture_default_str()->type_name("NAME");
+      ->capture_default_str()
+      ->type_name("NAME");
   cmd->add_option("--alpha0", args.alpha0, "prior Beta alpha (> 0)")
-      ->capture_default_str()->type_name("A");
+      ->capture_default_str()
+      ->type_name("A");
   cmd->add_option("--beta0", args.beta0, "prior Beta beta (> 0)")
-      ->capture_default_str()->type_name("B");
+      ->capture_default_str()
+      ->type_name("B");
   cmd->add_option("--loss", args.loss,
                   "leave-one-out loss the precisions minimise: least-squares or "
                   "pseudo-likelihood")
-      ->capture_default_str()->type_name("NAME");
+      ->capture_default_str()
+      ->type_name("NAME");
   cmd->add_option("--precision", args.precision,
                   "comma-separated precisions, one per feature column (>= 0, 0 switches a "
                   "feature off); given, nothing is learned")
       ->type_name("W1,W2,...")
       ->each([&args](const std::string&) { args.precision_given = true; });
   cmd->add_option("--seed", args.seed, "seed of the random restarts")
-      ->capture_default_str()->type_name("N");
+      ->capture_default_str()
+      ->type_name("N");
   cmd->add_option("--restarts", args.restarts, "extra random starts of the search")
-      ->capture_default_str()->type_name("K");
+      ->capture_default_str()
+      ->type_name("K");
   cmd->add_option("--max-evaluations", args.max_evaluations,
                   "loss evaluations per start of the search")
-      ->default_str(std::to_string(BandwidthOptions{}.max_evaluations))->type_name("N");
+      ->default_str(std::to_string(BandwidthOptions{}.max_evaluations))
+      ->type_name("N");
   return cmd;
 }
 
@@ -164,7 +172,8 @@ void run_fit(const FitArgs& args) {
                                 ", but " + args.data + " has " + count_of(d, "feature column") +
                                 " (" + join(set.names) + ")");
   if (settings.learn && n < 2)
-    throw std::invalid_argument(args.data + " has 1 trial: learning the precisions needs at "
+    throw std::invalid_argument(args.data +
+                                " has 1 trial: learning the precisions needs at "
                                 "least 2 (or give them with --precision)");
 
   // A learned model starts from any valid precision: learn_precision replaces it.

@@ -1,7 +1,6 @@
 // smoothbeta info: what a model file holds, as JSON for people and scripts alike.
 #include <cmath>
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
@@ -54,8 +53,7 @@ CLI::App* add_info_command(CLI::App& app, InfoArgs& args) {
       "Keys: format_version, kind, features, precision, active_features, alpha0 and beta0 "
       "(prior for a Dirichlet model), trials (their number), loss (leave-one-out, null if "
       "unknown), loss_name, learned.");
-  cmd->add_option("--model", args.model, "model file written by fit")
-      ->required()->type_name("SBM");
+  cmd->add_option("--model", args.model, "model file written by fit")->required()->type_name("SBM");
   return cmd;
 }
 

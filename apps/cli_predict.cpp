@@ -19,16 +19,17 @@ CLI::App* add_predict_command(CLI::App& app, PredictArgs& args) {
       "by name in any order; other columns are ignored. Each output row is the posterior "
       "Beta(alpha, beta) at one query row, its mean and variance, and the equal-tailed "
       "credible interval [lower, upper] holding --level of its mass.");
-  cmd->add_option("--model", args.model, "model file written by fit")
-      ->required()->type_name("SBM");
+  cmd->add_option("--model", args.model, "model file written by fit")->required()->type_name("SBM");
   cmd->add_option("--data", args.data, "query CSV file")->required()->type_name("CSV");
   cmd->add_option("--out", args.out,
                   "CSV file to write, columns alpha,beta,mean,variance,lower,upper")
-      ->required()->type_name("CSV");
+      ->required()
+      ->type_name("CSV");
   cmd->add_option("--level", args.level,
                   "probability mass of the equal-tailed credible interval [lower, upper], "
                   "in (0, 1)")
-      ->capture_default_str()->type_name("P");
+      ->capture_default_str()
+      ->type_name("P");
   return cmd;
 }
 
@@ -41,12 +42,12 @@ void run_predict(const PredictArgs& args) {
   const SmoothedBeta model = load_beta_model(args.model);
   const CsvTable table = read_csv(args.data);
   const std::vector<std::string>& names = model.feature_names();
-  const std::string hint = ", a feature of the model " + args.model + " (its features are: " +
-                           join(names) + ")";
+  const std::string hint =
+      ", a feature of the model " + args.model + " (its features are: " + join(names) + ")";
   RowMatrix queries(table.values.rows(), model.dims());
   for (Index k = 0; k < model.dims(); ++k)
-    queries.col(k) = table.values.col(require_column(table, names[static_cast<std::size_t>(k)],
-                                                     hint));
+    queries.col(k) =
+        table.values.col(require_column(table, names[static_cast<std::size_t>(k)], hint));
 
   // Everything is computed before the one write at the end, so a failure leaves no file.
   const BetaPosterior posterior = model.posterior(queries);

@@ -1,11 +1,10 @@
 // smoothbeta: the command-line tool. Parses the command line, runs the chosen subcommand and
 // turns every failure into one line "smoothbeta: error: ..." on stderr and exit status 2.
+#include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 

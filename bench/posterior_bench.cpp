@@ -1,8 +1,8 @@
 // Posterior over every pixel of a 640 x 480 image (m = 307,200 queries) from n = 550 trials in
 // d = 151 features of which 12 have non-zero precision, as after the paper's bandwidth search.
-#include <algorithm>
-
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
 
 #include "bench_data.hpp"
 
@@ -22,8 +22,9 @@ void BM_Posterior(benchmark::State& state) {
     benchmark::DoNotOptimize(p.alpha.data());
   }
   state.counters["queries"] = static_cast<double>(m);
-  state.counters["pairs_per_s"] = benchmark::Counter(static_cast<double>(m) * static_cast<double>(n),
-                                                     benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["pairs_per_s"] =
+      benchmark::Counter(static_cast<double>(m) * static_cast<double>(n),
+                         benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Posterior)
     ->ArgNames({"m", "n", "active", "d"})

@@ -112,8 +112,7 @@ class TempFile {
 void write_file_atomic(const std::string& path, std::string_view contents) {
   if (path.empty()) throw FileError(path, "empty file name");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw FileError(path, "is a directory, not a file");
+  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a directory, not a file");
   TempFile temp(path);
   temp.write_all(contents);
   temp.set_permissions();

@@ -1,16 +1,16 @@
 #include "smoothbeta/bandwidth.hpp"
 
+#include <nlopt.h>
+
 #include <algorithm>
+#include <boost/random/mersenne_twister.hpp>
+#include <boost/random/uniform_real_distribution.hpp>
 #include <cmath>
 #include <exception>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-
-#include <boost/random/mersenne_twister.hpp>
-#include <boost/random/uniform_real_distribution.hpp>
-#include <nlopt.h>
 
 #include "loo_problem.hpp"
 
@@ -40,17 +40,28 @@ void check_vector(const VectorXd& v, Index dims, const char* name) {
 
 const char* describe(nlopt_result r) {
   switch (r) {
-    case NLOPT_SUCCESS: return "converged";
-    case NLOPT_STOPVAL_REACHED: return "loss reached the stop value";
-    case NLOPT_FTOL_REACHED: return "relative change of the loss below tolerance";
-    case NLOPT_XTOL_REACHED: return "change of the precisions below tolerance";
-    case NLOPT_MAXEVAL_REACHED: return "evaluation limit reached";
-    case NLOPT_MAXTIME_REACHED: return "time limit reached";
-    case NLOPT_ROUNDOFF_LIMITED: return "stopped by round-off (best point kept)";
-    case NLOPT_FORCED_STOP: return "stopped by an error in the loss";
-    case NLOPT_OUT_OF_MEMORY: return "out of memory";
-    case NLOPT_INVALID_ARGS: return "invalid arguments to NLopt";
-    default: return "line search failed (best point kept)";
+    case NLOPT_SUCCESS:
+      return "converged";
+    case NLOPT_STOPVAL_REACHED:
+      return "loss reached the stop value";
+    case NLOPT_FTOL_REACHED:
+      return "relative change of the loss below tolerance";
+    case NLOPT_XTOL_REACHED:
+      return "change of the precisions below tolerance";
+    case NLOPT_MAXEVAL_REACHED:
+      return "evaluation limit reached";
+    case NLOPT_MAXTIME_REACHED:
+      return "time limit reached";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "stopped by round-off (best point kept)";
+    case NLOPT_FORCED_STOP:
+      return "stopped by an error in the loss";
+    case NLOPT_OUT_OF_MEMORY:
+      return "out of memory";
+    case NLOPT_INVALID_ARGS:
+      return "invalid arguments to NLopt";
+    default:
+      return "line search failed (best point kept)";
   }
 }
 
@@ -169,10 +180,12 @@ void BandwidthOptions::validate(Index dims) const {
       if (lower_bound(k) > upper_bound(k))
         throw std::invalid_argument("BandwidthOptions: lower_bound[" + std::to_string(k) +
                                     "] > upper_bound[" + std::to_string(k) + "]");
-  if (max_evaluations < 1) throw std::invalid_argument("BandwidthOptions::max_evaluations must be >= 1");
+  if (max_evaluations < 1)
+    throw std::invalid_argument("BandwidthOptions::max_evaluations must be >= 1");
   if (!(relative_tolerance >= 0.0))
     throw std::invalid_argument("BandwidthOptions::relative_tolerance must be >= 0");
-  if (!(max_seconds >= 0.0)) throw std::invalid_argument("BandwidthOptions::max_seconds must be >= 0");
+  if (!(max_seconds >= 0.0))
+    throw std::invalid_argument("BandwidthOptions::max_seconds must be >= 0");
   if (restarts < 0) throw std::invalid_argument("BandwidthOptions::restarts must be >= 0");
 }
 
@@ -190,8 +203,8 @@ BandwidthSummary learn(const SmoothedDirichlet& engine, bool binary,
     if (spread(k) > 0.0) free.push_back(k);
   const double d_eff = std::max<double>(1.0, static_cast<double>(free.size()));
 
-  VectorXd lower = options.lower_bound.size() > 0 ? problem.to_standard(options.lower_bound)
-                                                  : VectorXd::Zero(d);
+  VectorXd lower =
+      options.lower_bound.size() > 0 ? problem.to_standard(options.lower_bound) : VectorXd::Zero(d);
   VectorXd upper = options.upper_bound.size() > 0 ? problem.to_standard(options.upper_bound)
                                                   : VectorXd::Constant(d, kDefaultUpper);
   // Default start: the mean squared standardised distance between two trials is 2 per feature,
@@ -201,9 +214,8 @@ BandwidthSummary learn(const SmoothedDirichlet& engine, bool binary,
   // has dropped a relevant feature).
   VectorXd base = VectorXd::Zero(d);
   for (Index k : free) base(k) = kStartScale / d_eff;
-  const VectorXd first = options.initial_precision.size() > 0
-                             ? problem.to_standard(options.initial_precision)
-                             : base;
+  const VectorXd first =
+      options.initial_precision.size() > 0 ? problem.to_standard(options.initial_precision) : base;
 
   BandwidthSummary summary;
   summary.loss_kind = options.loss;
@@ -247,7 +259,8 @@ std::string BandwidthSummary::brief_report() const {
   out << to_string(loss_kind) << " loss " << std::setprecision(6) << loss << " (start "
       << initial_loss << ") after " << iterations
       << (iterations == 1 ? " evaluation" : " evaluations");
-  if (start_losses.size() > 1) out << " (" << evaluations << " over " << start_losses.size() << " starts)";
+  if (start_losses.size() > 1)
+    out << " (" << evaluations << " over " << start_losses.size() << " starts)";
   out << ": " << termination << "; " << active.size() << " of " << precision.size()
       << " features active";
   return out.str();

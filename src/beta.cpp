@@ -11,21 +11,20 @@
 #include "smoothbeta/beta.hpp"
 
 #include <algorithm>
-#include <charconv>
-#include <exception>
-#include <cmath>
-#include <limits>
-#include <random>
-#include <stdexcept>
-#include <string>
-#include <utility>
-
 #include <boost/math/policies/policy.hpp>
 #include <boost/math/special_functions/beta.hpp>
 #include <boost/math/special_functions/digamma.hpp>
 #include <boost/math/special_functions/gamma.hpp>
 #include <boost/random/gamma_distribution.hpp>
 #include <boost/random/uniform_01.hpp>
+#include <charconv>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace smoothbeta {
 namespace {
@@ -283,9 +282,8 @@ Interval BetaDist::credible_interval(double level) const {
   const Interval interval{
       checked_inverse(where, alpha_, beta_,
                       [&] { return boost::math::ibeta_inv(alpha_, beta_, tail, QuietPolicy()); }),
-      checked_inverse(where, alpha_, beta_, [&] {
-        return boost::math::ibetac_inv(alpha_, beta_, tail, QuietPolicy());
-      })};
+      checked_inverse(where, alpha_, beta_,
+                      [&] { return boost::math::ibetac_inv(alpha_, beta_, tail, QuietPolicy()); })};
   if (interval.lower > interval.upper)
     fail(where, "interval not computable for Be(" + show(alpha_) + ", " + show(beta_) +
                     "): the parameters are too large");

@@ -87,13 +87,11 @@ std::vector<std::string> split_fields(const std::string& path, const Line& line)
       }
       while (pos < text.size() && kSpaces.find(text[pos]) != std::string_view::npos) ++pos;
       if (pos < text.size() && text[pos] != ',')
-        throw FileError(path, "unexpected text after a closing double quote", line.number,
-                        column);
+        throw FileError(path, "unexpected text after a closing double quote", line.number, column);
     } else {
       const auto comma = text.find(',', pos);
-      field = std::string(trim(text.substr(pos, comma == std::string_view::npos
-                                                      ? std::string_view::npos
-                                                      : comma - pos)));
+      field = std::string(trim(text.substr(
+          pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos)));
       pos = comma == std::string_view::npos ? text.size() : comma;
     }
     fields.push_back(std::move(field));
@@ -135,8 +133,8 @@ std::vector<std::string> read_header(const std::string& path, const Line& line) 
     if (name.empty())
       throw FileError(path, "empty column name in the header row", line.number, c + 1);
     if (!seen.insert(name).second)
-      throw FileError(path, "duplicate column name '" + name + "' in the header row",
-                      line.number, c + 1);
+      throw FileError(path, "duplicate column name '" + name + "' in the header row", line.number,
+                      c + 1);
   }
   return header;
 }
@@ -148,8 +146,7 @@ void read_row(const std::string& path, const Line& line, const std::vector<std::
   if (fields.size() != header.size())
     throw FileError(path,
                     "expected " + std::to_string(header.size()) +
-                        " fields (as many as header names), found " +
-                        std::to_string(fields.size()),
+                        " fields (as many as header names), found " + std::to_string(fields.size()),
                     line.number);
   for (std::size_t c = 0; c < fields.size(); ++c) {
     const std::string where = "column '" + header[c] + "': ";

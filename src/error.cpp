@@ -7,8 +7,8 @@ namespace {
 
 // The compiler-style prefix "path:line:column: " lets editors and terminals jump to the spot,
 // and makes what() printable as it is. Parts that are unknown (0) are left out.
-std::string located_message(const std::string& path, const std::string& message,
-                            std::size_t line, std::size_t column) {
+std::string located_message(const std::string& path, const std::string& message, std::size_t line,
+                            std::size_t column) {
   std::string out = path;
   if (line > 0) {
     out += ':' + std::to_string(line);

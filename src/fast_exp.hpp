@@ -37,9 +37,9 @@ inline void store8(double* p, Vec8 v) { std::memcpy(p, &v, sizeof v); }
 // exp(x) for x <= 0 (Real = double with Int = int64_t, or Vec8 with Vec8i).
 // exp(x) = 2^n exp(r), n = round(x / ln 2), |r| <= ln(2)/2, with ln 2 split in two parts so
 // that r is exact; exp(r) from a polynomial of degree 11 whose own error, 4e-18 relative, is
-// far below double rounding; n is rounded by adding 1.5 * 2^52, which leaves it in the low mantissa bits, where
-// it is moved into an exponent field. Within a few ulp of exp. Below x = -708 the true value
-// is under 3.3e-308 and the result is exactly 0: a kernel that small cannot change a
+// far below double rounding; n is rounded by adding 1.5 * 2^52, which leaves it in the low mantissa
+// bits, where it is moved into an exponent field. Within a few ulp of exp. Below x = -708 the true
+// value is under 3.3e-308 and the result is exactly 0: a kernel that small cannot change a
 // posterior whose prior is representable.
 template <class Real, class Int>
 inline Real exp_nonpositive(Real x) {

@@ -14,8 +14,7 @@ namespace smoothbeta {
 void validate_precision(const VectorXd& precision, Index dims) {
   if (precision.size() != dims) {
     std::ostringstream msg;
-    msg << "precision: expected " << dims << " values (one per feature), got "
-        << precision.size();
+    msg << "precision: expected " << dims << " values (one per feature), got " << precision.size();
     throw std::invalid_argument(msg.str());
   }
   for (Index k = 0; k < dims; ++k) {

@@ -17,8 +17,8 @@ struct ScaledTrials {
   // Projects rows [first, first + count) of `points` into zq (count x active) and fills
   // half_norm_q = |zq_r|^2 / 2. Returns the first row index with a non-finite value in an active
   // feature, or -1 if all are finite.
-  Index project(const Eigen::Ref<const RowMatrix>& points, Index first, Index count,
-                RowMatrix& zq, VectorXd& half_norm_q) const;
+  Index project(const Eigen::Ref<const RowMatrix>& points, Index first, Index count, RowMatrix& zq,
+                VectorXd& half_norm_q) const;
 
   std::vector<Index> active;
   VectorXd scale;      // sqrt(w_k) of the active features
@@ -26,8 +26,6 @@ struct ScaledTrials {
   RowMatrix z;         // n x active
   VectorXd half_norm;  // |z_i|^2 / 2
 };
-
-
 
 // k(r, c) = K(query r, trial first + c) for the projected queries zq and trials
 // [first, first + count); k is resized to zq.rows() x count.

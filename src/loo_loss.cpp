@@ -1,12 +1,11 @@
 #include "smoothbeta/loo_loss.hpp"
 
 #include <algorithm>
+#include <boost/math/special_functions/digamma.hpp>
+#include <boost/math/special_functions/gamma.hpp>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-
-#include <boost/math/special_functions/digamma.hpp>
-#include <boost/math/special_functions/gamma.hpp>
 
 #include "kernel_internal.hpp"
 #include "loo_problem.hpp"
@@ -15,8 +14,10 @@ namespace smoothbeta {
 
 const char* to_string(Loss loss) noexcept {
   switch (loss) {
-    case Loss::kLeastSquares: return "least-squares";
-    case Loss::kPseudoLikelihood: return "pseudo-likelihood";
+    case Loss::kLeastSquares:
+      return "least-squares";
+    case Loss::kPseudoLikelihood:
+      return "pseudo-likelihood";
   }
   return "unknown";
 }
@@ -41,7 +42,7 @@ constexpr Index kWave = 32;
 
 struct LooProblem::TileResult {
   double value = 0.0;
-  VectorXd gradient;  // -2 x the tile's part of sum_ij c_ij (x_ik - x_jk)^2 without column terms
+  VectorXd gradient;    // -2 x the tile's part of sum_ij c_ij (x_ik - x_jk)^2 without column terms
   VectorXd column_sum;  // sum over the tile's rows i of c_ij, for every j
 };
 
@@ -111,7 +112,8 @@ double LooProblem::row_loss(Index i, const double* a, double* partial) const {
   // Boost's lgamma, not std::lgamma: glibc's writes the global signgam, a data race when rows
   // are evaluated on several threads.
   using boost::math::digamma;
-  double log_p = log_coefficient_(i) + boost::math::lgamma(total_a) - boost::math::lgamma(total_a + total_y);
+  double log_p =
+      log_coefficient_(i) + boost::math::lgamma(total_a) - boost::math::lgamma(total_a + total_y);
   const double common = digamma(total_a) - digamma(total_a + total_y);
   for (Index j = 0; j < classes; ++j) {
     log_p += boost::math::lgamma(a[j] + y[j]) - boost::math::lgamma(a[j]);
@@ -132,7 +134,8 @@ void LooProblem::evaluate_tile(Index r0, Index rn, const ScaledTrials& st, bool 
   a.rowwise() += prior_.transpose();
   RowMatrix partial(rn, classes);
   out.value = 0.0;
-  for (Index r = 0; r < rn; ++r) out.value += row_loss(r0 + r, a.row(r).data(), partial.row(r).data());
+  for (Index r = 0; r < rn; ++r)
+    out.value += row_loss(r0 + r, a.row(r).data(), partial.row(r).data());
   if (!with_gradient) return;
 
   // dk_ij / dv_k = -1/2 (x_ik - x_jk)^2 k_ij, so d loss / dv_k = -1/2 sum_ij c_ij (x_ik - x_jk)^2

@@ -42,7 +42,7 @@ class LooProblem {
   RowMatrix xs_;      // standardised trials, n x d (0 in zero-spread columns)
   RowMatrix counts_;  // n x M
   VectorXd prior_;
-  VectorXd spread_;   // sd of each feature over the trials
+  VectorXd spread_;           // sd of each feature over the trials
   VectorXd log_coefficient_;  // per row: log of the multinomial coefficient (pseudo-likelihood)
 };
 

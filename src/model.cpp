@@ -21,8 +21,8 @@ void validate_prior(const VectorXd& prior) {
 }
 
 // Checks trial rows before anything is stored, so a bad row never half-updates a model.
-void validate_trials(const Eigen::Ref<const RowMatrix>& x, const Eigen::Ref<const RowMatrix>& counts,
-                     Index dims, Index classes) {
+void validate_trials(const Eigen::Ref<const RowMatrix>& x,
+                     const Eigen::Ref<const RowMatrix>& counts, Index dims, Index classes) {
   if (x.cols() != dims) {
     std::ostringstream msg;
     msg << "trials have " << x.cols() << " features, the model " << dims;
@@ -30,8 +30,7 @@ void validate_trials(const Eigen::Ref<const RowMatrix>& x, const Eigen::Ref<cons
   }
   if (counts.cols() != classes) {
     std::ostringstream msg;
-    msg << "counts have " << counts.cols() << " columns, the model has " << classes
-        << " classes";
+    msg << "counts have " << counts.cols() << " columns, the model has " << classes << " classes";
     throw std::invalid_argument(msg.str());
   }
   if (counts.rows() != x.rows()) {
@@ -43,8 +42,7 @@ void validate_trials(const Eigen::Ref<const RowMatrix>& x, const Eigen::Ref<cons
     for (Index k = 0; k < dims; ++k) {
       if (!std::isfinite(x(i, k))) {
         std::ostringstream msg;
-        msg << "trial row " << i << ", feature " << k << ": value " << x(i, k)
-            << " is not finite";
+        msg << "trial row " << i << ", feature " << k << ": value " << x(i, k) << " is not finite";
         throw std::invalid_argument(msg.str());
       }
     }

@@ -15,12 +15,11 @@
 #include "smoothbeta/model_file.hpp"
 
 #include <algorithm>
+#include <boost/crc.hpp>
 #include <cstring>
 #include <stdexcept>
 #include <string_view>
 #include <utility>
-
-#include <boost/crc.hpp>
 
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
@@ -244,10 +243,9 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
   try {
     VectorXd w = precision.col(0);
     VectorXd a = prior.col(0);
-    SmoothedDirichlet engine = trials == 0
-                                   ? SmoothedDirichlet(std::move(w), std::move(a))
-                                   : SmoothedDirichlet(std::move(x), std::move(counts),
-                                                       std::move(w), std::move(a));
+    SmoothedDirichlet engine = trials == 0 ? SmoothedDirichlet(std::move(w), std::move(a))
+                                           : SmoothedDirichlet(std::move(x), std::move(counts),
+                                                               std::move(w), std::move(a));
     engine.set_feature_names(std::move(names));
     return LoadedModel{kind, std::move(engine), std::move(metadata)};
   } catch (const std::invalid_argument& e) {
@@ -255,8 +253,7 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
   }
 }
 
-void save_model(const std::string& path, const SmoothedBeta& model,
-                const ModelMetadata& metadata) {
+void save_model(const std::string& path, const SmoothedBeta& model, const ModelMetadata& metadata) {
   write_file_atomic(path, serialize_model(model.engine(), ModelKind::kBeta, metadata));
 }
 
@@ -265,9 +262,7 @@ void save_model(const std::string& path, const SmoothedDirichlet& model,
   write_file_atomic(path, serialize_model(model, ModelKind::kDirichlet, metadata));
 }
 
-LoadedModel load_model(const std::string& path) {
-  return deserialize_model(read_file(path), path);
-}
+LoadedModel load_model(const std::string& path) { return deserialize_model(read_file(path), path); }
 
 SmoothedBeta load_beta_model(const std::string& path, ModelMetadata* metadata) {
   LoadedModel loaded = load_model(path);

@@ -1,5 +1,6 @@
 #include "smoothbeta/atomic_file.hpp"
 
+#include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 
@@ -8,8 +9,6 @@
 #include <fstream>
 #include <iterator>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "smoothbeta/error.hpp"
 #include "test_util.hpp"

@@ -2,11 +2,11 @@
 // 64-feature problem learns something useful.
 #include "smoothbeta/bandwidth.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 #include "test_util.hpp"
 
@@ -51,7 +51,8 @@ TEST(Bandwidth, IrrelevantFeaturesSwitchOff) {
   ASSERT_GT(relevant, 0.0) << summary.brief_report();
   for (Index k = 2; k < 10; ++k)
     EXPECT_TRUE(summary.precision(k) == 0.0 || summary.precision(k) < 1e-3 * relevant)
-        << "feature " << k << ": " << summary.precision(k) << "\n" << summary.full_report({});
+        << "feature " << k << ": " << summary.precision(k) << "\n"
+        << summary.full_report({});
   EXPECT_TRUE(full.precision() == summary.precision);
   EXPECT_EQ(summary.active.front(), 0);
   EXPECT_FALSE(summary.termination.empty());
@@ -96,7 +97,8 @@ TEST(Bandwidth, SixtyFourPixelDigits) {
   const BandwidthSummary summary = learn_precision(model);
   // The default start keeps the kernels alive in 64 dimensions: the search leaves the prior.
   EXPECT_LT(summary.initial_loss, 0.2) << summary.brief_report();
-  const Sample test{rows(test_rows, 0, d), rows(test_rows, d, 1).col(0), rows(test_rows, d + 1, 1).col(0)};
+  const Sample test{rows(test_rows, 0, d), rows(test_rows, d, 1).col(0),
+                    rows(test_rows, d + 1, 1).col(0)};
   const double model_brier = brier(model, test);
   const double prior_brier = (test.s.array() - 0.5).square().mean();  // Be(1, 1) predicts 0.5
   EXPECT_LT(model_brier, 0.3 * prior_brier) << summary.full_report(model.feature_names());
@@ -121,7 +123,8 @@ TEST(Bandwidth, PseudoLikelihoodAlsoLearns) {
   options.loss = Loss::kPseudoLikelihood;
   const BandwidthSummary summary = learn_precision(model, options);
   EXPECT_LT(summary.loss, summary.initial_loss);
-  EXPECT_NEAR(loo_loss(model, summary.precision, Loss::kPseudoLikelihood).value, summary.loss, 1e-13);
+  EXPECT_NEAR(loo_loss(model, summary.precision, Loss::kPseudoLikelihood).value, summary.loss,
+              1e-13);
   EXPECT_GT(summary.precision(0), 0.0);
 }
 

@@ -3,7 +3,12 @@
 // integral, by the Table 1 formulas written out in long double, or by limit laws.
 #include "smoothbeta/beta.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
+#include <boost/math/constants/constants.hpp>
+#include <boost/math/distributions/beta.hpp>
+#include <boost/math/special_functions/digamma.hpp>
 #include <cfloat>
 #include <cmath>
 #include <initializer_list>
@@ -12,11 +17,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <boost/math/constants/constants.hpp>
-#include <boost/math/distributions/beta.hpp>
-#include <boost/math/special_functions/digamma.hpp>
-#include <gtest/gtest.h>
 
 #include "test_util.hpp"
 

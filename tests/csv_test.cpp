@@ -1,5 +1,7 @@
 #include "smoothbeta/csv.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -7,8 +9,6 @@
 #include <limits>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "smoothbeta/error.hpp"
 #include "test_util.hpp"
@@ -59,8 +59,7 @@ TEST(ReadCsv, HeaderAndRows) {
 }
 
 TEST(ReadCsv, SpacesCrlfBlankLinesBomAndPlusSign) {
-  const CsvTable t =
-      read_csv(write_text("\xEF\xBB\xBF x , y\r\n\r\n  1 ,\t+2 \r\n   \n.5,7.\r\n"));
+  const CsvTable t = read_csv(write_text("\xEF\xBB\xBF x , y\r\n\r\n  1 ,\t+2 \r\n   \n.5,7.\r\n"));
   ASSERT_EQ(t.header, (std::vector<std::string>{"x", "y"}));
   ASSERT_EQ(t.values.rows(), 2);
   EXPECT_EQ(t.values(0, 0), 1.0);

@@ -1,12 +1,12 @@
 // Kernel (Eq. 4) and tiled kernel-weighted sums, against plain double loops.
 #include "smoothbeta/kernel.hpp"
 
+#include <gtest/gtest.h>
+#include <omp.h>
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
-#include <omp.h>
 
 #include "test_util.hpp"
 
@@ -76,8 +76,9 @@ TEST(KernelSums, AccurateFarFromTheOrigin) {
   RowMatrix q = random_matrix(20, 3, 5, 0.0, 1.0).array() + 1e6;
   const RowMatrix w = random_matrix(50, 2, 6, 0.5, 1.0);
   const VectorXd precision = VectorXd::Constant(3, 20.0);
-  EXPECT_LT(max_relative_error(kernel_weighted_sums(q, x, w, precision), brute_sums(q, x, w, precision)),
-            1e-9);
+  EXPECT_LT(
+      max_relative_error(kernel_weighted_sums(q, x, w, precision), brute_sums(q, x, w, precision)),
+      1e-9);
 }
 
 TEST(KernelSums, FarAwayTrialsContributeNothing) {

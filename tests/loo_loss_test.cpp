@@ -2,10 +2,10 @@
 // analytic gradients against central finite differences of those plain loops.
 #include "smoothbeta/loo_loss.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 #include "test_util.hpp"
 
@@ -66,7 +66,8 @@ Problem random_problem(Index n, Index d, Index classes, std::uint64_t seed) {
 }
 
 SmoothedBeta as_beta(const Problem& p) {
-  return SmoothedBeta(p.x, p.y.col(0), p.y.col(1), VectorXd::Ones(p.x.cols()), p.prior(0), p.prior(1));
+  return SmoothedBeta(p.x, p.y.col(0), p.y.col(1), VectorXd::Ones(p.x.cols()), p.prior(0),
+                      p.prior(1));
 }
 
 TEST(LooLoss, ValuesMatchPlainLoops) {
@@ -76,8 +77,12 @@ TEST(LooLoss, ValuesMatchPlainLoops) {
   VectorXd w(3);
   w << 2.0, 0.0, 7.5;
   for (Loss loss : {Loss::kLeastSquares, Loss::kPseudoLikelihood}) {
-    EXPECT_LT(relative_error(loo_loss(beta, w, loss).value, direct_loss(p.x, p.y, p.prior, w, loss, false)), 1e-12);
-    EXPECT_LT(relative_error(loo_loss(dir, w, loss).value, direct_loss(p.x, p.y, p.prior, w, loss, true)), 1e-12);
+    EXPECT_LT(relative_error(loo_loss(beta, w, loss).value,
+                             direct_loss(p.x, p.y, p.prior, w, loss, false)),
+              1e-12);
+    EXPECT_LT(
+        relative_error(loo_loss(dir, w, loss).value, direct_loss(p.x, p.y, p.prior, w, loss, true)),
+        1e-12);
   }
   const Problem q = random_problem(300, 2, 3, 2);  // more than one row tile
   const SmoothedDirichlet dir3(q.x, q.y, VectorXd::Ones(2), q.prior);
@@ -120,7 +125,8 @@ void check_gradient(const Problem& p, const VectorXd& w, Loss loss, bool dirichl
     lo(k) -= h;
     hi(k) += h;
     const double fd = (direct_loss(p.x, p.y, p.prior, hi, loss, dirichlet) -
-                       direct_loss(p.x, p.y, p.prior, lo, loss, dirichlet)) / (2 * h);
+                       direct_loss(p.x, p.y, p.prior, lo, loss, dirichlet)) /
+                      (2 * h);
     // Relative to the gradient's size, so that a tiny component is not held to 1e-5 of itself.
     EXPECT_LT(std::abs(g(k) - fd), 1e-5 * std::max(std::abs(fd), 1e-3 * g.cwiseAbs().maxCoeff()))
         << "feature " << k << " analytic " << g(k) << " finite difference " << fd << " loss "

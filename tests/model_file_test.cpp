@@ -1,5 +1,8 @@
 #include "smoothbeta/model_file.hpp"
 
+#include <gtest/gtest.h>
+
+#include <boost/crc.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -8,9 +11,6 @@
 #include <limits>
 #include <random>
 #include <string>
-
-#include <boost/crc.hpp>
-#include <gtest/gtest.h>
 
 #include "smoothbeta/error.hpp"
 #include "test_util.hpp"
@@ -172,8 +172,8 @@ TEST(ModelFile, EveryTruncationIsRejected) {
     const std::string what = error_of(bytes.substr(0, size));
     ASSERT_EQ(what.rfind("model.sbm: ", 0), 0u) << "size " << size << ": " << what;
     if (size >= 24) {
-      EXPECT_NE(what.find("truncated (expected " + std::to_string(bytes.size()) +
-                          " bytes, found " + std::to_string(size) + ")"),
+      EXPECT_NE(what.find("truncated (expected " + std::to_string(bytes.size()) + " bytes, found " +
+                          std::to_string(size) + ")"),
                 std::string::npos)
           << what;
     }
@@ -215,7 +215,8 @@ TEST(ModelFile, NewerVersionSaysSo) {
   std::string bytes = serialize_model(beta_model(4).engine(), ModelKind::kBeta, {});
   put_le(bytes, kVersionAt, 2, 4);
   reseal(bytes);
-  expect_rejected(bytes, "written by a newer smoothbeta (format version 2, this build reads up to 1)");
+  expect_rejected(bytes,
+                  "written by a newer smoothbeta (format version 2, this build reads up to 1)");
   put_le(bytes, kVersionAt, 0, 4);
   reseal(bytes);
   expect_rejected(bytes, "format version 0");

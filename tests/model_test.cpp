@@ -2,13 +2,13 @@
 // against the numbers of the R package BKP (tests/peers/bkp).
 #include "smoothbeta/model.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 #include "test_util.hpp"
 
@@ -51,7 +51,8 @@ TEST(SmoothedBeta, PosteriorIsEq7) {
   const RowMatrix q = random_matrix(15, 3, 2, -0.2, 1.2);
   const BetaPosterior p = model.posterior(q);
   for (Index r = 0; r < q.rows(); ++r) {
-    const auto [a, b] = direct_posterior(data.x, data.s, data.u, data.w, 1.5, 0.7, q.row(r).transpose());
+    const auto [a, b] =
+        direct_posterior(data.x, data.s, data.u, data.w, 1.5, 0.7, q.row(r).transpose());
     EXPECT_NEAR(p.alpha(r), a, 1e-12 * a);
     EXPECT_NEAR(p.beta(r), b, 1e-12 * b);
     EXPECT_NEAR(p.mean()(r), a / (a + b), 1e-13);
@@ -63,7 +64,10 @@ TEST(SmoothedBeta, MeanIsKernelRegressionForSingleTrials) {
   // Eq. 8: with one trial per point the mean is a kernel regression of the outcomes.
   const RowMatrix x = random_matrix(25, 2, 3);
   VectorXd s(25), u(25);
-  for (Index i = 0; i < 25; ++i) { s(i) = i % 3 == 0; u(i) = 1.0 - s(i); }
+  for (Index i = 0; i < 25; ++i) {
+    s(i) = i % 3 == 0;
+    u(i) = 1.0 - s(i);
+  }
   const VectorXd w = VectorXd::Constant(2, 30.0);
   const SmoothedBeta model(x, s, u, w, 1.0, 1.0);
   VectorXd q(2);
@@ -145,7 +149,8 @@ TEST(SmoothedDirichlet, MatchesEq9) {
     for (Index j = 0; j < 3; ++j) {
       double a = prior(j);
       for (Index i = 0; i < 30; ++i)
-        a += std::exp(-0.5 * (w.array() * (q.row(r) - x.row(i)).array().square().transpose()).sum()) *
+        a += std::exp(-0.5 *
+                      (w.array() * (q.row(r) - x.row(i)).array().square().transpose()).sum()) *
              counts(i, j);
       EXPECT_NEAR(p(r, j), a, 1e-12 * a);
     }

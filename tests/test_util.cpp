@@ -4,15 +4,14 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 namespace smoothbeta::testing {
 
-RowMatrix random_matrix(Eigen::Index n, Eigen::Index d, std::uint64_t seed, double lo,
-                        double hi) {
+RowMatrix random_matrix(Eigen::Index n, Eigen::Index d, std::uint64_t seed, double lo, double hi) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uniform(lo, hi);
   RowMatrix m(n, d);
@@ -23,8 +22,7 @@ RowMatrix random_matrix(Eigen::Index n, Eigen::Index d, std::uint64_t seed, doub
 
 double relative_error(double a, double b) {
   if (a == b) return 0.0;
-  const double scale =
-      std::max({std::abs(a), std::abs(b), std::numeric_limits<double>::min()});
+  const double scale = std::max({std::abs(a), std::abs(b), std::numeric_limits<double>::min()});
   return std::abs(a - b) / scale;
 }
 
@@ -59,7 +57,8 @@ Table read_table(const std::string& path) {
     if (line.empty()) continue;
     std::stringstream ls(line);
     std::size_t fields = 0;
-    for (std::string field; std::getline(ls, field, ','); ++fields) flat.push_back(std::stod(field));
+    for (std::string field; std::getline(ls, field, ','); ++fields)
+      flat.push_back(std::stod(field));
     if (fields != t.header.size()) throw std::runtime_error("ragged row in " + path);
     ++rows;
   }

@@ -2,12 +2,11 @@
 // under test, so a test that uses them still compares against an independent computation.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace smoothbeta::testing {
 

@@ -3,11 +3,10 @@
 // best precision is the bound 0 is switched off exactly (w_k = 0), not left at a tiny value.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "smoothbeta/loo_loss.hpp"
 #include "smoothbeta/model.hpp"
@@ -25,9 +24,9 @@ struct BandwidthOptions {
   // Bounds in feature units (empty: lower 0, upper 1e6 / spread_k^2). lower >= 0.
   VectorXd lower_bound;
   VectorXd upper_bound;
-  int max_evaluations = 500;          // loss+gradient evaluations per start
-  double relative_tolerance = 1e-9;   // stop when the loss changes by less than this, relatively
-  double max_seconds = 0.0;           // wall-clock limit per start; 0 = none
+  int max_evaluations = 500;         // loss+gradient evaluations per start
+  double relative_tolerance = 1e-9;  // stop when the loss changes by less than this, relatively
+  double max_seconds = 0.0;          // wall-clock limit per start; 0 = none
   // Extra starts after the first, drawn log-uniformly around the default start within a factor
   // of 100 either way, from `seed`. The best start wins.
   int restarts = 0;
@@ -37,13 +36,13 @@ struct BandwidthOptions {
 };
 
 struct BandwidthSummary {
-  VectorXd precision;        // the result, in feature units
-  double loss = 0.0;         // loss at `precision`
-  double initial_loss = 0.0; // loss at the first start
-  int evaluations = 0;       // loss+gradient evaluations, over all starts
-  int iterations = 0;        // evaluations of the winning start
-  std::string termination;   // why the winning start's search stopped
-  std::vector<Index> active; // features with precision > 0
+  VectorXd precision;                // the result, in feature units
+  double loss = 0.0;                 // loss at `precision`
+  double initial_loss = 0.0;         // loss at the first start
+  int evaluations = 0;               // loss+gradient evaluations, over all starts
+  int iterations = 0;                // evaluations of the winning start
+  std::string termination;           // why the winning start's search stopped
+  std::vector<Index> active;         // features with precision > 0
   std::vector<double> start_losses;  // final loss of every start, in order
   Loss loss_kind = Loss::kLeastSquares;
 

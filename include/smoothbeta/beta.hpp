@@ -2,10 +2,9 @@
 // every query point, and the statistics the active-learning criteria are computed from.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace smoothbeta {
 

@@ -6,9 +6,8 @@
 // what makes prediction fast once the bandwidth search has switched most features off.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace smoothbeta {
 

@@ -9,9 +9,8 @@
 //   probability of trial i's own counts, averaged over i.
 #pragma once
 
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 #include "smoothbeta/kernel.hpp"
 #include "smoothbeta/model.hpp"

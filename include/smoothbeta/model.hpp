@@ -10,10 +10,9 @@
 // appending a row: a model built by add() equals one built from all trials at once.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "smoothbeta/beta.hpp"
 #include "smoothbeta/kernel.hpp"
@@ -102,9 +101,7 @@ class SmoothedBeta {
   VectorXd failures() const { return engine_.counts().col(1); }
   const VectorXd& precision() const noexcept { return engine_.precision(); }
   void set_precision(VectorXd precision) { engine_.set_precision(std::move(precision)); }
-  const std::vector<std::string>& feature_names() const noexcept {
-    return engine_.feature_names();
-  }
+  const std::vector<std::string>& feature_names() const noexcept { return engine_.feature_names(); }
   void set_feature_names(std::vector<std::string> names) {
     engine_.set_feature_names(std::move(names));
   }
