@@ -178,7 +178,7 @@ void fused_sums(const LaneLayout& lay, Index t_begin, Index t_end, const double*
 // chunking and the vector width, and the lanes are added up in a fixed order at the end, so
 // the result is the same on every machine and for every thread count.
 void tile_sums(const LaneLayout& lay, const RowMatrix& zq, const VectorXd& hq, Index count,
-               std::vector<Vec8>& acc, double* out) {
+               std::vector<Vec8>& acc, const OutputColumns& out, Index first) {
   const Index cols = lay.cols, per_query = 2 * cols;
   acc.assign(static_cast<std::size_t>(count * per_query), Vec8{});
   for (Index c0 = 0; c0 < lay.padded; c0 += kTrialChunk) {
@@ -196,17 +196,21 @@ void tile_sums(const LaneLayout& lay, const RowMatrix& zq, const VectorXd& hq, I
       double sum = 0.0;
       for (int l = 0; l < kVecWidth; ++l) sum += a[0][l];
       for (int l = 0; l < kVecWidth; ++l) sum += a[1][l];
-      out[r * cols + j] = sum;
+      const Index row = first + r;
+      out.column[static_cast<std::size_t>(j)][row * out.stride] =
+          out.offset.empty() ? sum : out.offset[static_cast<std::size_t>(j)] + sum;
     }
 }
 
 }  // namespace
 }  // namespace internal
 
-RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
-                               const Eigen::Ref<const RowMatrix>& trials,
-                               const Eigen::Ref<const RowMatrix>& weights,
-                               const VectorXd& precision, const KernelSumOptions& options) {
+namespace internal {
+
+void weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
+                   const Eigen::Ref<const RowMatrix>& trials,
+                   const Eigen::Ref<const RowMatrix>& weights, const VectorXd& precision,
+                   const KernelSumOptions& options, const OutputColumns& out) {
   options.validate();
   const Index d = trials.cols();
   if (queries.cols() != d) {
@@ -221,11 +225,17 @@ RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
   const Index m = queries.rows();
   const Index n = trials.rows();
   const Index cols = weights.cols();
-  RowMatrix out = RowMatrix::Zero(m, cols);
-  if (m == 0 || n == 0) return out;
+  if (m == 0) return;
+  if (n == 0) {  // no trials: every sum is 0 (the posterior is the prior)
+    for (Index j = 0; j < cols; ++j) {
+      const double value = out.offset.empty() ? 0.0 : out.offset[static_cast<std::size_t>(j)];
+      for (Index r = 0; r < m; ++r) out.column[static_cast<std::size_t>(j)][r * out.stride] = value;
+    }
+    return;
+  }
 
-  const internal::ScaledTrials st(trials, precision);
-  const internal::LaneLayout layout(st, weights);
+  const ScaledTrials st(trials, precision);
+  const LaneLayout layout(st, weights);
   const Index qt = options.query_tile;
   const Index tiles = (m + qt - 1) / qt;
   Index first_bad = std::numeric_limits<Index>::max();
@@ -236,7 +246,7 @@ RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
   {
     RowMatrix zq;
     VectorXd hq;
-    std::vector<internal::Vec8> acc;
+    std::vector<Vec8> acc;
 #pragma omp for schedule(static) reduction(min : first_bad)
     for (Index t = 0; t < tiles; ++t) {
       const Index q0 = t * qt;
@@ -246,7 +256,7 @@ RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
         first_bad = std::min(first_bad, bad);
         continue;
       }
-      internal::tile_sums(layout, zq, hq, qn, acc, out.row(q0).data());
+      tile_sums(layout, zq, hq, qn, acc, out, q0);
     }
   }
   if (first_bad != std::numeric_limits<Index>::max()) {
@@ -254,6 +264,20 @@ RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
     msg << "query row " << first_bad << " has a NaN or infinite value in a feature the kernel uses";
     throw std::invalid_argument(msg.str());
   }
+}
+
+}  // namespace internal
+
+RowMatrix kernel_weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
+                               const Eigen::Ref<const RowMatrix>& trials,
+                               const Eigen::Ref<const RowMatrix>& weights,
+                               const VectorXd& precision, const KernelSumOptions& options) {
+  // Not zero-filled: every entry is written.
+  RowMatrix out(queries.rows(), weights.cols());
+  internal::OutputColumns columns;
+  for (Index j = 0; j < out.cols(); ++j) columns.column.push_back(out.data() + j);
+  columns.stride = out.cols();
+  internal::weighted_sums(queries, trials, weights, precision, options, columns);
   return out;
 }
 

@@ -33,4 +33,19 @@ void kernel_block(const Eigen::Ref<const RowMatrix>& zq,
                   const Eigen::Ref<const VectorXd>& half_norm_q, const ScaledTrials& st,
                   Index first, Index count, RowMatrix& k);
 
+// Where weighted_sums writes: the value of query r, column j goes to column[j][r * stride],
+// plus offset[j] if offsets are given (the prior, so that a posterior needs no second pass).
+struct OutputColumns {
+  std::vector<double*> column;
+  Index stride = 1;
+  std::vector<double> offset;
+};
+
+// kernel_weighted_sums (kernel.hpp) into caller-provided storage: a posterior is written
+// straight into the arrays it is returned in, without a temporary m x M matrix.
+void weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
+                   const Eigen::Ref<const RowMatrix>& trials,
+                   const Eigen::Ref<const RowMatrix>& weights, const VectorXd& precision,
+                   const KernelSumOptions& options, const OutputColumns& out);
+
 }  // namespace smoothbeta::internal

@@ -1,5 +1,7 @@
 #include "smoothbeta/model.hpp"
 
+#include "kernel_internal.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -121,8 +123,14 @@ void SmoothedDirichlet::add(const Eigen::Ref<const RowMatrix>& x,
 RowMatrix SmoothedDirichlet::posterior(const Eigen::Ref<const RowMatrix>& queries,
                                        const KernelSumOptions& options) const {
   // Eq. 7 / Eq. 9: prior plus the kernel-weighted counts of every trial.
-  RowMatrix out = kernel_weighted_sums(queries, trials(), counts(), precision_, options);
-  out.rowwise() += prior_.transpose();
+  RowMatrix out(queries.rows(), classes());
+  internal::OutputColumns columns;
+  for (Index j = 0; j < classes(); ++j) {
+    columns.column.push_back(out.data() + j);
+    columns.offset.push_back(prior_(j));
+  }
+  columns.stride = classes();
+  internal::weighted_sums(queries, trials(), counts(), precision_, options, columns);
   return out;
 }
 
@@ -172,8 +180,14 @@ void SmoothedBeta::add(const Eigen::Ref<const RowMatrix>& x, const VectorXd& suc
 
 BetaPosterior SmoothedBeta::posterior(const Eigen::Ref<const RowMatrix>& queries,
                                       const KernelSumOptions& options) const {
-  const RowMatrix ab = engine_.posterior(queries, options);
-  return BetaPosterior{ab.col(0), ab.col(1)};
+  // Written straight into alpha and beta (Eq. 7), without a temporary m x 2 matrix.
+  BetaPosterior p{VectorXd(queries.rows()), VectorXd(queries.rows())};
+  internal::OutputColumns columns;
+  columns.column = {p.alpha.data(), p.beta.data()};
+  columns.offset = {alpha0(), beta0()};
+  internal::weighted_sums(queries, engine_.trials(), engine_.counts(), precision(), options,
+                          columns);
+  return p;
 }
 
 BetaDist SmoothedBeta::posterior_at(const Eigen::Ref<const VectorXd>& x) const {
