@@ -13,6 +13,7 @@ packages=(
   nlohmann-json3-dev     # JSON output of `smoothbeta info`
   libgtest-dev libgmock-dev  # GoogleTest
   libbenchmark-dev       # Google Benchmark (`make bench`)
+  python3                # /usr/bin/python3: tests/cli_test.sh checks JSON and recomputes Eq. 7
 )
 
 missing=()
