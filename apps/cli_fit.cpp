@@ -110,11 +110,9 @@ void print_given_precision(const SmoothedBeta& model, const ModelMetadata& metad
     std::cout << "; leave-one-out " << metadata.loss_name << " loss " << metadata.loss;
   else
     std::cout << "; no leave-one-out loss (it needs at least 2 trials)";
-  const std::vector<Index> active = active_features(model.precision());
-  std::cout << "; " << active.size() << " of " << model.dims() << " features active\n";
-  for (const Index k : active)
-    std::cout << "  " << model.feature_names()[static_cast<std::size_t>(k)] << "  precision "
-              << model.precision()(k) << "\n";
+  std::cout << "; " << active_features(model.precision()).size() << " of " << model.dims()
+            << " features active\n"
+            << active_precision_report(model.precision(), model.feature_names());
 }
 
 }  // namespace

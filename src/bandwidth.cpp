@@ -267,9 +267,13 @@ std::string BandwidthSummary::brief_report() const {
 }
 
 std::string BandwidthSummary::full_report(const std::vector<std::string>& feature_names) const {
+  return brief_report() + "\n" + active_precision_report(precision, feature_names);
+}
+
+std::string active_precision_report(const VectorXd& precision,
+                                    const std::vector<std::string>& feature_names) {
   std::ostringstream out;
-  out << brief_report() << "\n";
-  for (Index k : active) {
+  for (Index k : active_features(precision)) {
     const std::string name = static_cast<std::size_t>(k) < feature_names.size()
                                  ? feature_names[static_cast<std::size_t>(k)]
                                  : "x" + std::to_string(k);

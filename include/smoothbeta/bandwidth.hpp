@@ -51,6 +51,11 @@ struct BandwidthSummary {
   std::string full_report(const std::vector<std::string>& feature_names) const;
 };
 
+// One line per feature with non-zero precision: its name (x<k> where names are missing) and
+// its precision, to 6 significant digits.
+std::string active_precision_report(const VectorXd& precision,
+                                    const std::vector<std::string>& feature_names);
+
 // Finds the precisions and sets them on the model. Needs at least 2 trials.
 BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& options = {});
 BandwidthSummary learn_precision(SmoothedDirichlet& model, const BandwidthOptions& options = {});
