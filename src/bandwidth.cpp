@@ -11,6 +11,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "loo_problem.hpp"
 
@@ -67,9 +68,12 @@ const char* describe(nlopt_result r) {
 
 // One bound-constrained L-BFGS search over the free (non-constant) features.
 struct Search {
+  Search(const internal::LooProblem& p, const std::vector<Index>& f, VectorXd start)
+      : problem(p), free(f), full(std::move(start)) {}
+
   const internal::LooProblem& problem;
   const std::vector<Index>& free;
-  VectorXd full;  // scratch: all d standardised precisions
+  VectorXd full;  // all d standardised precisions; the fixed ones keep their start value
   VectorXd gradient;
   int evaluations = 0;
   double best_value = std::numeric_limits<double>::infinity();
@@ -111,8 +115,7 @@ StartResult run_start(const internal::LooProblem& problem, const std::vector<Ind
                       VectorXd start, const VectorXd& lower, const VectorXd& upper,
                       const BandwidthOptions& options) {
   const unsigned nfree = static_cast<unsigned>(free.size());
-  Search search{problem, free, start, VectorXd(problem.dims()), 0, 0.0, {}, nullptr};
-  search.best_value = std::numeric_limits<double>::infinity();
+  Search search{problem, free, start};
   StartResult result{start, 0.0, 0, ""};
   if (nfree == 0) {
     result.value = problem.evaluate(start, nullptr);

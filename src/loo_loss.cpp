@@ -32,7 +32,11 @@ Loss parse_loss(const std::string& name) {
 namespace internal {
 namespace {
 
-constexpr Index kRowTile = 128;
+// Rows per tile: up to 128, fewer for large n, so that the tile's kernel rows (rows x n doubles,
+// a few such arrays per thread) stay near 2^21 entries. Depends on n only, never on threads.
+Index row_tile(Index n) {
+  return std::clamp<Index>((Index{1} << 21) / std::max<Index>(n, 1), 8, 128);
+}
 // Row tiles are processed in waves of this many; each tile's partial sums are added in tile
 // order, so the result does not depend on the number of threads, and the partial column sums
 // held at once stay at kWave x n whatever n is.
@@ -154,7 +158,8 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient) const {
   const Index n = size();
   const Index d = dims();
   const ScaledTrials st(xs_, v);
-  const Index tiles = (n + kRowTile - 1) / kRowTile;
+  const Index rows = row_tile(n);
+  const Index tiles = (n + rows - 1) / rows;
   const bool with_gradient = gradient != nullptr;
 
   double value = 0.0;
@@ -165,8 +170,8 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient) const {
     const Index wn = std::min(kWave, tiles - w0);
 #pragma omp parallel for schedule(static)
     for (Index t = 0; t < wn; ++t) {
-      const Index r0 = (w0 + t) * kRowTile;
-      evaluate_tile(r0, std::min(kRowTile, n - r0), st, with_gradient,
+      const Index r0 = (w0 + t) * rows;
+      evaluate_tile(r0, std::min(rows, n - r0), st, with_gradient,
                     results[static_cast<std::size_t>(t)]);
     }
     for (Index t = 0; t < wn; ++t) {
