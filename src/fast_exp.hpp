@@ -9,6 +9,10 @@
 #include <cstdint>
 #include <cstring>
 
+#ifdef __AVX512F__
+#include <immintrin.h>
+#endif
+
 // Passing 64-byte vectors by value between inlined helpers changes no ABI that anybody sees.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
@@ -37,10 +41,12 @@ inline void store8(double* p, Vec8 v) { std::memcpy(p, &v, sizeof v); }
 // exp(x) for x <= 0 (Real = double with Int = int64_t, or Vec8 with Vec8i).
 // exp(x) = 2^n exp(r), n = round(x / ln 2), |r| <= ln(2)/2, with ln 2 split in two parts so
 // that r is exact; exp(r) from a polynomial of degree 11 whose own error, 4e-18 relative, is
-// far below double rounding; n is rounded by adding 1.5 * 2^52, which leaves it in the low mantissa
-// bits, where it is moved into an exponent field. Within a few ulp of exp. Below x = -708 the true
-// value is under 3.3e-308 and the result is exactly 0: a kernel that small cannot change a
-// posterior whose prior is representable.
+// far below double rounding; n is rounded by adding 1.5 * 2^52, which leaves it in the low
+// mantissa bits, where it is moved into an exponent field (or, with AVX-512, applied by
+// vscalefpd, which gives the same exact product in one instruction). Within a few ulp of exp.
+// Below x = -708 the true value is under 3.3e-308 and the result is exactly 0: a kernel that
+// small cannot change a posterior whose prior is representable. What is computed for such x
+// (possibly garbage, since 2^n is then out of range) is discarded by that last selection.
 template <class Real, class Int>
 inline Real exp_nonpositive(Real x) {
   constexpr double kLog2e = 1.4426950408889634;
@@ -48,8 +54,6 @@ inline Real exp_nonpositive(Real x) {
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kShift = 6755399441055744.0;
   const Real lowest = Real{} - 708.0;
-  const Real in = x;
-  x = x < lowest ? lowest : x;
   const Real shifted = x * kLog2e + kShift;
   const Real n = shifted - kShift;
   const Real r = (x - n * kLn2Hi) - n * kLn2Lo;
@@ -66,10 +70,15 @@ inline Real exp_nonpositive(Real x) {
   p = p * r + 0.5000000000000019;
   p = p * r + 1.0;
   p = p * r + 1.0;
+#ifdef __AVX512F__
+  if constexpr (sizeof(Real) == 64) {
+    return _mm512_maskz_scalef_pd(_mm512_cmp_pd_mask(x, lowest, _CMP_GE_OQ), p, n);
+  }
+#endif
   const Int exponent = bit_cast<Int>(shifted) - bit_cast<std::int64_t>(kShift) + 1023;
   const Real value = p * bit_cast<Real>(Int(exponent << 52));
   const Real zero{};
-  return in < lowest ? zero : value;
+  return x < lowest ? zero : value;
 }
 
 inline double exp_nonpositive(double x) { return exp_nonpositive<double, std::int64_t>(x); }

@@ -109,7 +109,7 @@ constexpr int kQueryBlock = 2;
 // Trials per chunk: 128 trials of 12 active features, their weights and norms take 15 KB.
 constexpr Index kTrialChunk = 128;
 
-// The trials, their |z|^2/2 and the weights transposed to one contiguous row per feature (per
+// The trials, minus their |z|^2/2 and the weights transposed to one contiguous row per feature (per
 // weight column), padded with zero-weight trials to a multiple of kStep, so that the fused
 // loop below reads each in unit stride and needs no remainder loop.
 struct LaneLayout {
@@ -119,16 +119,16 @@ struct LaneLayout {
         active(st.z.cols()),
         cols(weights.cols()),
         zt(static_cast<std::size_t>(active * padded), 0.0),
-        hx(static_cast<std::size_t>(padded), 0.0),
+        neg_hx(static_cast<std::size_t>(padded), 0.0),
         w(static_cast<std::size_t>(cols * padded), 0.0) {
     for (Index i = 0; i < n; ++i) {
       for (Index k = 0; k < active; ++k) zt[static_cast<std::size_t>(k * padded + i)] = st.z(i, k);
       for (Index j = 0; j < cols; ++j) w[static_cast<std::size_t>(j * padded + i)] = weights(i, j);
-      hx[static_cast<std::size_t>(i)] = st.half_norm(i);
+      neg_hx[static_cast<std::size_t>(i)] = -st.half_norm(i);
     }
   }
   Index n, padded, active, cols;
-  std::vector<double> zt, hx, w;
+  std::vector<double> zt, neg_hx, w;
 };
 
 // Adds K(query q, trial i) w_ij for trials [t_begin, t_end) to the per-lane partial sums of
@@ -141,11 +141,11 @@ void fused_sums(const LaneLayout& lay, Index t_begin, Index t_end, const double*
                 const double* hq, Vec8* acc) {
   const Index cols = lay.cols, padded = lay.padded, active = lay.active;
   for (Index t0 = t_begin; t0 < t_end; t0 += kStep) {
-    const Vec8 hx0 = load8(&lay.hx[t0]), hx1 = load8(&lay.hx[t0 + kVecWidth]);
+    const Vec8 nhx0 = load8(&lay.neg_hx[t0]), nhx1 = load8(&lay.neg_hx[t0 + kVecWidth]);
     Vec8 e[Q][2];
-    for (int q = 0; q < Q; ++q) {
-      e[q][0] = -(hq[q] + hx0);
-      e[q][1] = -(hq[q] + hx1);
+    for (int q = 0; q < Q; ++q) {  // -(|zq|^2 + |zx|^2) / 2, the same bits as (-a) + (-b)
+      e[q][0] = -hq[q] + nhx0;
+      e[q][1] = -hq[q] + nhx1;
     }
     const double* z = lay.zt.data() + t0;
     for (Index k = 0; k < active; ++k, z += padded) {

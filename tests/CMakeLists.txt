@@ -4,6 +4,8 @@ file(GLOB SMOOTHBETA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 foreach(source IN LISTS SMOOTHBETA_TEST_SOURCES)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source} test_util.cpp)
+  # src/ too, for white-box tests of private headers (the SIMD exponential).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE smoothbeta::core GTest::gtest_main OpenMP::OpenMP_CXX smoothbeta_flags)
   target_compile_definitions(${name} PRIVATE
     SMOOTHBETA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -6,8 +6,10 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
+#include "fast_exp.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta {
@@ -101,6 +103,34 @@ TEST(KernelSums, ExponentialIsAccurateOverItsRange) {
     w << 1.0;
     const double got = kernel_weighted_sums(q, x, w, VectorXd::Ones(1))(0, 0);
     EXPECT_LT(testing::relative_error(got, std::exp(-e)), 1e-13) << "exponent " << -e;
+  }
+}
+
+TEST(FastExp, CloseToStdExpOverTheWholeRange) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> wide(-708.0, 0.0), narrow(-1.0, 0.0);
+  double worst = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double x = i % 2 == 0 ? wide(rng) : narrow(rng);
+    worst = std::max(worst, testing::relative_error(internal::exp_nonpositive(x), std::exp(x)));
+  }
+  EXPECT_LT(worst, 5e-16);  // a few ulp
+  EXPECT_EQ(internal::exp_nonpositive(0.0), 1.0);
+  EXPECT_EQ(internal::exp_nonpositive(-708.5), 0.0);
+  EXPECT_EQ(internal::exp_nonpositive(-1e300), 0.0);
+}
+
+TEST(FastExp, VectorGivesTheSameBitsAsScalar) {
+  // The 8-wide form (AVX-512 instructions where present) must agree with the scalar form to
+  // the bit, or results would depend on the machine.
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-750.0, 0.0);
+  for (int i = 0; i < 100000; ++i) {
+    double in[8], out[8];
+    for (double& v : in) v = i % 3 == 0 ? u(rng) / 700.0 : u(rng);
+    internal::store8(out, internal::exp_nonpositive(internal::load8(in)));
+    for (int l = 0; l < 8; ++l)
+      ASSERT_EQ(out[l], internal::exp_nonpositive(in[l])) << "x = " << in[l];
   }
 }
 
