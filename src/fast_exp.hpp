@@ -1,9 +1,11 @@
 // Private to the library: the exponential of the kernel (Eq. 4), for one double or for a
-// vector of 8, in code the compiler turns into SIMD instructions of whatever width the target
-// has (the C library's exp is a scalar call, and most of the time of a posterior is exp).
+// vector, in code the compiler turns into SIMD instructions (the C library's exp is a scalar
+// call, and most of the time of a posterior is exp).
 //
-// The 8-wide type is a GCC/Clang vector extension: on AVX-512 it is one register, on AVX2 two,
-// on SSE2 four, and every lane does the same arithmetic, so results are the same at any width.
+// Vec is a GCC/Clang vector extension as wide as the target's registers: 8 doubles with
+// AVX-512, 4 with AVX2, 2 otherwise. (A wider type than the registers would be split by the
+// compiler, and its comparisons done lane by lane in scalar code.) Every lane does the same
+// arithmetic as the scalar form, so results do not depend on the width.
 #pragma once
 
 #include <cstdint>
@@ -13,32 +15,53 @@
 #include <immintrin.h>
 #endif
 
-// Passing 64-byte vectors by value between inlined helpers changes no ABI that anybody sees.
+// Passing vectors by value between inlined helpers changes no ABI that anybody sees.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace smoothbeta::internal {
 
-typedef double Vec8 __attribute__((vector_size(64)));
-typedef std::int64_t Vec8i __attribute__((vector_size(64)));
-constexpr int kVecWidth = 8;
+// Forced inline: otherwise GCC may call these out of line and pass every vector through
+// memory.
+#define SMOOTHBETA_INLINE inline __attribute__((always_inline))
+
+#if defined(__AVX512F__)
+constexpr int kVecBytes = 64;
+#elif defined(__AVX2__)
+constexpr int kVecBytes = 32;
+#else
+constexpr int kVecBytes = 16;
+#endif
+typedef double Vec __attribute__((vector_size(kVecBytes)));
+typedef std::int64_t VecI __attribute__((vector_size(kVecBytes)));
+constexpr int kVecWidth = kVecBytes / 8;
 
 template <class To, class From>
-inline To bit_cast(const From& from) {
+SMOOTHBETA_INLINE To bit_cast(const From& from) {
   static_assert(sizeof(To) == sizeof(From), "bit_cast between types of different size");
   To to;
   std::memcpy(&to, &from, sizeof to);
   return to;
 }
 
-inline Vec8 load8(const double* p) {
-  Vec8 v;
+SMOOTHBETA_INLINE Vec load_vec(const double* p) {
+  Vec v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
-inline void store8(double* p, Vec8 v) { std::memcpy(p, &v, sizeof v); }
+SMOOTHBETA_INLINE void store_vec(double* p, Vec v) { std::memcpy(p, &v, sizeof v); }
 
-// exp(x) for x <= 0 (Real = double with Int = int64_t, or Vec8 with Vec8i).
+// v where keep holds, +0 elsewhere. For vectors this is a bitwise AND with the comparison mask:
+// GCC turns a vector `?:` into per-lane scalar code on targets narrower than the vector.
+SMOOTHBETA_INLINE double keep_where(bool keep, double v) { return keep ? v : 0.0; }
+SMOOTHBETA_INLINE Vec keep_where(VecI keep, Vec v) {
+  return bit_cast<Vec>(bit_cast<VecI>(v) & keep);
+}
+
+// min(e, 0), the same bits as std::min(e, 0.0) lane by lane.
+SMOOTHBETA_INLINE Vec min_zero(Vec e) { return keep_where(~(e > Vec{}), e); }
+
+// exp(x) for x <= 0 (Real = double with Int = int64_t, or Vec with VecI).
 // exp(x) = 2^n exp(r), n = round(x / ln 2), |r| <= ln(2)/2, with ln 2 split in two parts so
 // that r is exact; exp(r) from a polynomial of degree 11 whose own error, 4e-18 relative, is
 // far below double rounding; n is rounded by adding 1.5 * 2^52, which leaves it in the low
@@ -48,7 +71,7 @@ inline void store8(double* p, Vec8 v) { std::memcpy(p, &v, sizeof v); }
 // small cannot change a posterior whose prior is representable. What is computed for such x
 // (possibly garbage, since 2^n is then out of range) is discarded by that last selection.
 template <class Real, class Int>
-inline Real exp_nonpositive(Real x) {
+SMOOTHBETA_INLINE Real exp_nonpositive(Real x) {
   constexpr double kLog2e = 1.4426950408889634;
   constexpr double kLn2Hi = 6.93147180369123816490e-01;
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
@@ -71,17 +94,17 @@ inline Real exp_nonpositive(Real x) {
   p = p * r + 1.0;
   p = p * r + 1.0;
 #ifdef __AVX512F__
-  if constexpr (sizeof(Real) == 64) {
+  if constexpr (sizeof(Real) == 64) {  // p * 2^n in one instruction, 0 where x < -708
     return _mm512_maskz_scalef_pd(_mm512_cmp_pd_mask(x, lowest, _CMP_GE_OQ), p, n);
   }
 #endif
   const Int exponent = bit_cast<Int>(shifted) - bit_cast<std::int64_t>(kShift) + 1023;
-  const Real value = p * bit_cast<Real>(Int(exponent << 52));
-  const Real zero{};
-  return x < lowest ? zero : value;
+  return keep_where(x >= lowest, p * bit_cast<Real>(Int(exponent << 52)));
 }
 
-inline double exp_nonpositive(double x) { return exp_nonpositive<double, std::int64_t>(x); }
-inline Vec8 exp_nonpositive(Vec8 x) { return exp_nonpositive<Vec8, Vec8i>(x); }
+SMOOTHBETA_INLINE double exp_nonpositive(double x) {
+  return exp_nonpositive<double, std::int64_t>(x);
+}
+SMOOTHBETA_INLINE Vec exp_nonpositive(Vec x) { return exp_nonpositive<Vec, VecI>(x); }
 
 }  // namespace smoothbeta::internal

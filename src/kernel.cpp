@@ -102,16 +102,20 @@ void kernel_block(const Eigen::Ref<const RowMatrix>& zq,
 
 namespace {
 
-// Trials handled per step of the fused loop: two vectors, for instruction-level parallelism.
-constexpr Index kStep = 2 * kVecWidth;
+// Trials handled per step of the fused loop, whatever the vector width: each query keeps kStep
+// partial sums per weight column (one per trial index modulo kStep), so the order of additions
+// is the same on every machine. 16 is two AVX-512 vectors, four AVX2 vectors.
+constexpr Index kStep = 16;
+constexpr int kVecsPerStep = kStep / kVecWidth;
 // Queries handled together by the fused loop.
 constexpr int kQueryBlock = 2;
 // Trials per chunk: 128 trials of 12 active features, their weights and norms take 15 KB.
 constexpr Index kTrialChunk = 128;
 
-// The trials, minus their |z|^2/2 and the weights transposed to one contiguous row per feature (per
-// weight column), padded with zero-weight trials to a multiple of kStep, so that the fused
-// loop below reads each in unit stride and needs no remainder loop.
+// The trials' scaled coordinates, the negated halves of their squared norms and the weights,
+// transposed to one contiguous row per feature (per weight column) and padded with zero-weight
+// trials to a multiple of kStep, so that the fused loop reads each in unit stride and needs no
+// remainder loop.
 struct LaneLayout {
   LaneLayout(const ScaledTrials& st, const Eigen::Ref<const RowMatrix>& weights)
       : n(st.z.rows()),
@@ -131,42 +135,37 @@ struct LaneLayout {
   std::vector<double> zt, neg_hx, w;
 };
 
-// Adds K(query q, trial i) w_ij for trials [t_begin, t_end) to the per-lane partial sums of
+// Adds K(query q, trial i) w_ij for trials [t_begin, t_end) to the kStep partial sums of
 // Q projected queries at once (rows of zq with stride `active`, their |zq|^2/2 in hq; acc holds
-// 2 * cols vectors per query): distance, exp and weighted sum in one pass, 16 trials at a time
-// in registers, never storing a kernel value. Handling Q queries together reads each trial
-// coordinate once for all of them.
+// kVecsPerStep * cols vectors per query): distance, exp and weighted sum in one pass, kStep
+// trials at a time in registers, never storing a kernel value. Handling Q queries together reads
+// each trial coordinate once for all of them.
 template <int Q>
 void fused_sums(const LaneLayout& lay, Index t_begin, Index t_end, const double* zq,
-                const double* hq, Vec8* acc) {
+                const double* hq, Vec* acc) {
+  constexpr int P = kVecsPerStep;
   const Index cols = lay.cols, padded = lay.padded, active = lay.active;
   for (Index t0 = t_begin; t0 < t_end; t0 += kStep) {
-    const Vec8 nhx0 = load8(&lay.neg_hx[t0]), nhx1 = load8(&lay.neg_hx[t0 + kVecWidth]);
-    Vec8 e[Q][2];
-    for (int q = 0; q < Q; ++q) {  // -(|zq|^2 + |zx|^2) / 2, the same bits as (-a) + (-b)
-      e[q][0] = -hq[q] + nhx0;
-      e[q][1] = -hq[q] + nhx1;
+    Vec e[Q][P];
+    for (int p = 0; p < P; ++p) {
+      const Vec nhx = load_vec(&lay.neg_hx[t0 + p * kVecWidth]);
+      for (int q = 0; q < Q; ++q) e[q][p] = -hq[q] + nhx;  // same bits as -(hq + hx)
     }
     const double* z = lay.zt.data() + t0;
     for (Index k = 0; k < active; ++k, z += padded) {
-      const Vec8 z0 = load8(z), z1 = load8(z + kVecWidth);
-      for (int q = 0; q < Q; ++q) {
-        const double c = zq[q * active + k];
-        e[q][0] += c * z0;
-        e[q][1] += c * z1;
+      for (int p = 0; p < P; ++p) {
+        const Vec zk = load_vec(z + p * kVecWidth);
+        for (int q = 0; q < Q; ++q) e[q][p] += zq[q * active + k] * zk;
       }
     }
-    const Vec8 zero{};
     const double* w = lay.w.data() + t0;
     for (int q = 0; q < Q; ++q) {
-      // The exact exponent is <= 0; rounding may push it slightly above.
-      const Vec8 k0 = exp_nonpositive(e[q][0] > zero ? zero : e[q][0]);
-      const Vec8 k1 = exp_nonpositive(e[q][1] > zero ? zero : e[q][1]);
-      Vec8* a = acc + q * 2 * cols;
-      const double* wj = w;
-      for (Index j = 0; j < cols; ++j, wj += padded) {
-        a[2 * j] += k0 * load8(wj);
-        a[2 * j + 1] += k1 * load8(wj + kVecWidth);
+      Vec* a = acc + q * P * cols;
+      for (int p = 0; p < P; ++p) {
+        // The exact exponent is <= 0; rounding may push it slightly above.
+        const Vec kv = exp_nonpositive(min_zero(e[q][p]));
+        const double* wj = w + p * kVecWidth;
+        for (Index j = 0; j < cols; ++j, wj += padded) a[j * P + p] += kv * load_vec(wj);
       }
     }
   }
@@ -178,9 +177,9 @@ void fused_sums(const LaneLayout& lay, Index t_begin, Index t_end, const double*
 // chunking and the vector width, and the lanes are added up in a fixed order at the end, so
 // the result is the same on every machine and for every thread count.
 void tile_sums(const LaneLayout& lay, const RowMatrix& zq, const VectorXd& hq, Index count,
-               std::vector<Vec8>& acc, const OutputColumns& out, Index first) {
-  const Index cols = lay.cols, per_query = 2 * cols;
-  acc.assign(static_cast<std::size_t>(count * per_query), Vec8{});
+               std::vector<Vec>& acc, const OutputColumns& out, Index first) {
+  const Index cols = lay.cols, per_query = kVecsPerStep * cols;
+  acc.assign(static_cast<std::size_t>(count * per_query), Vec{});
   for (Index c0 = 0; c0 < lay.padded; c0 += kTrialChunk) {
     const Index c1 = std::min(lay.padded, c0 + kTrialChunk);
     Index r = 0;
@@ -192,10 +191,10 @@ void tile_sums(const LaneLayout& lay, const RowMatrix& zq, const VectorXd& hq, I
   }
   for (Index r = 0; r < count; ++r)
     for (Index j = 0; j < cols; ++j) {
-      const Vec8* a = acc.data() + r * per_query + 2 * j;
-      double sum = 0.0;
-      for (int l = 0; l < kVecWidth; ++l) sum += a[0][l];
-      for (int l = 0; l < kVecWidth; ++l) sum += a[1][l];
+      const Vec* a = acc.data() + r * per_query + j * kVecsPerStep;
+      double sum = 0.0;  // the kStep partial sums, in trial-index order
+      for (int p = 0; p < kVecsPerStep; ++p)
+        for (int l = 0; l < kVecWidth; ++l) sum += a[p][l];
       const Index row = first + r;
       out.column[static_cast<std::size_t>(j)][row * out.stride] =
           out.offset.empty() ? sum : out.offset[static_cast<std::size_t>(j)] + sum;
@@ -246,7 +245,7 @@ void weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
   {
     RowMatrix zq;
     VectorXd hq;
-    std::vector<Vec8> acc;
+    std::vector<Vec> acc;
 #pragma omp for schedule(static) reduction(min : first_bad)
     for (Index t = 0; t < tiles; ++t) {
       const Index q0 = t * qt;

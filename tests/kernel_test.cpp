@@ -121,15 +121,15 @@ TEST(FastExp, CloseToStdExpOverTheWholeRange) {
 }
 
 TEST(FastExp, VectorGivesTheSameBitsAsScalar) {
-  // The 8-wide form (AVX-512 instructions where present) must agree with the scalar form to
+  // The vector form (AVX-512 instructions where present) must agree with the scalar form to
   // the bit, or results would depend on the machine.
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(-750.0, 0.0);
   for (int i = 0; i < 100000; ++i) {
-    double in[8], out[8];
+    double in[internal::kVecWidth], out[internal::kVecWidth];
     for (double& v : in) v = i % 3 == 0 ? u(rng) / 700.0 : u(rng);
-    internal::store8(out, internal::exp_nonpositive(internal::load8(in)));
-    for (int l = 0; l < 8; ++l)
+    internal::store_vec(out, internal::exp_nonpositive(internal::load_vec(in)));
+    for (int l = 0; l < internal::kVecWidth; ++l)
       ASSERT_EQ(out[l], internal::exp_nonpositive(in[l])) << "x = " << in[l];
   }
 }
