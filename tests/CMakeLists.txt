@@ -17,3 +17,12 @@ if(SMOOTHBETA_BUILD_APPS)
   add_test(NAME cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:smoothbeta>
     ${CMAKE_CURRENT_SOURCE_DIR}/data)
 endif()
+
+# The README's library example, compiled and run.
+add_executable(library_example ${PROJECT_SOURCE_DIR}/examples/library_example.cpp)
+target_link_libraries(library_example PRIVATE smoothbeta::core smoothbeta_flags)
+add_test(NAME example_test COMMAND library_example)
+
+# The installed CMake package, used by a downstream project (examples/downstream).
+add_test(NAME package_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR}
+  ${PROJECT_SOURCE_DIR}/examples/downstream ${CMAKE_COMMAND})
