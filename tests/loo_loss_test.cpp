@@ -3,7 +3,9 @@
 #include "smoothbeta/loo_loss.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -150,6 +152,20 @@ TEST(LooLoss, GradientsMatchFiniteDifferences) {
       check_gradient(beta, point, loss, false);
       check_gradient(dir, point.head(3), loss, true);
     }
+}
+
+TEST(LooLoss, SameResultWhateverTheThreadCount) {
+  const Problem p = random_problem(700, 5, 2, 8);  // several row tiles
+  const SmoothedBeta model = as_beta(p);
+  const VectorXd w = VectorXd::Constant(5, 3.0);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const LossValue one = loo_loss(model, w, Loss::kPseudoLikelihood);
+  omp_set_num_threads(std::max(2, threads));
+  const LossValue many = loo_loss(model, w, Loss::kPseudoLikelihood);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(one.value, many.value);
+  EXPECT_TRUE(one.gradient == many.gradient);
 }
 
 TEST(LooLoss, ConstantFeatureHasZeroGradient) {
