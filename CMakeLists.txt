@@ -39,6 +39,7 @@ add_library(smoothbeta_core
   src/atomic_file.cpp
   src/csv.cpp
   src/model_file.cpp
+  src/npy.cpp
 )
 add_library(smoothbeta::core ALIAS smoothbeta_core)
 set_target_properties(smoothbeta_core PROPERTIES EXPORT_NAME core OUTPUT_NAME smoothbeta)
@@ -53,6 +54,19 @@ target_compile_definitions(smoothbeta_core PUBLIC EIGEN_MAX_ALIGN_BYTES=64)
 target_link_libraries(smoothbeta_core
   PUBLIC Eigen3::Eigen Boost::boost
   PRIVATE NLopt::nlopt OpenMP::OpenMP_CXX $<BUILD_INTERFACE:smoothbeta_flags>)
+
+# The descriptor bank (paper Sec. 5.2): the only part of the core's users that needs OpenCV.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(smoothbeta_vision src/vision/filter_bank.cpp src/vision/feature_scaler.cpp)
+add_library(smoothbeta::vision ALIAS smoothbeta_vision)
+set_target_properties(smoothbeta_vision PROPERTIES EXPORT_NAME vision OUTPUT_NAME smoothbeta_vision)
+target_include_directories(smoothbeta_vision PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>
+  ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(smoothbeta_vision
+  PUBLIC smoothbeta_core ${OpenCV_LIBS}
+  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:smoothbeta_flags>)
 
 if(SMOOTHBETA_BUILD_APPS)
   find_package(CLI11 REQUIRED)
@@ -74,7 +88,7 @@ endif()
 # An exported CMake package, so that downstream builds can find_package(smoothbeta).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS smoothbeta_core EXPORT smoothbetaTargets
+install(TARGETS smoothbeta_core smoothbeta_vision EXPORT smoothbetaTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/smoothbeta DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -42,13 +42,24 @@ struct InfoArgs {
   std::string model;
 };
 
+struct FeaturesArgs {
+  std::string image;
+  std::string out;
+  std::string stride = "1";
+  std::string roi;
+  bool roi_given = false;  // set when --roi appears (even empty); else the whole image
+  bool names = false;
+};
+
 CLI::App* add_fit_command(CLI::App& app, FitArgs& args);
 CLI::App* add_predict_command(CLI::App& app, PredictArgs& args);
 CLI::App* add_info_command(CLI::App& app, InfoArgs& args);
+CLI::App* add_features_command(CLI::App& app, FeaturesArgs& args);
 
 void run_fit(const FitArgs& args);
 void run_predict(const PredictArgs& args);
 void run_info(const InfoArgs& args);
+void run_features(const FeaturesArgs& args);
 
 // Numbers given on the command line are parsed here rather than by CLI11, so that they follow
 // the same strict syntax as the CSV files (no hex, no octal, no trailing text, no negative

@@ -51,9 +51,11 @@ int main(int argc, char** argv) {
   cli::FitArgs fit_args;
   cli::PredictArgs predict_args;
   cli::InfoArgs info_args;
+  cli::FeaturesArgs features_args;
   CLI::App* fit = cli::add_fit_command(app, fit_args);
   CLI::App* predict = cli::add_predict_command(app, predict_args);
   CLI::App* info = cli::add_info_command(app, info_args);
+  CLI::App* features = cli::add_features_command(app, features_args);
 
   try {
     app.parse(argc, argv);
@@ -67,6 +69,7 @@ int main(int argc, char** argv) {
     if (fit->parsed()) cli::run_fit(fit_args);
     if (predict->parsed()) cli::run_predict(predict_args);
     if (info->parsed()) cli::run_info(info_args);
+    if (features->parsed()) cli::run_features(features_args);
   } catch (const std::exception& e) {
     return report_error(e.what());
   } catch (...) {

@@ -13,7 +13,9 @@ packages=(
   nlohmann-json3-dev     # JSON output of `smoothbeta info`
   libgtest-dev libgmock-dev  # GoogleTest
   libbenchmark-dev       # Google Benchmark (`make bench`)
+  libopencv-dev          # OpenCV 4.6: the descriptor bank (vision::FilterBank), image files
   python3                # /usr/bin/python3: tests/cli_test.sh checks JSON and recomputes Eq. 7
+  python3-numpy          # tests check that numpy reads our .npy files
 )
 
 missing=()

@@ -1,12 +1,14 @@
 include(GoogleTest)
 # One test executable per concept, as the layout promises: tests/<concept>_test.cpp.
-file(GLOB SMOOTHBETA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+file(GLOB SMOOTHBETA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/vision/*_test.cpp)
 foreach(source IN LISTS SMOOTHBETA_TEST_SOURCES)
   get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source} test_util.cpp)
+  add_executable(${name} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
   # src/ too, for white-box tests of private headers (the SIMD exponential).
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(${name} PRIVATE smoothbeta::core GTest::gtest_main OpenMP::OpenMP_CXX smoothbeta_flags)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE smoothbeta::core smoothbeta::vision GTest::gtest_main
+    OpenMP::OpenMP_CXX smoothbeta_flags)
   target_compile_definitions(${name} PRIVATE
     SMOOTHBETA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     SMOOTHBETA_PEERS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/peers")
@@ -26,3 +28,14 @@ add_test(NAME example_test COMMAND library_example)
 # The installed CMake package, used by a downstream project (examples/downstream).
 add_test(NAME package_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR}
   ${PROJECT_SOURCE_DIR}/examples/downstream ${CMAKE_COMMAND})
+
+# The descriptor bank's contact sheet (docs/FEATURES.md); running it is a smoke test.
+add_executable(contact_sheet ${PROJECT_SOURCE_DIR}/examples/contact_sheet.cpp)
+target_link_libraries(contact_sheet PRIVATE smoothbeta::vision smoothbeta_flags)
+add_test(NAME contact_sheet_test COMMAND contact_sheet ${CMAKE_CURRENT_BINARY_DIR}/contact_sheet.png)
+
+# The features subcommand, end to end (tests/cli_features_test.sh).
+if(SMOOTHBETA_BUILD_APPS)
+  add_test(NAME cli_features_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_features_test.sh
+    $<TARGET_FILE:smoothbeta>)
+endif()

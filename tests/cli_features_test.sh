@@ -1,0 +1,199 @@
+#!/usr/bin/env bash
+# End-to-end checks of `smoothbeta features`: an image in, an .npy file numpy reads out.
+#   usage: cli_features_test.sh <path to smoothbeta>
+# Prints every check that failed and exits non-zero if any did.
+set -u
+
+if [ $# -ne 1 ]; then
+  echo "usage: $0 <smoothbeta>" >&2
+  exit 2
+fi
+BIN=$1
+PY=/usr/bin/python3  # Debian's interpreter, with Debian's numpy (scripts/install-deps.sh)
+if ! "$PY" -c 'import numpy' 2>/dev/null; then
+  echo "cli_features_test: $PY cannot import numpy; run scripts/install-deps.sh" >&2
+  exit 1
+fi
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/smoothbeta-features.XXXXXX") || exit 2
+trap 'rm -rf "$WORK"' EXIT
+OUT=$WORK/stdout
+ERR=$WORK/stderr
+failed=0
+checks=0
+
+fail() {
+  echo "FAIL: $*" >&2
+  failed=$((failed + 1))
+}
+
+# Runs smoothbeta with the given arguments; status in $rc, output in $OUT and $ERR.
+run() {
+  checks=$((checks + 1))
+  "$BIN" "$@" >"$OUT" 2>"$ERR"
+  rc=$?
+}
+
+# expect_ok DESCRIPTION ARGS...
+expect_ok() {
+  local what=$1
+  shift
+  run "$@"
+  [ "$rc" -eq 0 ] || fail "$what: exit status $rc, expected 0; stderr: $(cat "$ERR")"
+}
+
+# expect_error DESCRIPTION OUTPUT FRAGMENT ARGS...: exit status 2, nothing on stdout, one line
+# on stderr that starts "smoothbeta: error: " and holds FRAGMENT, and no file at OUTPUT.
+expect_error() {
+  local what=$1 output=$2 fragment=$3
+  shift 3
+  rm -f "$output"
+  run "$@"
+  [ "$rc" -eq 2 ] || fail "$what: exit status $rc, expected 2"
+  [ "$(head -c 19 "$ERR")" = "smoothbeta: error: " ] ||
+    fail "$what: stderr does not start with 'smoothbeta: error: ': $(cat "$ERR")"
+  [ "$(wc -l <"$ERR")" -eq 1 ] || fail "$what: stderr is not one line: $(cat "$ERR")"
+  grep -qF -- "$fragment" "$ERR" || fail "$what: stderr lacks '$fragment': $(cat "$ERR")"
+  [ ! -s "$OUT" ] || fail "$what: wrote to stdout: $(cat "$OUT")"
+  [ ! -e "$output" ] || fail "$what: left an output file $output"
+}
+
+# npy_check FILE PYTHON-EXPRESSION: true over the array `a` that numpy.load reads from FILE.
+npy_check() {
+  "$PY" -c 'import sys
+import numpy as np
+a = np.load(sys.argv[1])
+sys.exit(0 if eval(sys.argv[2]) else 1)' "$1" "$2" || fail "$1: not true: $2"
+}
+
+# make_png PATH W H [BYTES]: a W x H RGB PNG written by hand (zlib + struct: no imaging
+# library needed). Colours vary in both directions so that the saturation, which the bank
+# filters, is not flat. With BYTES, the pixel data are only that many zeros: a header that
+# claims W x H without the pixels.
+make_png() {
+  "$PY" - "$@" <<'EOF'
+import struct, sys, zlib
+path, w, h = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+if len(sys.argv) > 4:
+    rows = b"\0" * int(sys.argv[4])
+else:
+    rows = b"".join(
+        b"\x00" + b"".join(bytes((x * 255 // w, y * 255 // h, (x * y) % 256)) for x in range(w))
+        for y in range(h))
+def chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+with open(path, "wb") as f:
+    f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+EOF
+}
+
+IMG=$WORK/x.png
+FEATS=$WORK/f.npy
+make_png "$IMG" 40 30 || { echo "cli_features_test: cannot write a PNG" >&2; exit 2; }
+
+# --- help --------------------------------------------------------------------------------------
+expect_ok "features --help" features --help
+grep -q "Usage:" "$OUT" || fail "features --help prints no usage"
+expect_ok "--help" --help
+grep -q "features" "$OUT" || fail "--help does not list the features subcommand"
+
+# --- the features and their shape ---------------------------------------------------------------
+expect_ok "features, stride 2" features --image "$IMG" --out "$FEATS" --stride 2
+[ "$(cat "$OUT")" = "wrote 15 x 20 x 151 features of $IMG to $FEATS" ] ||
+  fail "summary line: $(cat "$OUT")"
+npy_check "$FEATS" 'a.shape == (15, 20, 151) and a.dtype == np.float32'
+npy_check "$FEATS" 'np.isfinite(a).all()'
+npy_check "$FEATS" '(a.std(axis=(0, 1)) > 0).sum() > 100'  # most filters respond to the pattern
+# numpy can memory-map it: the data start on a 64-byte boundary, as numpy.save writes them.
+npy_check "$FEATS" 'np.load(sys.argv[1], mmap_mode="r").offset % 64 == 0'
+
+# H' = ceil(H / K), W' = ceil(W / K) (the image is 30 rows by 40 columns).
+for case in "1 30 40" "3 10 14" "7 5 6" "40 1 1" "1000 1 1"; do
+  read -r stride rows cols <<<"$case"
+  expect_ok "stride $stride" features --image "$IMG" --out "$WORK/s$stride.npy" --stride "$stride"
+  npy_check "$WORK/s$stride.npy" "a.shape == ($rows, $cols, 151)"
+done
+# A stride keeps every K-th pixel of the full-resolution responses.
+"$PY" -c 'import sys
+import numpy as np
+full, step = np.load(sys.argv[1]), np.load(sys.argv[2])
+sys.exit(0 if np.allclose(full[::3, ::3], step, rtol=1e-5, atol=1e-6) else 1)' \
+  "$WORK/s1.npy" "$WORK/s3.npy" || fail "stride 3 is not every third pixel of stride 1"
+
+expect_ok "roi" features --image "$IMG" --out "$WORK/roi.npy" --roi 5,4,20,10 --stride 3
+npy_check "$WORK/roi.npy" 'a.shape == (4, 7, 151)'
+expect_ok "roi, stride 1" features --image "$IMG" --out "$WORK/roi1.npy" --roi 5,4,20,10
+# The filters see the image around the region: its responses are those of the whole image.
+"$PY" -c 'import sys
+import numpy as np
+full, roi = np.load(sys.argv[1]), np.load(sys.argv[2])
+sys.exit(0 if np.allclose(full[4:14, 5:25], roi, rtol=1e-5, atol=1e-6) else 1)' \
+  "$WORK/s1.npy" "$WORK/roi1.npy" || fail "the roi's responses differ from the whole image's"
+expect_ok "roi, the whole image" features --image "$IMG" --out "$WORK/roi_all.npy" --roi 0,0,40,30
+npy_check "$WORK/roi_all.npy" 'a.shape == (30, 40, 151)'
+
+# --- names --------------------------------------------------------------------------------------
+expect_ok "--names" features --names
+[ "$(wc -l <"$OUT")" -eq 151 ] || fail "--names printed $(wc -l <"$OUT") lines, expected 151"
+[ "$(sort -u "$OUT" | wc -l)" -eq 151 ] || fail "--names printed duplicate names"
+! grep -qvE '^[a-z0-9_]+$' "$OUT" || fail "--names printed an odd name: $(grep -vE '^[a-z0-9_]+$' "$OUT")"
+cp "$OUT" "$WORK/names"
+expect_ok "--names with an image" features --names --image "$IMG" --out "$WORK/both.npy" --stride 5
+[ "$(head -n 151 "$OUT")" = "$(cat "$WORK/names")" ] || fail "--names with an image: other names"
+[ "$(sed -n 152p "$OUT")" = "wrote 6 x 8 x 151 features of $IMG to $WORK/both.npy" ] ||
+  fail "--names with an image: no summary line: $(tail -n 1 "$OUT")"
+npy_check "$WORK/both.npy" 'a.shape == (6, 8, 151)'
+
+# --- bad images ---------------------------------------------------------------------------------
+printf 'not an image\n' >"$WORK/text.png"
+head -c 60 "$IMG" >"$WORK/truncated.png"
+: >"$WORK/empty.png"
+expect_error "missing image" "$FEATS" "missing.png: cannot open" \
+  features --image "$WORK/missing.png" --out "$FEATS"
+expect_error "text file named .png" "$FEATS" "text.png: not an image format" \
+  features --image "$WORK/text.png" --out "$FEATS"
+expect_error "empty file" "$FEATS" "empty.png: not an image format" \
+  features --image "$WORK/empty.png" --out "$FEATS"
+expect_error "truncated PNG" "$FEATS" "truncated.png: cannot decode" \
+  features --image "$WORK/truncated.png" --out "$FEATS"
+expect_error "folder as image" "$FEATS" "is a folder" features --image "$WORK" --out "$FEATS"
+# A PNG header claiming 100000 x 100000 pixels: OpenCV refuses it with an exception, which
+# must become an ordinary error message.
+make_png "$WORK/huge.png" 100000 100000 100
+expect_error "image too large for OpenCV" "$FEATS" "huge.png: OpenCV failed" \
+  features --image "$WORK/huge.png" --out "$FEATS"
+
+# --- bad options --------------------------------------------------------------------------------
+for stride in 0 -1 abc 1.5 "" 2x 99999999999; do
+  expect_error "--stride '$stride'" "$FEATS" "--stride" \
+    features --image "$IMG" --out "$FEATS" --stride="$stride"
+done
+for roi in "" 1,2,3 1,2,3,4,5 a,b,c,d 0,0,0,5 0,0,5,0 -1,0,5,5 1,,3,4 " 1,2,3,4"; do
+  expect_error "--roi '$roi'" "$FEATS" "--roi" features --image "$IMG" --out "$FEATS" --roi="$roi"
+done
+expect_error "--roi too wide" "$FEATS" "x + w = 50 > width 40" \
+  features --image "$IMG" --out "$FEATS" --roi 30,0,20,10
+expect_error "--roi too high" "$FEATS" "y + h = 35 > height 30" \
+  features --image "$IMG" --out "$FEATS" --roi 0,25,10,10
+expect_error "--roi past the end of int" "$FEATS" "does not fit" \
+  features --image "$IMG" --out "$FEATS" --roi 2147483647,0,2147483647,1
+expect_error "nothing to do" "$FEATS" "--image and --out are required" features
+expect_error "no --out" "$FEATS" "--out is required" features --image "$IMG"
+expect_error "no --image" "$FEATS" "--image is required" features --out "$FEATS"
+expect_error "out folder missing" "$WORK/no/f.npy" "does not exist" \
+  features --image "$IMG" --out "$WORK/no/f.npy"
+expect_error "out is a folder" "$FEATS" "is a folder" features --image "$IMG" --out "$WORK"
+expect_error "unknown option" "$FEATS" "features:" features --image "$IMG" --out "$FEATS" --bogus
+
+printf 'precious' >"$WORK/keep.npy"
+run features --image "$WORK/text.png" --out "$WORK/keep.npy"
+if [ "$rc" -ne 2 ] || [ "$(cat "$WORK/keep.npy")" != precious ]; then
+  fail "a failed run touched an existing output"
+fi
+[ -z "$(find "$WORK" -name '.*.tmp-*')" ] || fail "left a temporary file behind"
+
+if [ "$failed" -ne 0 ]; then
+  echo "cli_features_test: $failed checks failed ($checks runs of smoothbeta)" >&2
+  exit 1
+fi
+echo "cli_features_test: all checks passed ($checks runs of smoothbeta)"
