@@ -13,46 +13,8 @@ DATA=$2
 PY=/usr/bin/python3  # Debian's interpreter: the one first on PATH may lack the json module
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/smoothbeta-cli.XXXXXX") || exit 2
 trap 'rm -rf "$WORK"' EXIT
-OUT=$WORK/stdout
-ERR=$WORK/stderr
-failed=0
-checks=0
-
-fail() {
-  echo "FAIL: $*" >&2
-  failed=$((failed + 1))
-}
-
-# Runs smoothbeta with the given arguments; status in $rc, output in $OUT and $ERR.
-run() {
-  checks=$((checks + 1))
-  "$BIN" "$@" >"$OUT" 2>"$ERR"
-  rc=$?
-}
-
-# expect_ok DESCRIPTION ARGS...
-expect_ok() {
-  local what=$1
-  shift
-  run "$@"
-  [ "$rc" -eq 0 ] || fail "$what: exit status $rc, expected 0; stderr: $(cat "$ERR")"
-}
-
-# expect_error DESCRIPTION OUTPUT FRAGMENT ARGS...: exit status 2, nothing on stdout, one line
-# on stderr that starts "smoothbeta: error: " and holds FRAGMENT, and no file at OUTPUT.
-expect_error() {
-  local what=$1 output=$2 fragment=$3
-  shift 3
-  rm -f "$output"
-  run "$@"
-  [ "$rc" -eq 2 ] || fail "$what: exit status $rc, expected 2"
-  [ "$(head -c 19 "$ERR")" = "smoothbeta: error: " ] ||
-    fail "$what: stderr does not start with 'smoothbeta: error: ': $(cat "$ERR")"
-  [ "$(wc -l <"$ERR")" -eq 1 ] || fail "$what: stderr is not one line: $(cat "$ERR")"
-  grep -qF -- "$fragment" "$ERR" || fail "$what: stderr lacks '$fragment': $(cat "$ERR")"
-  [ ! -s "$OUT" ] || fail "$what: wrote to stdout: $(cat "$OUT")"
-  [ ! -e "$output" ] || fail "$what: left an output file $output"
-}
+# shellcheck source=tests/cli_lib.sh
+source "$(dirname "$0")/cli_lib.sh"
 
 # json_check FILE PYTHON-EXPRESSION: the expression, over the parsed JSON `j`, must be true.
 json_check() {
