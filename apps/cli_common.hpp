@@ -49,6 +49,8 @@ struct FeaturesArgs {
   std::string roi;
   bool roi_given = false;  // set when --roi appears (even empty); else the whole image
   bool names = false;
+  std::string standardize;      // apply the statistics saved in this file
+  std::string fit_standardize;  // learn statistics on this image, save them here, apply them
 };
 
 CLI::App* add_fit_command(CLI::App& app, FitArgs& args);

@@ -12,12 +12,14 @@
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include "cli_common.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/npy.hpp"
+#include "smoothbeta/vision/feature_scaler.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
 namespace smoothbeta::cli {
@@ -162,7 +164,20 @@ void run(const FeaturesArgs& args) {
     if (args.out.empty()) throw std::invalid_argument("--out is required with --image");
     check_output_path("--out", args.out);
   }
+  if (!args.standardize.empty() && !args.fit_standardize.empty())
+    throw std::invalid_argument("--standardize and --fit-standardize exclude each other");
+  if (!describe && (!args.standardize.empty() || !args.fit_standardize.empty()))
+    throw std::invalid_argument("--standardize and --fit-standardize need --image and --out");
+  if (!args.fit_standardize.empty()) check_output_path("--fit-standardize", args.fit_standardize);
   const vision::FilterBank bank(options);
+  // Read before any work, so that a bad file costs nothing.
+  std::optional<vision::FeatureScaler> scaler;
+  if (!args.standardize.empty()) {
+    scaler = vision::FeatureScaler::load(args.standardize);
+    if (scaler->names() != bank.names())
+      throw FileError(args.standardize, "its features are not those of the bank (" +
+                                            std::to_string(scaler->names().size()) + " names)");
+  }
 
   // The features are computed and written before anything is printed, so a failure leaves
   // neither an output file nor partial output.
@@ -175,9 +190,21 @@ void run(const FeaturesArgs& args) {
     if (features.depth() != CV_32F || features.channels() != bank.size())
       throw std::logic_error("FilterBank::compute returned an unexpected matrix type");
     if (!features.isContinuous()) features = features.clone();
-    write_npy(args.out, features.ptr<float>(),
-              {static_cast<std::size_t>(features.rows), static_cast<std::size_t>(features.cols),
-               static_cast<std::size_t>(features.channels())});
+    // Standardisation learned here is saved first: if the features cannot be written, the new
+    // statistics file is removed again, so a failure leaves neither.
+    if (!args.fit_standardize.empty()) {
+      scaler = vision::FeatureScaler::fit(features, bank.names());
+      scaler->save(args.fit_standardize);
+    }
+    if (scaler) scaler->apply(features);
+    try {
+      write_npy(args.out, features.ptr<float>(),
+                {static_cast<std::size_t>(features.rows), static_cast<std::size_t>(features.cols),
+                 static_cast<std::size_t>(features.channels())});
+    } catch (...) {
+      if (!args.fit_standardize.empty()) std::remove(args.fit_standardize.c_str());
+      throw;
+    }
   }
   if (args.names)
     for (const std::string& name : bank.names()) std::cout << name << "\n";
@@ -208,6 +235,13 @@ CLI::App* add_features_command(CLI::App& app, FeaturesArgs& args) {
       ->type_name("x,y,w,h")
       ->each([&args](const std::string&) { args.roi_given = true; });
   cmd->add_flag("--names", args.names, "print the feature names, one per line");
+  cmd->add_option("--standardize", args.standardize,
+                  "standardise each feature with the mean and sd saved in this file")
+      ->type_name("SCALING.csv");
+  cmd->add_option("--fit-standardize", args.fit_standardize,
+                  "learn each feature's mean and sd on this image, save them to this file "
+                  "(for --standardize on other images) and standardise")
+      ->type_name("SCALING.csv");
   return cmd;
 }
 

@@ -147,6 +147,29 @@ expect_error "out folder missing" "$WORK/no/f.npy" "does not exist" \
 expect_error "out is a folder" "$FEATS" "is a folder" features --image "$IMG" --out "$WORK"
 expect_error "unknown option" "$FEATS" "features:" features --image "$IMG" --out "$FEATS" --bogus
 
+# Standardisation: learned on one image, saved, applied to another.
+make_png "$WORK/other.png" 36 28 || fail "cannot write a second PNG"  # another size: other features
+SCALE=$WORK/scaling.csv
+expect_ok "--fit-standardize" features --image "$IMG" --out "$WORK/z.npy" --fit-standardize "$SCALE"
+npy_check "$WORK/z.npy" 'abs(a.reshape(-1, 151).mean(0)).max() < 1e-4'
+npy_check "$WORK/z.npy" 'abs(a.reshape(-1, 151).std(0) - 1).max() < 1e-4'
+expect_ok "raw features of another image" features --image "$WORK/other.png" --out "$WORK/raw.npy"
+expect_ok "--standardize" features --image "$WORK/other.png" --out "$WORK/std.npy" \
+  --standardize "$SCALE"
+"$PY" -c 'import csv, sys, numpy as np
+rows = list(csv.reader(open(sys.argv[1])))
+mean, sd = (np.array([float(v) for v in r]) for r in rows[1:3])
+expected = (np.load(sys.argv[2]) - mean) / np.where(sd > 0, sd, 1)
+sys.exit(0 if abs(np.load(sys.argv[3]) - expected).max() < 1e-4 * max(1, abs(expected).max()) else 1)' \
+  "$SCALE" "$WORK/raw.npy" "$WORK/std.npy" || fail "--standardize: not (raw - mean) / sd of the file"
+expect_error "both standardisations" "$FEATS" "exclude each other" \
+  features --image "$IMG" --out "$FEATS" --standardize "$SCALE" --fit-standardize "$WORK/t.csv"
+expect_error "missing scaling file" "$FEATS" "missing.csv" \
+  features --image "$IMG" --out "$FEATS" --standardize "$WORK/missing.csv"
+printf 'a,b\n1,2\n1,1\n' >"$WORK/foreign.csv"
+expect_error "scaling file of other features" "$FEATS" "not those of the bank" \
+  features --image "$IMG" --out "$FEATS" --standardize "$WORK/foreign.csv"
+
 printf 'precious' >"$WORK/keep.npy"
 run features --image "$WORK/text.png" --out "$WORK/keep.npy"
 if [ "$rc" -ne 2 ] || [ "$(cat "$WORK/keep.npy")" != precious ]; then
