@@ -408,43 +408,59 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
     }
   }
 
-  // Vertical passes, output row by output row: every feature's line is formed in L1 and then
-  // written into the row of the result, where each pixel's nf values are contiguous.
+  // Vertical passes, output row by output row. The terms are grouped by the horizontal plane
+  // they read (a plane feeds up to 14 terms: the Gaussian, the 6 skews, the Laplacians), and
+  // each row of a plane is loaded once per output row and added, with each term's coefficient,
+  // into every line of the group that reaches it: the row is then read from L1, not once per
+  // term from memory. Every line is a sum over source rows in increasing order, the same for
+  // any thread count. Each feature's line goes to a planar buffer, then into the result, where
+  // each pixel's nf values are contiguous.
+  struct GroupTerm {
+    int feature;
+    int radius;
+    std::vector<float> c;  // term weight x vertical kernel, c[v + radius]
+  };
+  std::vector<std::vector<GroupTerm>> groups(nk);
+  std::vector<int> group_radius(nk, 0);
+  for (int f = 0; f < nf; ++f)
+    for (const Term& t : plan_->features[static_cast<std::size_t>(f)].terms) {
+      const Kernel1D& v = plan_->kernels[static_cast<std::size_t>(t.vertical)];
+      GroupTerm g{f, v.radius, {}};
+      for (double c : v.taps) g.c.push_back(static_cast<float>(t.weight * c));
+      const std::size_t k = static_cast<std::size_t>(t.horizontal);
+      group_radius[k] = std::max(group_radius[k], v.radius);
+      groups[k].push_back(std::move(g));
+    }
+
   result.create(out_rows, out_cols, CV_32FC(nf));
+  const std::size_t width = static_cast<std::size_t>(out_cols);
 #pragma omp parallel
   {
-    // One output row of every feature, planar (feature by feature), then transposed into the
-    // interleaved result in one sequential pass: scattered single-float stores into a 386 KB
-    // row were a third of the time.
-    std::vector<float> planes(static_cast<std::size_t>(nf) * static_cast<std::size_t>(out_cols));
-    std::vector<float> term_line(static_cast<std::size_t>(out_cols), 0.0f);
+    std::vector<float> planes(static_cast<std::size_t>(nf) * width);
 #pragma omp for schedule(static)
     for (int oy = 0; oy < out_rows; ++oy) {
       const int y = roi.y + oy * stride;
-      float* out = result.ptr<float>(oy);
-      for (int f = 0; f < nf; ++f) {
-        float* line =
-            planes.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(out_cols);
-        std::fill(line, line + out_cols, 0.0f);
-        for (const Term& term : plan_->features[static_cast<std::size_t>(f)].terms) {
-          const cv::Mat& h = horizontal[static_cast<std::size_t>(term.horizontal)];
-          accumulate(term_line.data(), out_cols, 1, taps[static_cast<std::size_t>(term.vertical)],
-                     [&h, y, rows](int offset) {
-                       return h.ptr<float>(
-                           cv::borderInterpolate(y + offset, rows, cv::BORDER_REFLECT_101));
-                     });
-          const float w = static_cast<float>(term.weight);
-          for (int ox = 0; ox < out_cols; ++ox) {
-            line[ox] += w * term_line[static_cast<std::size_t>(ox)];
-            term_line[static_cast<std::size_t>(ox)] = 0.0f;
+      std::fill(planes.begin(), planes.end(), 0.0f);
+      for (std::size_t k = 0; k < nk; ++k) {
+        if (groups[k].empty()) continue;
+        const int reach = group_radius[k];
+        for (int v = -reach; v <= reach; ++v) {
+          const float* __restrict src =
+              horizontal[k].ptr<float>(cv::borderInterpolate(y + v, rows, cv::BORDER_REFLECT_101));
+          for (const GroupTerm& g : groups[k]) {
+            if (v < -g.radius || v > g.radius) continue;
+            const float c = g.c[static_cast<std::size_t>(v + g.radius)];
+            if (c == 0.0f) continue;  // the empty half of a half-Gaussian
+            float* __restrict line = planes.data() + static_cast<std::size_t>(g.feature) * width;
+            for (int ox = 0; ox < out_cols; ++ox) line[ox] += c * src[ox];
           }
         }
       }
+      float* out = result.ptr<float>(oy);
       for (int ox = 0; ox < out_cols; ++ox)
         for (int f = 0; f < nf; ++f)
           out[ox * nf + f] =
-              planes[static_cast<std::size_t>(f) * static_cast<std::size_t>(out_cols) +
-                     static_cast<std::size_t>(ox)];
+              planes[static_cast<std::size_t>(f) * width + static_cast<std::size_t>(ox)];
     }
   }
 }
