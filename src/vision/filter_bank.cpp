@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -14,10 +15,21 @@
 #include <stdexcept>
 #include <utility>
 
+#include "../fast_exp.hpp"  // the target's vector width
+
 namespace smoothbeta::vision {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// The vector type of the vertical passes: a GCC/Clang vector extension of floats as wide as the
+// target's registers (src/fast_exp.hpp). A batch of kBatch terms times kChunkVecs vectors of
+// columns are accumulated in registers: 21 of AVX-512's 32 (7 terms: the large groups have 14),
+// 7 of AVX2's or SSE's 16. Measured on the project's machine; the choice changes no result.
+constexpr int kFloatLanes = internal::kVecBytes / 4;
+typedef float VecF __attribute__((vector_size(internal::kVecBytes)));
+constexpr int kBatch = 7;
+constexpr int kChunkVecs = internal::kVecBytes == 64 ? 3 : 1;
 
 // A centred 1-D kernel of length 2 radius + 1; index i is offset i - radius.
 struct Kernel1D {
@@ -386,8 +398,11 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
   std::vector<cv::Mat> own;
   std::vector<cv::Mat>& horizontal = lock.owns_lock() ? workspace_->horizontal : own;
   horizontal.resize(nk);
+  // Rows padded with zeros to whole chunks of vectors for the vertical passes.
+  const int chunk = kChunkVecs * kFloatLanes;
+  const int padded_cols = (out_cols + chunk - 1) / chunk * chunk;
   for (std::size_t k = 0; k < nk; ++k)
-    if (horizontal_used[k]) horizontal[k].create(rows, out_cols, CV_32F);
+    if (horizontal_used[k]) horizontal[k].create(rows, padded_cols, CV_32F);
 #pragma omp parallel
   {
     std::vector<float> padded(static_cast<std::size_t>(cols + 2 * pad));
@@ -400,7 +415,7 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
       for (std::size_t k = 0; k < nk; ++k) {
         if (!horizontal_used[k]) continue;
         float* out = horizontal[k].ptr<float>(y);
-        std::fill(out, out + out_cols, 0.0f);
+        std::fill(out, out + padded_cols, 0.0f);
         const float* origin = padded.data() + pad + roi.x;
         accumulate(out, out_cols, stride, taps[k],
                    [origin](int offset) { return origin + offset; });
@@ -409,50 +424,89 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
   }
 
   // Vertical passes, output row by output row. The terms are grouped by the horizontal plane
-  // they read (a plane feeds up to 14 terms: the Gaussian, the 6 skews, the Laplacians), and
-  // each row of a plane is loaded once per output row and added, with each term's coefficient,
-  // into every line of the group that reaches it: the row is then read from L1, not once per
-  // term from memory. Every line is a sum over source rows in increasing order, the same for
-  // any thread count. Each feature's line goes to a planar buffer, then into the result, where
-  // each pixel's nf values are contiguous.
-  struct GroupTerm {
-    int feature;
+  // they read (a plane feeds up to 14 terms: the Gaussian, the 6 skews, the Laplacians), in
+  // batches of kBatch terms; for each batch and each chunk of kChunkVecs vectors of columns, the
+  // plane rows are streamed once and every term of the batch accumulates in registers, so each
+  // row chunk loaded serves kBatch multiply-adds. Terms shorter than their batch's longest have
+  // zero coefficients at the extra offsets. Every output is a sum over source rows in increasing
+  // order, whatever the thread count or vector width. Each feature's line goes to a planar
+  // buffer, then into the result, where each pixel's nf values are contiguous.
+  struct Batch {
+    int features[kBatch];  // -1 for an unused slot
     int radius;
-    std::vector<float> c;  // term weight x vertical kernel, c[v + radius]
+    std::vector<float> c;  // c[(v + radius) * kBatch + i]: weight x vertical tap of slot i
   };
-  std::vector<std::vector<GroupTerm>> groups(nk);
-  std::vector<int> group_radius(nk, 0);
-  for (int f = 0; f < nf; ++f)
-    for (const Term& t : plan_->features[static_cast<std::size_t>(f)].terms) {
-      const Kernel1D& v = plan_->kernels[static_cast<std::size_t>(t.vertical)];
-      GroupTerm g{f, v.radius, {}};
-      for (double c : v.taps) g.c.push_back(static_cast<float>(t.weight * c));
-      const std::size_t k = static_cast<std::size_t>(t.horizontal);
-      group_radius[k] = std::max(group_radius[k], v.radius);
-      groups[k].push_back(std::move(g));
+  std::vector<std::vector<Batch>> batches(nk);
+  {
+    std::vector<std::vector<std::pair<int, const Term*>>> by_plane(nk);
+    for (int f = 0; f < nf; ++f)
+      for (const Term& t : plan_->features[static_cast<std::size_t>(f)].terms)
+        by_plane[static_cast<std::size_t>(t.horizontal)].emplace_back(f, &t);
+    for (std::size_t k = 0; k < nk; ++k) {
+      auto& terms = by_plane[k];
+      auto radius_of = [&](const std::pair<int, const Term*>& t) {
+        return plan_->kernels[static_cast<std::size_t>(t.second->vertical)].radius;
+      };
+      // Longest first, so that a batch's terms have similar lengths.
+      std::stable_sort(terms.begin(), terms.end(),
+                       [&](const auto& a, const auto& b) { return radius_of(a) > radius_of(b); });
+      for (std::size_t b0 = 0; b0 < terms.size(); b0 += kBatch) {
+        Batch batch;
+        batch.radius = radius_of(terms[b0]);
+        batch.c.assign(static_cast<std::size_t>((2 * batch.radius + 1) * kBatch), 0.0f);
+        for (int i = 0; i < kBatch; ++i) {
+          batch.features[i] = -1;
+          if (b0 + static_cast<std::size_t>(i) >= terms.size()) continue;
+          const auto& [f, term] = terms[b0 + static_cast<std::size_t>(i)];
+          const Kernel1D& v = plan_->kernels[static_cast<std::size_t>(term->vertical)];
+          batch.features[i] = f;
+          for (int o = -v.radius; o <= v.radius; ++o)
+            batch.c[static_cast<std::size_t>((o + batch.radius) * kBatch + i)] =
+                static_cast<float>(term->weight * v.taps[static_cast<std::size_t>(o + v.radius)]);
+        }
+        batches[k].push_back(std::move(batch));
+      }
     }
+  }
 
   result.create(out_rows, out_cols, CV_32FC(nf));
-  const std::size_t width = static_cast<std::size_t>(out_cols);
+  const std::size_t width = static_cast<std::size_t>(padded_cols);
 #pragma omp parallel
   {
     std::vector<float> planes(static_cast<std::size_t>(nf) * width);
+    std::vector<const float*> source(static_cast<std::size_t>(2 * pad + 1));
 #pragma omp for schedule(static)
     for (int oy = 0; oy < out_rows; ++oy) {
       const int y = roi.y + oy * stride;
       std::fill(planes.begin(), planes.end(), 0.0f);
       for (std::size_t k = 0; k < nk; ++k) {
-        if (groups[k].empty()) continue;
-        const int reach = group_radius[k];
-        for (int v = -reach; v <= reach; ++v) {
-          const float* __restrict src =
-              horizontal[k].ptr<float>(cv::borderInterpolate(y + v, rows, cv::BORDER_REFLECT_101));
-          for (const GroupTerm& g : groups[k]) {
-            if (v < -g.radius || v > g.radius) continue;
-            const float c = g.c[static_cast<std::size_t>(v + g.radius)];
-            if (c == 0.0f) continue;  // the empty half of a half-Gaussian
-            float* __restrict line = planes.data() + static_cast<std::size_t>(g.feature) * width;
-            for (int ox = 0; ox < out_cols; ++ox) line[ox] += c * src[ox];
+        for (const Batch& batch : batches[k]) {
+          const int R = batch.radius;
+          for (int v = -R; v <= R; ++v)
+            source[static_cast<std::size_t>(v + R)] = horizontal[k].ptr<float>(
+                cv::borderInterpolate(y + v, rows, cv::BORDER_REFLECT_101));
+          for (int x0 = 0; x0 < padded_cols; x0 += kChunkVecs * kFloatLanes) {
+            VecF acc[kBatch][kChunkVecs] = {};
+            const float* c = batch.c.data();
+            for (int v = 0; v <= 2 * R; ++v, c += kBatch) {
+              const float* row = source[static_cast<std::size_t>(v)] + x0;
+              VecF r[kChunkVecs];
+              for (int j = 0; j < kChunkVecs; ++j)
+                std::memcpy(&r[j], row + j * kFloatLanes, sizeof r[j]);
+              for (int i = 0; i < kBatch; ++i)
+                for (int j = 0; j < kChunkVecs; ++j) acc[i][j] += c[i] * r[j];
+            }
+            for (int i = 0; i < kBatch; ++i) {
+              if (batch.features[i] < 0) continue;
+              float* line =
+                  planes.data() + static_cast<std::size_t>(batch.features[i]) * width + x0;
+              for (int j = 0; j < kChunkVecs; ++j) {
+                VecF l;
+                std::memcpy(&l, line + j * kFloatLanes, sizeof l);
+                l += acc[i][j];
+                std::memcpy(line + j * kFloatLanes, &l, sizeof l);
+              }
+            }
           }
         }
       }
