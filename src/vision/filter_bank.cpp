@@ -28,7 +28,7 @@ constexpr double kPi = 3.14159265358979323846;
 // 7 of AVX2's or SSE's 16. Measured on the project's machine; the choice changes no result.
 constexpr int kFloatLanes = internal::kVecBytes / 4;
 typedef float VecF __attribute__((vector_size(internal::kVecBytes)));
-constexpr int kBatch = 7;
+constexpr int kBatch = 7;  // the switch over active slots in compute() handles 1 to 7
 constexpr int kChunkVecs = internal::kVecBytes == 64 ? 3 : 1;
 
 // A centred 1-D kernel of length 2 radius + 1; index i is offset i - radius.
@@ -348,6 +348,70 @@ void accumulate_steps(float* __restrict out, int n, int step, const Taps& taps, 
   }
 }
 
+// Transposes 8 x 8 floats held in 8 vectors (r[a][b] -> r[b][a]) with three rounds of
+// shuffles: pairs of elements, pairs of pairs, halves.
+typedef float V8 __attribute__((vector_size(32)));
+typedef int I8 __attribute__((vector_size(32)));
+SMOOTHBETA_INLINE void transpose8(V8 (&r)[8]) {
+  const I8 lo = {0, 8, 1, 9, 4, 12, 5, 13}, hi = {2, 10, 3, 11, 6, 14, 7, 15};
+  const I8 lo2 = {0, 1, 8, 9, 4, 5, 12, 13}, hi2 = {2, 3, 10, 11, 6, 7, 14, 15};
+  const I8 lo4 = {0, 1, 2, 3, 8, 9, 10, 11}, hi4 = {4, 5, 6, 7, 12, 13, 14, 15};
+  V8 t[8], u[8];
+  for (int k = 0; k < 4; ++k) {
+    t[2 * k] = __builtin_shuffle(r[2 * k], r[2 * k + 1], lo);
+    t[2 * k + 1] = __builtin_shuffle(r[2 * k], r[2 * k + 1], hi);
+  }
+  for (int k = 0; k < 2; ++k) {
+    u[4 * k] = __builtin_shuffle(t[4 * k], t[4 * k + 2], lo2);
+    u[4 * k + 1] = __builtin_shuffle(t[4 * k], t[4 * k + 2], hi2);
+    u[4 * k + 2] = __builtin_shuffle(t[4 * k + 1], t[4 * k + 3], lo2);
+    u[4 * k + 3] = __builtin_shuffle(t[4 * k + 1], t[4 * k + 3], hi2);
+  }
+  for (int k = 0; k < 4; ++k) {
+    r[k] = __builtin_shuffle(u[k], u[k + 4], lo4);
+    r[k + 4] = __builtin_shuffle(u[k], u[k + 4], hi4);
+  }
+}
+
+// out[x * nf + f] = planes[f * width + x]: one output row from planar to interleaved, in 8 x 8
+// blocks transposed in registers (element by element this was a fifth of the bank's time).
+void interleave(const float* planes, std::size_t width, int nf, int cols, float* out) {
+  int x0 = 0;
+  for (; x0 + 8 <= cols; x0 += 8) {
+    int f = 0;
+    for (; f + 8 <= nf; f += 8) {
+      V8 r[8];
+      for (int a = 0; a < 8; ++a)
+        std::memcpy(&r[a], planes + static_cast<std::size_t>(f + a) * width + x0, sizeof r[a]);
+      transpose8(r);
+      for (int b = 0; b < 8; ++b)
+        std::memcpy(out + static_cast<std::size_t>(x0 + b) * nf + f, &r[b], sizeof r[b]);
+    }
+    for (; f < nf; ++f)
+      for (int b = 0; b < 8; ++b)
+        out[static_cast<std::size_t>(x0 + b) * nf + f] =
+            planes[static_cast<std::size_t>(f) * width + static_cast<std::size_t>(x0 + b)];
+  }
+  for (; x0 < cols; ++x0)
+    for (int f = 0; f < nf; ++f)
+      out[static_cast<std::size_t>(x0) * nf + f] =
+          planes[static_cast<std::size_t>(f) * width + static_cast<std::size_t>(x0)];
+}
+
+// acc[i] += c[v * kBatch + i] * row v, for the first N slots and rows v < n, columns [x0, x0 +
+// kChunkVecs vectors): one load of each row chunk serves N multiply-adds.
+template <int N>
+SMOOTHBETA_INLINE void accumulate_rows(VecF (&acc)[kBatch][kChunkVecs], const float* const* rows,
+                                       const float* c, int n, int x0) {
+  for (int v = 0; v < n; ++v, c += kBatch) {
+    VecF r[kChunkVecs];
+    for (int j = 0; j < kChunkVecs; ++j)
+      std::memcpy(&r[j], rows[v] + x0 + j * kFloatLanes, sizeof r[j]);
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < kChunkVecs; ++j) acc[i][j] += c[i] * r[j];
+  }
+}
+
 template <class Source>
 void accumulate(float* out, int n, int step, const Taps& taps, Source source) {
   if (step == 1)
@@ -435,6 +499,13 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
     int features[kBatch];  // -1 for an unused slot
     int radius;
     std::vector<float> c;  // c[(v + radius) * kBatch + i]: weight x vertical tap of slot i
+    // Offsets [first, last] (from -radius) at which exactly `active` slots have taps: slots are
+    // longest first, so the active ones are always the first `active`, and the zeros of the
+    // shorter terms are skipped.
+    struct Segment {
+      int first, last, active;
+    };
+    std::vector<Segment> segments;
   };
   std::vector<std::vector<Batch>> batches(nk);
   {
@@ -464,6 +535,28 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
             batch.c[static_cast<std::size_t>((o + batch.radius) * kBatch + i)] =
                 static_cast<float>(term->weight * v.taps[static_cast<std::size_t>(o + v.radius)]);
         }
+        // Slot radii, longest first; -1 for unused slots.
+        int radius[kBatch];
+        for (int i = 0; i < kBatch; ++i)
+          radius[i] = batch.features[i] < 0
+                          ? -1
+                          : plan_
+                                ->kernels[static_cast<std::size_t>(
+                                    terms[b0 + static_cast<std::size_t>(i)].second->vertical)]
+                                .radius;
+        for (int v = -batch.radius; v <= batch.radius;) {
+          int active = 0;
+          while (active < kBatch && radius[active] >= std::abs(v)) ++active;
+          int last = v;
+          auto count_at = [&](int o) {
+            int a = 0;
+            while (a < kBatch && radius[a] >= std::abs(o)) ++a;
+            return a;
+          };
+          while (last + 1 <= batch.radius && count_at(last + 1) == active) ++last;
+          batch.segments.push_back({v, last, active});
+          v = last + 1;
+        }
         batches[k].push_back(std::move(batch));
       }
     }
@@ -487,14 +580,33 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
                 cv::borderInterpolate(y + v, rows, cv::BORDER_REFLECT_101));
           for (int x0 = 0; x0 < padded_cols; x0 += kChunkVecs * kFloatLanes) {
             VecF acc[kBatch][kChunkVecs] = {};
-            const float* c = batch.c.data();
-            for (int v = 0; v <= 2 * R; ++v, c += kBatch) {
-              const float* row = source[static_cast<std::size_t>(v)] + x0;
-              VecF r[kChunkVecs];
-              for (int j = 0; j < kChunkVecs; ++j)
-                std::memcpy(&r[j], row + j * kFloatLanes, sizeof r[j]);
-              for (int i = 0; i < kBatch; ++i)
-                for (int j = 0; j < kChunkVecs; ++j) acc[i][j] += c[i] * r[j];
+            for (const Batch::Segment& seg : batch.segments) {
+              const float* const* rows_from = source.data() + (seg.first + R);
+              const float* c = batch.c.data() + static_cast<std::size_t>(seg.first + R) * kBatch;
+              const int n = seg.last - seg.first + 1;
+              switch (seg.active) {
+                case 7:
+                  accumulate_rows<7>(acc, rows_from, c, n, x0);
+                  break;
+                case 6:
+                  accumulate_rows<6>(acc, rows_from, c, n, x0);
+                  break;
+                case 5:
+                  accumulate_rows<5>(acc, rows_from, c, n, x0);
+                  break;
+                case 4:
+                  accumulate_rows<4>(acc, rows_from, c, n, x0);
+                  break;
+                case 3:
+                  accumulate_rows<3>(acc, rows_from, c, n, x0);
+                  break;
+                case 2:
+                  accumulate_rows<2>(acc, rows_from, c, n, x0);
+                  break;
+                default:
+                  accumulate_rows<1>(acc, rows_from, c, n, x0);
+                  break;
+              }
             }
             for (int i = 0; i < kBatch; ++i) {
               if (batch.features[i] < 0) continue;
@@ -510,11 +622,7 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
           }
         }
       }
-      float* out = result.ptr<float>(oy);
-      for (int ox = 0; ox < out_cols; ++ox)
-        for (int f = 0; f < nf; ++f)
-          out[ox * nf + f] =
-              planes[static_cast<std::size_t>(f) * width + static_cast<std::size_t>(ox)];
+      interleave(planes.data(), width, nf, out_cols, result.ptr<float>(oy));
     }
   }
 }
