@@ -1,52 +1,26 @@
-// The descriptor bank of Sec. 5.2 / Fig. 4. Every filter is a sum of separable terms,
-// kernel(v, u) = sum_t weight_t * vertical_t(v) * horizontal_t(u), so a response is computed as
-// horizontal 1-D passes (one per distinct horizontal kernel, shared by all the filters that use
-// it) followed by one vertical 1-D pass per term. docs/FEATURES.md writes every kernel out.
+// The descriptor bank of Sec. 5.2 / Fig. 4: its kernels, its features and their names, the
+// saturation channel, the explicit 2-D kernels and the contact sheet. Every filter is a sum of
+// separable terms, kernel(v, u) = sum_t weight_t * vertical_t(v) * horizontal_t(u); the passes
+// that apply them are in filter_bank_compute.cpp. docs/FEATURES.md writes every kernel out.
 #include "smoothbeta/vision/filter_bank.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <functional>
-#include <map>
-#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 
-#include "../fast_exp.hpp"  // the target's vector width
+#include "filter_bank_plan.hpp"
 
 namespace smoothbeta::vision {
 namespace {
 
+using detail::Feature;
+using detail::Kernel1D;
+using detail::Term;
+
 constexpr double kPi = 3.14159265358979323846;
-
-// The vector type of the vertical passes: a GCC/Clang vector extension of floats as wide as the
-// target's registers (src/fast_exp.hpp). A batch of kBatch terms times kChunkVecs vectors of
-// columns are accumulated in registers: 21 of AVX-512's 32 (7 terms: the large groups have 14),
-// 7 of AVX2's or SSE's 16. Measured on the project's machine; the choice changes no result.
-constexpr int kFloatLanes = internal::kVecBytes / 4;
-typedef float VecF __attribute__((vector_size(internal::kVecBytes)));
-constexpr int kBatch = 7;  // the switch over active slots in compute() handles 1 to 7
-constexpr int kChunkVecs = internal::kVecBytes == 64 ? 3 : 1;
-
-// A centred 1-D kernel of length 2 radius + 1; index i is offset i - radius.
-struct Kernel1D {
-  int radius = 0;
-  std::vector<double> taps;
-};
-
-struct Term {
-  int horizontal;  // index into the bank's 1-D kernels
-  int vertical;
-  double weight;
-};
-
-struct Feature {
-  std::string name;
-  std::vector<Term> terms;
-};
 
 int radius_for(double sigma, double truncation) {
   return std::max(1, static_cast<int>(std::ceil(truncation * sigma)));
@@ -143,20 +117,80 @@ void FilterBankOptions::validate() const {
 
 // The bank's definition: its 1-D kernels and features. Kept out of the header so that the
 // layout can change without touching users.
-struct FilterBank::Plan {
-  std::vector<Kernel1D> kernels;
-  std::vector<Feature> features;
-  int max_radius = 0;
-  std::map<std::string, int> index;  // kernel key -> position in `kernels`
 
-  int add(const std::string& key, const std::function<Kernel1D()>& make) {
-    const auto found = index.find(key);
-    if (found != index.end()) return found->second;
-    kernels.push_back(make());
-    max_radius = std::max(max_radius, kernels.back().radius);
-    return index[key] = static_cast<int>(kernels.size()) - 1;
+namespace detail {
+
+std::vector<Batch> make_batches(std::vector<BatchItem> items,
+                                const std::vector<Kernel1D>& kernels) {
+  auto radius_of = [&](const BatchItem& item) {
+    return kernels[static_cast<std::size_t>(item.kernel)].radius;
+  };
+  // Longest first, so that a batch's kernels have similar lengths.
+  std::stable_sort(items.begin(), items.end(), [&](const BatchItem& a, const BatchItem& b) {
+    return radius_of(a) > radius_of(b);
+  });
+  std::vector<Batch> batches;
+  for (std::size_t b0 = 0; b0 < items.size(); b0 += kBatch) {
+    Batch batch;
+    batch.radius = radius_of(items[b0]);
+    batch.c.assign(static_cast<std::size_t>((2 * batch.radius + 1) * kBatch), 0.0f);
+    int radius[kBatch];
+    for (int i = 0; i < kBatch; ++i) {
+      batch.slot[i] = -1;
+      radius[i] = -1;
+      if (b0 + static_cast<std::size_t>(i) >= items.size()) continue;
+      const BatchItem& item = items[b0 + static_cast<std::size_t>(i)];
+      const Kernel1D& k = kernels[static_cast<std::size_t>(item.kernel)];
+      batch.slot[i] = item.slot;
+      radius[i] = k.radius;
+      for (int o = -k.radius; o <= k.radius; ++o)
+        batch.c[static_cast<std::size_t>((o + batch.radius) * kBatch + i)] =
+            static_cast<float>(item.weight * k.taps[static_cast<std::size_t>(o + k.radius)]);
+    }
+    auto active_at = [&](int o) {
+      int a = 0;
+      while (a < kBatch && radius[a] >= std::abs(o)) ++a;
+      return a;
+    };
+    for (int o = -batch.radius; o <= batch.radius;) {
+      const int active = active_at(o);
+      int last = o;
+      while (last + 1 <= batch.radius && active_at(last + 1) == active) ++last;
+      batch.segments.push_back({o, last, active});
+      o = last + 1;
+    }
+    batches.push_back(std::move(batch));
   }
-};
+  return batches;
+}
+
+}  // namespace detail
+
+int FilterBank::Plan::add(const std::string& key, const std::function<Kernel1D()>& make) {
+  const auto found = index.find(key);
+  if (found != index.end()) return found->second;
+  kernels.push_back(make());
+  max_radius = std::max(max_radius, kernels.back().radius);
+  return index[key] = static_cast<int>(kernels.size()) - 1;
+}
+
+void FilterBank::Plan::make_batches() {
+  std::vector<detail::BatchItem> rows;
+  std::vector<std::vector<detail::BatchItem>> columns(kernels.size());
+  std::vector<char> used(kernels.size(), 0);
+  for (std::size_t f = 0; f < features.size(); ++f)
+    for (const Term& t : features[f].terms) {
+      used[static_cast<std::size_t>(t.horizontal)] = 1;
+      columns[static_cast<std::size_t>(t.horizontal)].push_back(
+          {static_cast<int>(f), t.vertical, t.weight});
+    }
+  for (std::size_t k = 0; k < kernels.size(); ++k)
+    if (used[k]) rows.push_back({static_cast<int>(k), static_cast<int>(k), 1.0});
+  horizontal = detail::make_batches(rows, kernels);
+  vertical.assign(kernels.size(), {});
+  for (std::size_t k = 0; k < kernels.size(); ++k)
+    vertical[k] = detail::make_batches(columns[k], kernels);
+}
 
 FilterBank::FilterBank(FilterBankOptions options) : options_(std::move(options)) {
   options_.validate();
@@ -217,6 +251,7 @@ FilterBank::FilterBank(FilterBankOptions options) : options_(std::move(options))
     add("laplacian_h" + std::to_string(h), {{d2, delta, 1.0}, {delta, d2, 1.0}});
   }
   for (const Feature& f : plan->features) names_.push_back(f.name);
+  plan->make_batches();
   plan_ = std::move(plan);
   workspace_ = std::make_shared<Workspace>();
 }
@@ -282,349 +317,6 @@ cv::Mat FilterBank::contact_sheet(int cell) const {
                 cv::FONT_HERSHEY_PLAIN, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   return sheet;
-}
-
-namespace {
-
-// The non-zero taps of a 1-D kernel, with the symmetric ones paired: a Gaussian tap at +i and
-// -i has one weight, so w (a + b) costs one multiplication for two taps.
-struct Taps {
-  struct Pair {
-    int a, b;
-    float w;
-  };
-  struct Single {
-    int a;
-    float w;
-  };
-  std::vector<Pair> pairs;
-  std::vector<Single> singles;
-};
-
-Taps make_taps(const Kernel1D& k) {
-  Taps out;
-  auto at = [&](int i) {
-    return static_cast<float>(k.taps[static_cast<std::size_t>(i + k.radius)]);
-  };
-  if (at(0) != 0.0f) out.singles.push_back({0, at(0)});
-  for (int i = 1; i <= k.radius; ++i) {
-    if (at(i) == at(-i)) {
-      if (at(i) != 0.0f) out.pairs.push_back({-i, i, at(i)});
-    } else {
-      if (at(-i) != 0.0f) out.singles.push_back({-i, at(-i)});
-      if (at(i) != 0.0f) out.singles.push_back({i, at(i)});
-    }
-  }
-  return out;
-}
-
-// out[j] += sum over taps of weight * source(offset)[j * step], j < n. Taps are taken four at
-// a time so that each pass over `out` (kept in L1) does eight multiply-adds, not one. Step is a
-// template parameter so that the common unit step compiles to plain vector loads.
-template <int kStep, class Source>
-void accumulate_steps(float* __restrict out, int n, int step, const Taps& taps, Source source) {
-  const int st = kStep > 0 ? kStep : step;
-  std::size_t t = 0;
-  for (; t + 4 <= taps.pairs.size(); t += 4) {
-    const Taps::Pair* p = &taps.pairs[t];
-    const float *a0 = source(p[0].a), *b0 = source(p[0].b), *a1 = source(p[1].a),
-                *b1 = source(p[1].b), *a2 = source(p[2].a), *b2 = source(p[2].b),
-                *a3 = source(p[3].a), *b3 = source(p[3].b);
-    const float w0 = p[0].w, w1 = p[1].w, w2 = p[2].w, w3 = p[3].w;
-    for (int j = 0; j < n; ++j) {
-      const int i = j * st;
-      out[j] +=
-          w0 * (a0[i] + b0[i]) + w1 * (a1[i] + b1[i]) + w2 * (a2[i] + b2[i]) + w3 * (a3[i] + b3[i]);
-    }
-  }
-  for (; t < taps.pairs.size(); ++t) {
-    const float *a = source(taps.pairs[t].a), *b = source(taps.pairs[t].b);
-    const float w = taps.pairs[t].w;
-    for (int j = 0; j < n; ++j) out[j] += w * (a[j * st] + b[j * st]);
-  }
-  for (const Taps::Single& s1 : taps.singles) {
-    const float* a = source(s1.a);
-    for (int j = 0; j < n; ++j) out[j] += s1.w * a[j * st];
-  }
-}
-
-// Transposes 8 x 8 floats held in 8 vectors (r[a][b] -> r[b][a]) with three rounds of
-// shuffles: pairs of elements, pairs of pairs, halves.
-typedef float V8 __attribute__((vector_size(32)));
-typedef int I8 __attribute__((vector_size(32)));
-SMOOTHBETA_INLINE void transpose8(V8 (&r)[8]) {
-  const I8 lo = {0, 8, 1, 9, 4, 12, 5, 13}, hi = {2, 10, 3, 11, 6, 14, 7, 15};
-  const I8 lo2 = {0, 1, 8, 9, 4, 5, 12, 13}, hi2 = {2, 3, 10, 11, 6, 7, 14, 15};
-  const I8 lo4 = {0, 1, 2, 3, 8, 9, 10, 11}, hi4 = {4, 5, 6, 7, 12, 13, 14, 15};
-  V8 t[8], u[8];
-  for (int k = 0; k < 4; ++k) {
-    t[2 * k] = __builtin_shuffle(r[2 * k], r[2 * k + 1], lo);
-    t[2 * k + 1] = __builtin_shuffle(r[2 * k], r[2 * k + 1], hi);
-  }
-  for (int k = 0; k < 2; ++k) {
-    u[4 * k] = __builtin_shuffle(t[4 * k], t[4 * k + 2], lo2);
-    u[4 * k + 1] = __builtin_shuffle(t[4 * k], t[4 * k + 2], hi2);
-    u[4 * k + 2] = __builtin_shuffle(t[4 * k + 1], t[4 * k + 3], lo2);
-    u[4 * k + 3] = __builtin_shuffle(t[4 * k + 1], t[4 * k + 3], hi2);
-  }
-  for (int k = 0; k < 4; ++k) {
-    r[k] = __builtin_shuffle(u[k], u[k + 4], lo4);
-    r[k + 4] = __builtin_shuffle(u[k], u[k + 4], hi4);
-  }
-}
-
-// out[x * nf + f] = planes[f * width + x]: one output row from planar to interleaved, in 8 x 8
-// blocks transposed in registers (element by element this was a fifth of the bank's time).
-void interleave(const float* planes, std::size_t width, int nf, int cols, float* out) {
-  int x0 = 0;
-  for (; x0 + 8 <= cols; x0 += 8) {
-    int f = 0;
-    for (; f + 8 <= nf; f += 8) {
-      V8 r[8];
-      for (int a = 0; a < 8; ++a)
-        std::memcpy(&r[a], planes + static_cast<std::size_t>(f + a) * width + x0, sizeof r[a]);
-      transpose8(r);
-      for (int b = 0; b < 8; ++b)
-        std::memcpy(out + static_cast<std::size_t>(x0 + b) * nf + f, &r[b], sizeof r[b]);
-    }
-    for (; f < nf; ++f)
-      for (int b = 0; b < 8; ++b)
-        out[static_cast<std::size_t>(x0 + b) * nf + f] =
-            planes[static_cast<std::size_t>(f) * width + static_cast<std::size_t>(x0 + b)];
-  }
-  for (; x0 < cols; ++x0)
-    for (int f = 0; f < nf; ++f)
-      out[static_cast<std::size_t>(x0) * nf + f] =
-          planes[static_cast<std::size_t>(f) * width + static_cast<std::size_t>(x0)];
-}
-
-// acc[i] += c[v * kBatch + i] * row v, for the first N slots and rows v < n, columns [x0, x0 +
-// kChunkVecs vectors): one load of each row chunk serves N multiply-adds.
-template <int N>
-SMOOTHBETA_INLINE void accumulate_rows(VecF (&acc)[kBatch][kChunkVecs], const float* const* rows,
-                                       const float* c, int n, int x0) {
-  for (int v = 0; v < n; ++v, c += kBatch) {
-    VecF r[kChunkVecs];
-    for (int j = 0; j < kChunkVecs; ++j)
-      std::memcpy(&r[j], rows[v] + x0 + j * kFloatLanes, sizeof r[j]);
-    for (int i = 0; i < N; ++i)
-      for (int j = 0; j < kChunkVecs; ++j) acc[i][j] += c[i] * r[j];
-  }
-}
-
-template <class Source>
-void accumulate(float* out, int n, int step, const Taps& taps, Source source) {
-  if (step == 1)
-    accumulate_steps<1>(out, n, 1, taps, source);
-  else
-    accumulate_steps<0>(out, n, step, taps, source);
-}
-
-}  // namespace
-
-struct FilterBank::Workspace {
-  std::mutex busy;
-  std::vector<cv::Mat> horizontal;
-};
-
-cv::Mat FilterBank::compute(const cv::Mat& image) const {
-  cv::Mat features;
-  compute(image, features);
-  return features;
-}
-
-void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
-  const cv::Mat sat = saturation(image);
-  const int rows = sat.rows, cols = sat.cols;
-  const cv::Rect roi = options_.roi.area() > 0 ? options_.roi : cv::Rect(0, 0, cols, rows);
-  if ((roi & cv::Rect(0, 0, cols, rows)) != roi)
-    throw std::invalid_argument("FilterBank: the region of interest lies outside the image");
-  const int stride = options_.stride;
-  const int out_rows = (roi.height + stride - 1) / stride;
-  const int out_cols = (roi.width + stride - 1) / stride;
-  const std::size_t nk = plan_->kernels.size();
-  const int nf = size();
-
-  std::vector<Taps> taps(nk);
-  std::vector<char> horizontal_used(nk, 0);
-  for (std::size_t k = 0; k < nk; ++k) taps[k] = make_taps(plan_->kernels[k]);
-  for (const Feature& f : plan_->features)
-    for (const Term& t : f.terms) horizontal_used[static_cast<std::size_t>(t.horizontal)] = 1;
-
-  // Horizontal passes, one per distinct horizontal kernel, for every image row but only at the
-  // output columns. Each row is first extended by reflection (BORDER_REFLECT_101; along each
-  // axis in turn, which is the 2-D rule for separable kernels), so the tap loops need no
-  // index arithmetic and vectorise along the row.
-  const int pad = plan_->max_radius;
-  // The intermediate planes are reused from the last call when nobody else is using them
-  // (fresh pages cost more than the filtering on some machines); a concurrent call gets its own.
-  std::unique_lock<std::mutex> lock(workspace_->busy, std::try_to_lock);
-  std::vector<cv::Mat> own;
-  std::vector<cv::Mat>& horizontal = lock.owns_lock() ? workspace_->horizontal : own;
-  horizontal.resize(nk);
-  // Rows padded with zeros to whole chunks of vectors for the vertical passes.
-  const int chunk = kChunkVecs * kFloatLanes;
-  const int padded_cols = (out_cols + chunk - 1) / chunk * chunk;
-  for (std::size_t k = 0; k < nk; ++k)
-    if (horizontal_used[k]) horizontal[k].create(rows, padded_cols, CV_32F);
-#pragma omp parallel
-  {
-    std::vector<float> padded(static_cast<std::size_t>(cols + 2 * pad));
-#pragma omp for schedule(static)
-    for (int y = 0; y < rows; ++y) {
-      const float* in = sat.ptr<float>(y);
-      for (int i = -pad; i < cols + pad; ++i)
-        padded[static_cast<std::size_t>(i + pad)] =
-            in[cv::borderInterpolate(i, cols, cv::BORDER_REFLECT_101)];
-      for (std::size_t k = 0; k < nk; ++k) {
-        if (!horizontal_used[k]) continue;
-        float* out = horizontal[k].ptr<float>(y);
-        std::fill(out, out + padded_cols, 0.0f);
-        const float* origin = padded.data() + pad + roi.x;
-        accumulate(out, out_cols, stride, taps[k],
-                   [origin](int offset) { return origin + offset; });
-      }
-    }
-  }
-
-  // Vertical passes, output row by output row. The terms are grouped by the horizontal plane
-  // they read (a plane feeds up to 14 terms: the Gaussian, the 6 skews, the Laplacians), in
-  // batches of kBatch terms; for each batch and each chunk of kChunkVecs vectors of columns, the
-  // plane rows are streamed once and every term of the batch accumulates in registers, so each
-  // row chunk loaded serves kBatch multiply-adds. Terms shorter than their batch's longest have
-  // zero coefficients at the extra offsets. Every output is a sum over source rows in increasing
-  // order, whatever the thread count or vector width. Each feature's line goes to a planar
-  // buffer, then into the result, where each pixel's nf values are contiguous.
-  struct Batch {
-    int features[kBatch];  // -1 for an unused slot
-    int radius;
-    std::vector<float> c;  // c[(v + radius) * kBatch + i]: weight x vertical tap of slot i
-    // Offsets [first, last] (from -radius) at which exactly `active` slots have taps: slots are
-    // longest first, so the active ones are always the first `active`, and the zeros of the
-    // shorter terms are skipped.
-    struct Segment {
-      int first, last, active;
-    };
-    std::vector<Segment> segments;
-  };
-  std::vector<std::vector<Batch>> batches(nk);
-  {
-    std::vector<std::vector<std::pair<int, const Term*>>> by_plane(nk);
-    for (int f = 0; f < nf; ++f)
-      for (const Term& t : plan_->features[static_cast<std::size_t>(f)].terms)
-        by_plane[static_cast<std::size_t>(t.horizontal)].emplace_back(f, &t);
-    for (std::size_t k = 0; k < nk; ++k) {
-      auto& terms = by_plane[k];
-      auto radius_of = [&](const std::pair<int, const Term*>& t) {
-        return plan_->kernels[static_cast<std::size_t>(t.second->vertical)].radius;
-      };
-      // Longest first, so that a batch's terms have similar lengths.
-      std::stable_sort(terms.begin(), terms.end(),
-                       [&](const auto& a, const auto& b) { return radius_of(a) > radius_of(b); });
-      for (std::size_t b0 = 0; b0 < terms.size(); b0 += kBatch) {
-        Batch batch;
-        batch.radius = radius_of(terms[b0]);
-        batch.c.assign(static_cast<std::size_t>((2 * batch.radius + 1) * kBatch), 0.0f);
-        for (int i = 0; i < kBatch; ++i) {
-          batch.features[i] = -1;
-          if (b0 + static_cast<std::size_t>(i) >= terms.size()) continue;
-          const auto& [f, term] = terms[b0 + static_cast<std::size_t>(i)];
-          const Kernel1D& v = plan_->kernels[static_cast<std::size_t>(term->vertical)];
-          batch.features[i] = f;
-          for (int o = -v.radius; o <= v.radius; ++o)
-            batch.c[static_cast<std::size_t>((o + batch.radius) * kBatch + i)] =
-                static_cast<float>(term->weight * v.taps[static_cast<std::size_t>(o + v.radius)]);
-        }
-        // Slot radii, longest first; -1 for unused slots.
-        int radius[kBatch];
-        for (int i = 0; i < kBatch; ++i)
-          radius[i] = batch.features[i] < 0
-                          ? -1
-                          : plan_
-                                ->kernels[static_cast<std::size_t>(
-                                    terms[b0 + static_cast<std::size_t>(i)].second->vertical)]
-                                .radius;
-        for (int v = -batch.radius; v <= batch.radius;) {
-          int active = 0;
-          while (active < kBatch && radius[active] >= std::abs(v)) ++active;
-          int last = v;
-          auto count_at = [&](int o) {
-            int a = 0;
-            while (a < kBatch && radius[a] >= std::abs(o)) ++a;
-            return a;
-          };
-          while (last + 1 <= batch.radius && count_at(last + 1) == active) ++last;
-          batch.segments.push_back({v, last, active});
-          v = last + 1;
-        }
-        batches[k].push_back(std::move(batch));
-      }
-    }
-  }
-
-  result.create(out_rows, out_cols, CV_32FC(nf));
-  const std::size_t width = static_cast<std::size_t>(padded_cols);
-#pragma omp parallel
-  {
-    std::vector<float> planes(static_cast<std::size_t>(nf) * width);
-    std::vector<const float*> source(static_cast<std::size_t>(2 * pad + 1));
-#pragma omp for schedule(static)
-    for (int oy = 0; oy < out_rows; ++oy) {
-      const int y = roi.y + oy * stride;
-      std::fill(planes.begin(), planes.end(), 0.0f);
-      for (std::size_t k = 0; k < nk; ++k) {
-        for (const Batch& batch : batches[k]) {
-          const int R = batch.radius;
-          for (int v = -R; v <= R; ++v)
-            source[static_cast<std::size_t>(v + R)] = horizontal[k].ptr<float>(
-                cv::borderInterpolate(y + v, rows, cv::BORDER_REFLECT_101));
-          for (int x0 = 0; x0 < padded_cols; x0 += kChunkVecs * kFloatLanes) {
-            VecF acc[kBatch][kChunkVecs] = {};
-            for (const Batch::Segment& seg : batch.segments) {
-              const float* const* rows_from = source.data() + (seg.first + R);
-              const float* c = batch.c.data() + static_cast<std::size_t>(seg.first + R) * kBatch;
-              const int n = seg.last - seg.first + 1;
-              switch (seg.active) {
-                case 7:
-                  accumulate_rows<7>(acc, rows_from, c, n, x0);
-                  break;
-                case 6:
-                  accumulate_rows<6>(acc, rows_from, c, n, x0);
-                  break;
-                case 5:
-                  accumulate_rows<5>(acc, rows_from, c, n, x0);
-                  break;
-                case 4:
-                  accumulate_rows<4>(acc, rows_from, c, n, x0);
-                  break;
-                case 3:
-                  accumulate_rows<3>(acc, rows_from, c, n, x0);
-                  break;
-                case 2:
-                  accumulate_rows<2>(acc, rows_from, c, n, x0);
-                  break;
-                default:
-                  accumulate_rows<1>(acc, rows_from, c, n, x0);
-                  break;
-              }
-            }
-            for (int i = 0; i < kBatch; ++i) {
-              if (batch.features[i] < 0) continue;
-              float* line =
-                  planes.data() + static_cast<std::size_t>(batch.features[i]) * width + x0;
-              for (int j = 0; j < kChunkVecs; ++j) {
-                VecF l;
-                std::memcpy(&l, line + j * kFloatLanes, sizeof l);
-                l += acc[i][j];
-                std::memcpy(line + j * kFloatLanes, &l, sizeof l);
-              }
-            }
-          }
-        }
-      }
-      interleave(planes.data(), width, nf, out_cols, result.ptr<float>(oy));
-    }
-  }
 }
 
 }  // namespace smoothbeta::vision

@@ -1,0 +1,248 @@
+// The passes of the descriptor bank (filter_bank_plan.hpp describes the batches): horizontal
+// 1-D kernels along every image row, then the vertical kernels of every term, both with
+// several kernels accumulating in registers at once; then each output row from planar to
+// interleaved. Every output is a sum over taps in a fixed order, so results depend neither on
+// the thread count nor on the vector width.
+#include <algorithm>
+#include <cstring>
+#include <mutex>
+#include <opencv2/core.hpp>
+#include <stdexcept>
+#include <vector>
+
+#include "filter_bank_plan.hpp"
+#include "smoothbeta/vision/filter_bank.hpp"
+
+namespace smoothbeta::vision {
+namespace {
+
+using detail::Batch;
+using detail::kBatch;
+using detail::kChunkVecs;
+using detail::kFloatLanes;
+using detail::VecF;
+
+// Transposes 8 x 8 floats held in 8 vectors (r[a][b] -> r[b][a]) with three rounds of
+// shuffles: pairs of elements, pairs of pairs, halves.
+typedef float V8 __attribute__((vector_size(32)));
+typedef int I8 __attribute__((vector_size(32)));
+SMOOTHBETA_INLINE void transpose8(V8 (&r)[8]) {
+  const I8 lo = {0, 8, 1, 9, 4, 12, 5, 13}, hi = {2, 10, 3, 11, 6, 14, 7, 15};
+  const I8 lo2 = {0, 1, 8, 9, 4, 5, 12, 13}, hi2 = {2, 3, 10, 11, 6, 7, 14, 15};
+  const I8 lo4 = {0, 1, 2, 3, 8, 9, 10, 11}, hi4 = {4, 5, 6, 7, 12, 13, 14, 15};
+  V8 t[8], u[8];
+  for (int k = 0; k < 4; ++k) {
+    t[2 * k] = __builtin_shuffle(r[2 * k], r[2 * k + 1], lo);
+    t[2 * k + 1] = __builtin_shuffle(r[2 * k], r[2 * k + 1], hi);
+  }
+  for (int k = 0; k < 2; ++k) {
+    u[4 * k] = __builtin_shuffle(t[4 * k], t[4 * k + 2], lo2);
+    u[4 * k + 1] = __builtin_shuffle(t[4 * k], t[4 * k + 2], hi2);
+    u[4 * k + 2] = __builtin_shuffle(t[4 * k + 1], t[4 * k + 3], lo2);
+    u[4 * k + 3] = __builtin_shuffle(t[4 * k + 1], t[4 * k + 3], hi2);
+  }
+  for (int k = 0; k < 4; ++k) {
+    r[k] = __builtin_shuffle(u[k], u[k + 4], lo4);
+    r[k + 4] = __builtin_shuffle(u[k], u[k + 4], hi4);
+  }
+}
+
+// out[x * nf + f] = planes[f * width + x]: one output row from planar to interleaved, in 8 x 8
+// blocks transposed in registers (element by element this was a fifth of the bank's time).
+void interleave(const float* planes, std::size_t width, int nf, int cols, float* out) {
+  int x0 = 0;
+  for (; x0 + 8 <= cols; x0 += 8) {
+    int f = 0;
+    for (; f + 8 <= nf; f += 8) {
+      V8 r[8];
+      for (int a = 0; a < 8; ++a)
+        std::memcpy(&r[a], planes + static_cast<std::size_t>(f + a) * width + x0, sizeof r[a]);
+      transpose8(r);
+      for (int b = 0; b < 8; ++b)
+        std::memcpy(out + static_cast<std::size_t>(x0 + b) * nf + f, &r[b], sizeof r[b]);
+    }
+    for (; f < nf; ++f)
+      for (int b = 0; b < 8; ++b)
+        out[static_cast<std::size_t>(x0 + b) * nf + f] =
+            planes[static_cast<std::size_t>(f) * width + static_cast<std::size_t>(x0 + b)];
+  }
+  for (; x0 < cols; ++x0)
+    for (int f = 0; f < nf; ++f)
+      out[static_cast<std::size_t>(x0) * nf + f] =
+          planes[static_cast<std::size_t>(f) * width + static_cast<std::size_t>(x0)];
+}
+
+// acc[i] += c[v * kBatch + i] * row v, for the first N slots and rows v < n, columns [x0, x0 +
+// kChunkVecs vectors): one load of each row chunk serves N multiply-adds.
+template <int N>
+SMOOTHBETA_INLINE void accumulate_rows(VecF (&acc)[kBatch][kChunkVecs], const float* const* rows,
+                                       const float* c, int n, int x0) {
+  for (int v = 0; v < n; ++v, c += kBatch) {
+    VecF r[kChunkVecs];
+    for (int j = 0; j < kChunkVecs; ++j)
+      std::memcpy(&r[j], rows[v] + x0 + j * kFloatLanes, sizeof r[j]);
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < kChunkVecs; ++j) acc[i][j] += c[i] * r[j];
+  }
+}
+
+// acc = sum over the batch's offsets o of c(o) * source[o + radius][x0 ...]: the batch's
+// segments, each with its number of active slots known at compile time.
+SMOOTHBETA_INLINE void run_batch(const Batch& batch, const float* const* source, int x0,
+               VecF (&acc)[kBatch][kChunkVecs]) {
+  static_assert(kBatch == 7, "the switch below handles 1 to 7 active slots");
+  for (int i = 0; i < kBatch; ++i)
+    for (int j = 0; j < kChunkVecs; ++j) acc[i][j] = VecF{};
+  for (const Batch::Segment& seg : batch.segments) {
+    const float* const* rows = source + (seg.first + batch.radius);
+    const float* c = batch.c.data() + static_cast<std::size_t>(seg.first + batch.radius) * kBatch;
+    const int n = seg.last - seg.first + 1;
+    switch (seg.active) {
+      case 7:
+        accumulate_rows<7>(acc, rows, c, n, x0);
+        break;
+      case 6:
+        accumulate_rows<6>(acc, rows, c, n, x0);
+        break;
+      case 5:
+        accumulate_rows<5>(acc, rows, c, n, x0);
+        break;
+      case 4:
+        accumulate_rows<4>(acc, rows, c, n, x0);
+        break;
+      case 3:
+        accumulate_rows<3>(acc, rows, c, n, x0);
+        break;
+      case 2:
+        accumulate_rows<2>(acc, rows, c, n, x0);
+        break;
+      default:
+        accumulate_rows<1>(acc, rows, c, n, x0);
+        break;
+    }
+  }
+}
+
+SMOOTHBETA_INLINE void store(float* to, const VecF (&acc)[kChunkVecs], bool add) {
+  for (int j = 0; j < kChunkVecs; ++j) {
+    VecF v = acc[j];
+    if (add) {
+      VecF old;
+      std::memcpy(&old, to + j * kFloatLanes, sizeof old);
+      v += old;
+    }
+    std::memcpy(to + j * kFloatLanes, &v, sizeof v);
+  }
+}
+
+int round_up(int n, int m) { return (n + m - 1) / m * m; }
+
+}  // namespace
+
+cv::Mat FilterBank::compute(const cv::Mat& image) const {
+  cv::Mat features;
+  compute(image, features);
+  return features;
+}
+
+void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
+  const cv::Mat sat = saturation(image);
+  const int rows = sat.rows, cols = sat.cols;
+  const cv::Rect roi = options_.roi.area() > 0 ? options_.roi : cv::Rect(0, 0, cols, rows);
+  if ((roi & cv::Rect(0, 0, cols, rows)) != roi)
+    throw std::invalid_argument("FilterBank: the region of interest lies outside the image");
+  const int stride = options_.stride;
+  const int out_rows = (roi.height + stride - 1) / stride;
+  const int out_cols = (roi.width + stride - 1) / stride;
+  const int nf = size();
+  const int chunk = kChunkVecs * kFloatLanes;
+  // Horizontal results are computed at every column of the region (in whole chunks) and kept
+  // at the output columns; planes are padded to whole chunks for the vertical passes.
+  const int full_cols = round_up(roi.width, chunk);
+  const int padded_cols = round_up(out_cols, chunk);
+  const int pad = plan_->max_radius;
+
+  std::unique_lock<std::mutex> lock(workspace_->busy, std::try_to_lock);
+  std::vector<cv::Mat> own;
+  std::vector<cv::Mat>& horizontal = lock.owns_lock() ? workspace_->horizontal : own;
+  horizontal.resize(plan_->kernels.size());
+  for (const Batch& batch : plan_->horizontal)
+    for (int i = 0; i < kBatch; ++i)
+      if (batch.slot[i] >= 0)
+        horizontal[static_cast<std::size_t>(batch.slot[i])].create(rows, padded_cols, CV_32F);
+
+        // Horizontal passes. Each image row is first extended by reflection (BORDER_REFLECT_101,
+        // along each axis in turn, which is the 2-D rule for separable kernels), far enough for the
+        // longest kernel and the last whole chunk.
+#pragma omp parallel
+  {
+    std::vector<float> padded(static_cast<std::size_t>(cols + 2 * pad + full_cols));
+    std::vector<const float*> source(static_cast<std::size_t>(2 * pad + 1));
+    std::vector<float> full(stride == 1 ? 0 : static_cast<std::size_t>(kBatch) * full_cols);
+    VecF acc[kBatch][kChunkVecs];
+#pragma omp for schedule(static)
+    for (int y = 0; y < rows; ++y) {
+      const float* in = sat.ptr<float>(y);
+      for (int i = -pad; i < cols + pad + full_cols; ++i)
+        padded[static_cast<std::size_t>(i + pad)] =
+            in[cv::borderInterpolate(i, cols, cv::BORDER_REFLECT_101)];
+      const float* origin = padded.data() + pad + roi.x;
+      for (const Batch& batch : plan_->horizontal) {
+        for (int o = -batch.radius; o <= batch.radius; ++o)
+          source[static_cast<std::size_t>(o + batch.radius)] = origin + o;
+        for (int x0 = 0; x0 < full_cols; x0 += chunk) {
+          run_batch(batch, source.data(), x0, acc);
+          for (int i = 0; i < kBatch; ++i) {
+            if (batch.slot[i] < 0) continue;
+            float* to = stride == 1
+                            ? horizontal[static_cast<std::size_t>(batch.slot[i])].ptr<float>(y)
+                            : full.data() + static_cast<std::size_t>(i) * full_cols;
+            store(to + x0, acc[i], false);
+          }
+        }
+        if (stride == 1) continue;
+        for (int i = 0; i < kBatch; ++i) {  // keep every stride-th column
+          if (batch.slot[i] < 0) continue;
+          float* to = horizontal[static_cast<std::size_t>(batch.slot[i])].ptr<float>(y);
+          const float* from = full.data() + static_cast<std::size_t>(i) * full_cols;
+          for (int ox = 0; ox < out_cols; ++ox) to[ox] = from[ox * stride];
+          std::fill(to + out_cols, to + padded_cols, 0.0f);
+        }
+      }
+    }
+  }
+
+  // Vertical passes, output row by output row: for each horizontal plane, its terms in
+  // batches, added into each feature's line of a planar buffer that is then interleaved into
+  // the result.
+  result.create(out_rows, out_cols, CV_32FC(nf));
+  const std::size_t width = static_cast<std::size_t>(padded_cols);
+#pragma omp parallel
+  {
+    std::vector<float> planes(static_cast<std::size_t>(nf) * width);
+    std::vector<const float*> source(static_cast<std::size_t>(2 * pad + 1));
+    VecF acc[kBatch][kChunkVecs];
+#pragma omp for schedule(static)
+    for (int oy = 0; oy < out_rows; ++oy) {
+      const int y = roi.y + oy * stride;
+      std::fill(planes.begin(), planes.end(), 0.0f);
+      for (std::size_t k = 0; k < plan_->vertical.size(); ++k) {
+        for (const Batch& batch : plan_->vertical[k]) {
+          for (int o = -batch.radius; o <= batch.radius; ++o)
+            source[static_cast<std::size_t>(o + batch.radius)] = horizontal[k].ptr<float>(
+                cv::borderInterpolate(y + o, rows, cv::BORDER_REFLECT_101));
+          for (int x0 = 0; x0 < padded_cols; x0 += chunk) {
+            run_batch(batch, source.data(), x0, acc);
+            for (int i = 0; i < kBatch; ++i)
+              if (batch.slot[i] >= 0)
+                store(planes.data() + static_cast<std::size_t>(batch.slot[i]) * width + x0, acc[i],
+                      true);
+          }
+        }
+      }
+      interleave(planes.data(), width, nf, out_cols, result.ptr<float>(oy));
+    }
+  }
+}
+
+}  // namespace smoothbeta::vision

@@ -1,0 +1,92 @@
+// Private to the vision library: how the bank is laid out (filter_bank.cpp builds it, once per
+// bank) and the batches its passes run in (filter_bank_compute.cpp).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "../fast_exp.hpp"  // the target's vector width
+#include "smoothbeta/vision/filter_bank.hpp"
+
+namespace smoothbeta::vision::detail {
+
+// A centred 1-D kernel of length 2 radius + 1; index i is offset i - radius.
+struct Kernel1D {
+  int radius = 0;
+  std::vector<double> taps;
+};
+
+// One separable term of a feature: weight * vertical(v) * horizontal(u).
+struct Term {
+  int horizontal;  // indices into Plan::kernels
+  int vertical;
+  double weight;
+};
+
+struct Feature {
+  std::string name;
+  std::vector<Term> terms;
+};
+
+// The passes accumulate in registers: a GCC/Clang vector extension of floats as wide as the
+// target's registers (src/fast_exp.hpp), kBatch 1-D kernels at once over kChunkVecs vectors of
+// outputs: 21 of AVX-512's 32 registers (7 kernels: the largest groups have 14), 7 of AVX2's
+// or SSE's 16. Measured on the project's machine; the choice changes no result.
+constexpr int kFloatLanes = internal::kVecBytes / 4;
+typedef float VecF __attribute__((vector_size(internal::kVecBytes)));
+constexpr int kBatch = 7;  // compute()'s dispatch over active slots handles 1 to 7
+constexpr int kChunkVecs = internal::kVecBytes == 64 ? 3 : 1;
+
+// Up to kBatch 1-D kernels applied together to the same input, each into its own output
+// (`slot`: a feature's line, or a horizontal plane).
+struct Batch {
+  int slot[kBatch];      // -1 for an unused slot
+  int radius;            // of the longest kernel
+  std::vector<float> c;  // c[(offset + radius) * kBatch + i]: weight x tap of slot i, or 0
+  // Offsets [first, last] at which exactly `active` slots have taps: slots are longest first,
+  // so the active ones are always the first `active`, and the zeros of shorter kernels are
+  // skipped.
+  struct Segment {
+    int first, last, active;
+  };
+  std::vector<Segment> segments;
+};
+
+struct BatchItem {
+  int slot;
+  int kernel;
+  double weight;
+};
+
+// Batches of similar length (longest first) for the items, all reading one input.
+std::vector<Batch> make_batches(std::vector<BatchItem> items, const std::vector<Kernel1D>& kernels);
+
+}  // namespace smoothbeta::vision::detail
+
+namespace smoothbeta::vision {
+
+struct FilterBank::Plan {
+  std::vector<detail::Kernel1D> kernels;
+  std::vector<detail::Feature> features;
+  int max_radius = 0;
+  std::map<std::string, int> index;  // kernel key -> position in `kernels`
+  // The horizontal kernels the features use, batched over one image row; and, for every such
+  // kernel k, the vertical terms that read its plane, batched (vertical[k]).
+  std::vector<detail::Batch> horizontal;
+  std::vector<std::vector<detail::Batch>> vertical;
+
+  int add(const std::string& key, const std::function<detail::Kernel1D()>& make);
+  void make_batches();  // fills `horizontal` and `vertical` once the features are defined
+};
+
+// The horizontal planes of the last call, reused by the next (fresh pages cost more than the
+// filtering on some machines); a call that finds them busy allocates its own.
+struct FilterBank::Workspace {
+  std::mutex busy;
+  std::vector<cv::Mat> horizontal;
+};
+
+}  // namespace smoothbeta::vision
