@@ -120,8 +120,17 @@ void FilterBankOptions::validate() const {
 
 namespace detail {
 
-std::vector<Batch> make_batches(std::vector<BatchItem> items,
-                                const std::vector<Kernel1D>& kernels) {
+namespace {
+
+bool symmetric(const Kernel1D& k) {
+  for (std::size_t i = 0; i < k.taps.size(); ++i)
+    if (k.taps[i] != k.taps[k.taps.size() - 1 - i]) return false;
+  return true;
+}
+
+// Items of one symmetry, longest first.
+void add_batches(std::vector<BatchItem> items, const std::vector<Kernel1D>& kernels, bool pairs,
+                 std::vector<Batch>& batches) {
   auto radius_of = [&](const BatchItem& item) {
     return kernels[static_cast<std::size_t>(item.kernel)].radius;
   };
@@ -129,10 +138,10 @@ std::vector<Batch> make_batches(std::vector<BatchItem> items,
   std::stable_sort(items.begin(), items.end(), [&](const BatchItem& a, const BatchItem& b) {
     return radius_of(a) > radius_of(b);
   });
-  std::vector<Batch> batches;
   for (std::size_t b0 = 0; b0 < items.size(); b0 += kBatch) {
     Batch batch;
     batch.radius = radius_of(items[b0]);
+    batch.symmetric = pairs;
     batch.c.assign(static_cast<std::size_t>((2 * batch.radius + 1) * kBatch), 0.0f);
     int radius[kBatch];
     for (int i = 0; i < kBatch; ++i) {
@@ -152,7 +161,8 @@ std::vector<Batch> make_batches(std::vector<BatchItem> items,
       while (a < kBatch && radius[a] >= std::abs(o)) ++a;
       return a;
     };
-    for (int o = -batch.radius; o <= batch.radius;) {
+    // A symmetric batch covers offsets 1..radius (each with its mirror) after the centre.
+    for (int o = pairs ? 1 : -batch.radius; o <= batch.radius;) {
       const int active = active_at(o);
       int last = o;
       while (last + 1 <= batch.radius && active_at(last + 1) == active) ++last;
@@ -161,6 +171,20 @@ std::vector<Batch> make_batches(std::vector<BatchItem> items,
     }
     batches.push_back(std::move(batch));
   }
+}
+
+}  // namespace
+
+std::vector<Batch> make_batches(std::vector<BatchItem> items,
+                                const std::vector<Kernel1D>& kernels) {
+  // Symmetric kernels (all but the half-Gaussians and the Sobel derivative) go into batches of
+  // their own, which add each row to its mirror before multiplying: half the multiplications.
+  std::vector<BatchItem> even, other;
+  for (const BatchItem& item : items)
+    (symmetric(kernels[static_cast<std::size_t>(item.kernel)]) ? even : other).push_back(item);
+  std::vector<Batch> batches;
+  add_batches(std::move(even), kernels, true, batches);
+  add_batches(std::move(other), kernels, false, batches);
   return batches;
 }
 

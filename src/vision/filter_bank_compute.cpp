@@ -86,13 +86,66 @@ SMOOTHBETA_INLINE void accumulate_rows(VecF (&acc)[kBatch][kChunkVecs], const fl
   }
 }
 
+// acc[i] += c[v * kBatch + i] * (plus[v] + minus[-v]) for v < n: a tap and its mirror, one
+// multiplication.
+template <int N>
+SMOOTHBETA_INLINE void accumulate_pairs(VecF (&acc)[kBatch][kChunkVecs], const float* const* plus,
+                                        const float* const* minus, const float* c, int n, int x0) {
+  for (int v = 0; v < n; ++v, c += kBatch) {
+    VecF r[kChunkVecs];
+    for (int j = 0; j < kChunkVecs; ++j) {
+      VecF a, b;
+      std::memcpy(&a, plus[v] + x0 + j * kFloatLanes, sizeof a);
+      std::memcpy(&b, minus[-v] + x0 + j * kFloatLanes, sizeof b);
+      r[j] = a + b;
+    }
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < kChunkVecs; ++j) acc[i][j] += c[i] * r[j];
+  }
+}
+
 // acc = sum over the batch's offsets o of c(o) * source[o + radius][x0 ...]: the batch's
 // segments, each with its number of active slots known at compile time.
 SMOOTHBETA_INLINE void run_batch(const Batch& batch, const float* const* source, int x0,
-               VecF (&acc)[kBatch][kChunkVecs]) {
+                                 VecF (&acc)[kBatch][kChunkVecs]) {
   static_assert(kBatch == 7, "the switch below handles 1 to 7 active slots");
   for (int i = 0; i < kBatch; ++i)
     for (int j = 0; j < kChunkVecs; ++j) acc[i][j] = VecF{};
+  if (batch.symmetric) {  // the centre, then each offset with its mirror
+    const int R = batch.radius;
+    accumulate_rows<kBatch>(acc, source + R, batch.c.data() + static_cast<std::size_t>(R) * kBatch,
+                            1, x0);
+    for (const Batch::Segment& seg : batch.segments) {
+      const float* const* plus = source + (R + seg.first);
+      const float* const* minus = source + (R - seg.first);
+      const float* c = batch.c.data() + static_cast<std::size_t>(R + seg.first) * kBatch;
+      const int n = seg.last - seg.first + 1;
+      switch (seg.active) {
+        case 7:
+          accumulate_pairs<7>(acc, plus, minus, c, n, x0);
+          break;
+        case 6:
+          accumulate_pairs<6>(acc, plus, minus, c, n, x0);
+          break;
+        case 5:
+          accumulate_pairs<5>(acc, plus, minus, c, n, x0);
+          break;
+        case 4:
+          accumulate_pairs<4>(acc, plus, minus, c, n, x0);
+          break;
+        case 3:
+          accumulate_pairs<3>(acc, plus, minus, c, n, x0);
+          break;
+        case 2:
+          accumulate_pairs<2>(acc, plus, minus, c, n, x0);
+          break;
+        default:
+          accumulate_pairs<1>(acc, plus, minus, c, n, x0);
+          break;
+      }
+    }
+    return;
+  }
   for (const Batch::Segment& seg : batch.segments) {
     const float* const* rows = source + (seg.first + batch.radius);
     const float* c = batch.c.data() + static_cast<std::size_t>(seg.first + batch.radius) * kBatch;

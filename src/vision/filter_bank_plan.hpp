@@ -45,10 +45,11 @@ constexpr int kChunkVecs = internal::kVecBytes == 64 ? 3 : 1;
 struct Batch {
   int slot[kBatch];      // -1 for an unused slot
   int radius;            // of the longest kernel
+  bool symmetric;        // every kernel has tap(o) = tap(-o)
   std::vector<float> c;  // c[(offset + radius) * kBatch + i]: weight x tap of slot i, or 0
   // Offsets [first, last] at which exactly `active` slots have taps: slots are longest first,
   // so the active ones are always the first `active`, and the zeros of shorter kernels are
-  // skipped.
+  // skipped. For a symmetric batch, offsets 1..radius only (the centre and mirrors apart).
   struct Segment {
     int first, last, active;
   };
