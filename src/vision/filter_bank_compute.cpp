@@ -8,6 +8,7 @@
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include "filter_bank_plan.hpp"
@@ -104,11 +105,40 @@ SMOOTHBETA_INLINE void accumulate_pairs(VecF (&acc)[kBatch][kChunkVecs], const f
   }
 }
 
+// Calls f with the number of active slots as a compile-time constant, so that the loops over
+// slots unroll and the accumulators stay in registers.
+template <class F>
+SMOOTHBETA_INLINE void with_active(int active, F&& f) {
+  static_assert(kBatch == 7, "the cases below cover 1 to 7 active slots");
+  switch (active) {
+    case 7:
+      f(std::integral_constant<int, 7>{});
+      break;
+    case 6:
+      f(std::integral_constant<int, 6>{});
+      break;
+    case 5:
+      f(std::integral_constant<int, 5>{});
+      break;
+    case 4:
+      f(std::integral_constant<int, 4>{});
+      break;
+    case 3:
+      f(std::integral_constant<int, 3>{});
+      break;
+    case 2:
+      f(std::integral_constant<int, 2>{});
+      break;
+    default:
+      f(std::integral_constant<int, 1>{});
+      break;
+  }
+}
+
 // acc = sum over the batch's offsets o of c(o) * source[o + radius][x0 ...]: the batch's
 // segments, each with its number of active slots known at compile time.
 SMOOTHBETA_INLINE void run_batch(const Batch& batch, const float* const* source, int x0,
                                  VecF (&acc)[kBatch][kChunkVecs]) {
-  static_assert(kBatch == 7, "the switch below handles 1 to 7 active slots");
   for (int i = 0; i < kBatch; ++i)
     for (int j = 0; j < kChunkVecs; ++j) acc[i][j] = VecF{};
   if (batch.symmetric) {  // the centre, then each offset with its mirror
@@ -120,29 +150,9 @@ SMOOTHBETA_INLINE void run_batch(const Batch& batch, const float* const* source,
       const float* const* minus = source + (R - seg.first);
       const float* c = batch.c.data() + static_cast<std::size_t>(R + seg.first) * kBatch;
       const int n = seg.last - seg.first + 1;
-      switch (seg.active) {
-        case 7:
-          accumulate_pairs<7>(acc, plus, minus, c, n, x0);
-          break;
-        case 6:
-          accumulate_pairs<6>(acc, plus, minus, c, n, x0);
-          break;
-        case 5:
-          accumulate_pairs<5>(acc, plus, minus, c, n, x0);
-          break;
-        case 4:
-          accumulate_pairs<4>(acc, plus, minus, c, n, x0);
-          break;
-        case 3:
-          accumulate_pairs<3>(acc, plus, minus, c, n, x0);
-          break;
-        case 2:
-          accumulate_pairs<2>(acc, plus, minus, c, n, x0);
-          break;
-        default:
-          accumulate_pairs<1>(acc, plus, minus, c, n, x0);
-          break;
-      }
+      with_active(seg.active, [&](auto active) {
+        accumulate_pairs<decltype(active)::value>(acc, plus, minus, c, n, x0);
+      });
     }
     return;
   }
@@ -150,29 +160,9 @@ SMOOTHBETA_INLINE void run_batch(const Batch& batch, const float* const* source,
     const float* const* rows = source + (seg.first + batch.radius);
     const float* c = batch.c.data() + static_cast<std::size_t>(seg.first + batch.radius) * kBatch;
     const int n = seg.last - seg.first + 1;
-    switch (seg.active) {
-      case 7:
-        accumulate_rows<7>(acc, rows, c, n, x0);
-        break;
-      case 6:
-        accumulate_rows<6>(acc, rows, c, n, x0);
-        break;
-      case 5:
-        accumulate_rows<5>(acc, rows, c, n, x0);
-        break;
-      case 4:
-        accumulate_rows<4>(acc, rows, c, n, x0);
-        break;
-      case 3:
-        accumulate_rows<3>(acc, rows, c, n, x0);
-        break;
-      case 2:
-        accumulate_rows<2>(acc, rows, c, n, x0);
-        break;
-      default:
-        accumulate_rows<1>(acc, rows, c, n, x0);
-        break;
-    }
+    with_active(seg.active, [&](auto active) {
+      accumulate_rows<decltype(active)::value>(acc, rows, c, n, x0);
+    });
   }
 }
 
