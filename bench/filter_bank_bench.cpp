@@ -30,6 +30,18 @@ void BM_FilterBank(benchmark::State& state) {
 }
 BENCHMARK(BM_FilterBank)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// A first call: a new bank and a new result each time, so the 185 MB result and the
+// intermediate planes are fresh memory (page faults included).
+void BM_FilterBankFirstCall(benchmark::State& state) {
+  const cv::Mat image = test_image();
+  for (auto _ : state) {
+    const vision::FilterBank bank;
+    cv::Mat f = bank.compute(image);
+    benchmark::DoNotOptimize(f.data);
+  }
+}
+BENCHMARK(BM_FilterBankFirstCall)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_FilterBankByFilter2D(benchmark::State& state) {
   const cv::Mat s = vision::FilterBank::saturation(test_image());
   const vision::FilterBank bank;
