@@ -214,11 +214,11 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
       if (batch.slot[i] >= 0)
         horizontal[static_cast<std::size_t>(batch.slot[i])].create(rows, padded_cols, CV_32F);
 
-        // Horizontal passes. Each image row is first extended by reflection (BORDER_REFLECT_101,
-        // along each axis in turn, which is the 2-D rule for separable kernels), far enough for the
-        // longest kernel and the last whole chunk.
 #pragma omp parallel
   {
+    // Horizontal passes. Each image row is first extended by reflection (BORDER_REFLECT_101,
+    // along each axis in turn, which is the 2-D rule for separable kernels), far enough for the
+    // longest kernel and the last whole chunk.
     std::vector<float> padded(static_cast<std::size_t>(cols + 2 * pad + full_cols));
     std::vector<const float*> source(static_cast<std::size_t>(2 * pad + 1));
     std::vector<float> full(stride == 1 ? 0 : static_cast<std::size_t>(kBatch) * full_cols);

@@ -67,8 +67,8 @@ class FilterBank {
   cv::Mat contact_sheet(int cell = 72) const;
 
  private:
-  struct Plan;       // the 1-D kernels and how the features combine them (filter_bank.cpp)
-  struct Workspace;  // intermediate planes, kept between calls (one call at a time uses them)
+  struct Plan;       // kernels, features and pass batches (src/vision/filter_bank_plan.hpp)
+  struct Workspace;  // intermediate planes kept between calls (filter_bank_plan.hpp)
 
   FilterBankOptions options_;
   std::shared_ptr<const Plan> plan_;
