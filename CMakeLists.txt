@@ -40,6 +40,8 @@ add_library(smoothbeta_core
   src/csv.cpp
   src/model_file.cpp
   src/npy.cpp
+  src/acquisition.cpp
+  src/active.cpp
 )
 add_library(smoothbeta::core ALIAS smoothbeta_core)
 set_target_properties(smoothbeta_core PROPERTIES EXPORT_NAME core OUTPUT_NAME smoothbeta)
