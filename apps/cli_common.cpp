@@ -95,6 +95,18 @@ Index require_column(const CsvTable& table, const std::string& name, const std::
   return column;
 }
 
+RowMatrix model_queries(const CsvTable& table, const SmoothedBeta& model,
+                        const std::string& model_path) {
+  const std::vector<std::string>& names = model.feature_names();
+  const std::string hint =
+      ", a feature of the model " + model_path + " (its features are: " + join(names) + ")";
+  RowMatrix queries(table.values.rows(), model.dims());
+  for (Index k = 0; k < model.dims(); ++k)
+    queries.col(k) =
+        table.values.col(require_column(table, names[static_cast<std::size_t>(k)], hint));
+  return queries;
+}
+
 std::string format_number(double value) {
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);

@@ -13,6 +13,7 @@
 
 #include "smoothbeta/csv.hpp"
 #include "smoothbeta/kernel.hpp"
+#include "smoothbeta/model.hpp"
 
 namespace smoothbeta::cli {
 
@@ -53,15 +54,37 @@ struct FeaturesArgs {
   std::string fit_standardize;  // learn statistics on this image, save them here, apply them
 };
 
+struct ScoreArgs {
+  std::string model;
+  std::string pool;
+  std::string criterion;
+  std::string out;
+  std::string seed = "0";
+};
+
+struct SelectArgs {
+  std::string model;
+  std::string pool;
+  std::string criterion;
+  std::string out;
+  std::string count = "1";
+  std::string batch = "greedy";
+  std::string seed = "0";
+};
+
 CLI::App* add_fit_command(CLI::App& app, FitArgs& args);
 CLI::App* add_predict_command(CLI::App& app, PredictArgs& args);
 CLI::App* add_info_command(CLI::App& app, InfoArgs& args);
 CLI::App* add_features_command(CLI::App& app, FeaturesArgs& args);
+CLI::App* add_score_command(CLI::App& app, ScoreArgs& args);
+CLI::App* add_select_command(CLI::App& app, SelectArgs& args);
 
 void run_fit(const FitArgs& args);
 void run_predict(const PredictArgs& args);
 void run_info(const InfoArgs& args);
 void run_features(const FeaturesArgs& args);
+void run_score(const ScoreArgs& args);
+void run_select(const SelectArgs& args);
 
 // Numbers given on the command line are parsed here rather than by CLI11, so that they follow
 // the same strict syntax as the CSV files (no hex, no octal, no trailing text, no negative
@@ -83,6 +106,11 @@ void check_output_path(const std::string& option, const std::string& path);
 // The index of column `name` of `table`; otherwise a FileError naming the file, the column,
 // `hint` (how to fix it) and the columns there are.
 Index require_column(const CsvTable& table, const std::string& name, const std::string& hint);
+
+// The model's feature columns of a query or pool file, found by name in any order (other
+// columns are ignored): one row per file row, one column per model feature.
+RowMatrix model_queries(const CsvTable& table, const SmoothedBeta& model,
+                        const std::string& model_path);
 
 // Shortest text that reads back as the same double.
 std::string format_number(double value);

@@ -41,13 +41,7 @@ void run_predict(const PredictArgs& args) {
 
   const SmoothedBeta model = load_beta_model(args.model);
   const CsvTable table = read_csv(args.data);
-  const std::vector<std::string>& names = model.feature_names();
-  const std::string hint =
-      ", a feature of the model " + args.model + " (its features are: " + join(names) + ")";
-  RowMatrix queries(table.values.rows(), model.dims());
-  for (Index k = 0; k < model.dims(); ++k)
-    queries.col(k) =
-        table.values.col(require_column(table, names[static_cast<std::size_t>(k)], hint));
+  const RowMatrix queries = model_queries(table, model, args.model);
 
   // Everything is computed before the one write at the end, so a failure leaves no file.
   const BetaPosterior posterior = model.posterior(queries);

@@ -52,10 +52,14 @@ int main(int argc, char** argv) {
   cli::PredictArgs predict_args;
   cli::InfoArgs info_args;
   cli::FeaturesArgs features_args;
+  cli::ScoreArgs score_args;
+  cli::SelectArgs select_args;
   CLI::App* fit = cli::add_fit_command(app, fit_args);
   CLI::App* predict = cli::add_predict_command(app, predict_args);
   CLI::App* info = cli::add_info_command(app, info_args);
   CLI::App* features = cli::add_features_command(app, features_args);
+  CLI::App* score = cli::add_score_command(app, score_args);
+  CLI::App* select = cli::add_select_command(app, select_args);
 
   try {
     app.parse(argc, argv);
@@ -70,6 +74,8 @@ int main(int argc, char** argv) {
     if (predict->parsed()) cli::run_predict(predict_args);
     if (info->parsed()) cli::run_info(info_args);
     if (features->parsed()) cli::run_features(features_args);
+    if (score->parsed()) cli::run_score(score_args);
+    if (select->parsed()) cli::run_select(select_args);
   } catch (const std::exception& e) {
     return report_error(e.what());
   } catch (...) {

@@ -20,6 +20,12 @@ if(SMOOTHBETA_BUILD_APPS)
     ${CMAKE_CURRENT_SOURCE_DIR}/data)
 endif()
 
+# score and select, end to end (tests/cli_active_test.sh).
+if(SMOOTHBETA_BUILD_APPS)
+  add_test(NAME cli_active_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_active_test.sh
+    $<TARGET_FILE:smoothbeta> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+endif()
+
 # The README's library example, compiled and run.
 add_executable(library_example ${PROJECT_SOURCE_DIR}/examples/library_example.cpp)
 target_link_libraries(library_example PRIVATE smoothbeta::core smoothbeta_flags)
