@@ -42,6 +42,7 @@ add_library(smoothbeta_core
   src/npy.cpp
   src/acquisition.cpp
   src/active.cpp
+  src/control.cpp
 )
 add_library(smoothbeta::core ALIAS smoothbeta_core)
 set_target_properties(smoothbeta_core PROPERTIES EXPORT_NAME core OUTPUT_NAME smoothbeta)
@@ -74,6 +75,7 @@ target_link_libraries(smoothbeta_vision
 if(SMOOTHBETA_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
+  add_subdirectory(experiments)
   add_subdirectory(apps)
 endif()
 

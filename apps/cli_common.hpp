@@ -72,12 +72,26 @@ struct SelectArgs {
   std::string seed = "0";
 };
 
+struct ExperimentArgs {
+  std::string name;
+  std::string runs;     // empty: the experiment's default
+  std::string queries;  // empty: the experiment's default
+  std::string seed = "1";
+  std::string out;  // empty: results/<name>
+  bool no_plots = false;
+  // sine
+  std::string c;
+  std::string precision;
+  std::string relearn;
+};
+
 CLI::App* add_fit_command(CLI::App& app, FitArgs& args);
 CLI::App* add_predict_command(CLI::App& app, PredictArgs& args);
 CLI::App* add_info_command(CLI::App& app, InfoArgs& args);
 CLI::App* add_features_command(CLI::App& app, FeaturesArgs& args);
 CLI::App* add_score_command(CLI::App& app, ScoreArgs& args);
 CLI::App* add_select_command(CLI::App& app, SelectArgs& args);
+CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args);
 
 void run_fit(const FitArgs& args);
 void run_predict(const PredictArgs& args);
@@ -85,6 +99,7 @@ void run_info(const InfoArgs& args);
 void run_features(const FeaturesArgs& args);
 void run_score(const ScoreArgs& args);
 void run_select(const SelectArgs& args);
+void run_experiment(const ExperimentArgs& args);
 
 // Numbers given on the command line are parsed here rather than by CLI11, so that they follow
 // the same strict syntax as the CSV files (no hex, no octal, no trailing text, no negative

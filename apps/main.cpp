@@ -54,12 +54,14 @@ int main(int argc, char** argv) {
   cli::FeaturesArgs features_args;
   cli::ScoreArgs score_args;
   cli::SelectArgs select_args;
+  cli::ExperimentArgs experiment_args;
   CLI::App* fit = cli::add_fit_command(app, fit_args);
   CLI::App* predict = cli::add_predict_command(app, predict_args);
   CLI::App* info = cli::add_info_command(app, info_args);
   CLI::App* features = cli::add_features_command(app, features_args);
   CLI::App* score = cli::add_score_command(app, score_args);
   CLI::App* select = cli::add_select_command(app, select_args);
+  CLI::App* experiment = cli::add_experiment_command(app, experiment_args);
 
   try {
     app.parse(argc, argv);
@@ -76,6 +78,7 @@ int main(int argc, char** argv) {
     if (features->parsed()) cli::run_features(features_args);
     if (score->parsed()) cli::run_score(score_args);
     if (select->parsed()) cli::run_select(select_args);
+    if (experiment->parsed()) cli::run_experiment(experiment_args);
   } catch (const std::exception& e) {
     return report_error(e.what());
   } catch (...) {

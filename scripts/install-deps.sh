@@ -16,6 +16,7 @@ packages=(
   libopencv-dev          # OpenCV 4.6: the descriptor bank (vision::FilterBank), image files
   python3                # /usr/bin/python3: tests/cli_test.sh checks JSON and recomputes Eq. 7
   python3-numpy          # tests check that numpy reads our .npy files
+  python3-matplotlib     # the figures of `smoothbeta experiment` (experiments/plots/*.py)
 )
 
 missing=()

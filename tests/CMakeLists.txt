@@ -26,6 +26,12 @@ if(SMOOTHBETA_BUILD_APPS)
     $<TARGET_FILE:smoothbeta> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 endif()
 
+# The paper's experiments, short runs (tests/experiment_test.sh).
+if(SMOOTHBETA_BUILD_APPS)
+  add_test(NAME experiment_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_test.sh
+    $<TARGET_FILE:smoothbeta>)
+endif()
+
 # The README's library example, compiled and run.
 add_executable(library_example ${PROJECT_SOURCE_DIR}/examples/library_example.cpp)
 target_link_libraries(library_example PRIVATE smoothbeta::core smoothbeta_flags)

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# Short runs of `smoothbeta experiment`: the files, their columns and rows, the figures, that the
+# same seed gives the same bytes whatever the number of threads, and clear errors. The numbers
+# themselves are what docs/RESULTS.md reports from the full runs.
+#   usage: experiment_test.sh <path to smoothbeta>
+set -u
+
+if [ $# -ne 1 ]; then
+  echo "usage: $0 <smoothbeta>" >&2
+  exit 2
+fi
+BIN=$1
+PY=/usr/bin/python3
+if ! "$PY" -c 'import matplotlib' 2>/dev/null; then
+  echo "experiment_test: $PY cannot import matplotlib; run scripts/install-deps.sh" >&2
+  exit 1
+fi
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/smoothbeta-experiment.XXXXXX") || exit 2
+trap 'rm -rf "$WORK"' EXIT
+# shellcheck source=tests/cli_lib.sh
+source "$(dirname "$0")/cli_lib.sh"
+
+# shape FILE HEADER ROWS: the header line is HEADER and there are ROWS rows below it.
+shape() {
+  [ "$(head -n 1 "$1")" = "$2" ] || fail "$1: header '$(head -n 1 "$1")', expected '$2'"
+  [ "$(($(wc -l <"$1") - 1))" -eq "$3" ] || fail "$1: $(($(wc -l <"$1") - 1)) rows, expected $3"
+}
+
+# --- sine: 2 runs of 12 queries, 5 criteria ------------------------------------------------------
+expect_ok "sine" experiment sine --runs 2 --queries 12 --seed 3 --out "$WORK/sine"
+grep -q "sine: variance: 2 runs of 12 queries" "$ERR" || fail "sine progress: $(cat "$ERR")"
+S=$WORK/sine
+shape "$S/fig1_observations.csv" "x,outcome" 60
+shape "$S/fig1_posterior.csv" "x,p_true,mean,mode,lower,upper" 201
+shape "$S/fig1_density.csv" "x,p,density" $((201 * 101))
+shape "$S/fig2_criteria.csv" "alpha,beta,variance,entropy,ei,ei-extreme" $((59 * 59))
+shape "$S/fig5_density.csv" "criterion,x,p,density" $((4 * 201 * 101))
+shape "$S/fig5_queries.csv" "criterion,order,x,outcome" $((4 * 12))
+shape "$S/fig6_runs.csv" "criterion,run,queries,sse_mean,sse_mode" $((5 * 2 * 12))
+shape "$S/fig6_error.csv" "criterion,queries,sse_mean,sse_mean_sd,sse_mode,sse_mode_sd" $((5 * 12))
+shape "$S/summary.csv" "criterion,sse_mean_at_1,sse_mean_at_5,sse_mean_at_10,sse_mean_final,sse_mode_final,peak_query_fraction,peak_sse_at_figure,off_peak_sse_at_figure" 5
+for png in fig1 fig2 fig5 fig6; do
+  [ "$(head -c 4 "$S/$png.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "sine: $png.png is not a PNG"
+done
+# Relearning the precision every 4 queries, and the same seed on one thread: the same bytes.
+OMP_NUM_THREADS=1 expect_ok "sine, 1 thread" experiment sine --runs 2 --queries 12 --seed 3 --out "$WORK/sine1" --no-plots
+for f in "$S"/*.csv; do
+  cmp -s "$f" "$WORK/sine1/$(basename "$f")" || fail "sine: $(basename "$f") differs on 1 thread"
+done
+[ ! -e "$WORK/sine1/fig1.png" ] || fail "--no-plots drew figures"
+expect_ok "sine --relearn" experiment sine --runs 1 --queries 12 --relearn 4 --out "$WORK/relearn" --no-plots
+grep -q "^relearn_every,4$" "$WORK/relearn/settings.csv" || fail "sine --relearn: settings say $(cat "$WORK/relearn/settings.csv")"
+cmp -s "$S/fig6_runs.csv" "$WORK/relearn/fig6_runs.csv" && fail "sine --relearn changed nothing"
+expect_ok "sine, other seed" experiment sine --runs 2 --queries 12 --seed 4 --out "$WORK/sine4" --no-plots
+cmp -s "$S/fig6_runs.csv" "$WORK/sine4/fig6_runs.csv" && fail "sine: another seed gave the same runs"
+
+# --- controller: 2 runs of 2 epochs of 10, 3 criteria ------------------------------------------
+expect_ok "controller" experiment controller --runs 2 --queries 20 --seed 5 --out "$WORK/ctl"
+grep -q "controller: ei: 2 runs of 2 epochs" "$ERR" || fail "controller progress: $(cat "$ERR")"
+C=$WORK/ctl
+shape "$C/fig7_runs.csv" "criterion,run,epoch,trials,successes,expected_successes,mse,w_x1,w_x2,w_x3,w_rho" $((3 * 2 * 3))
+shape "$C/fig7.csv" "criterion,epoch,trials,successes,successes_sd,expected_successes,expected_successes_sd,mse,mse_sd" $((3 * 3))
+shape "$C/summary.csv" "criterion,successes_first,successes_final,expected_final,mse_first,mse_final,mse_mean_over_epochs,runs_with_x3_off_final" 3
+[ "$(head -c 4 "$C/fig7.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "controller: fig7.png is not a PNG"
+"$PY" - "$C/fig7_runs.csv" <<'PYEOF' || fail "controller: epochs do not add 10 trials each, or counts out of range"
+import csv, sys
+for r in csv.DictReader(open(sys.argv[1])):
+    assert int(r["trials"]) == 10 + 10 * int(r["epoch"]), r
+    assert 0 <= float(r["successes"]) <= 100 and 0 <= float(r["mse"]) <= 1, r
+PYEOF
+OMP_NUM_THREADS=1 expect_ok "controller, 1 thread" experiment controller --runs 2 --queries 20 --seed 5 --out "$WORK/ctl1" --no-plots
+for f in "$C"/*.csv; do
+  cmp -s "$f" "$WORK/ctl1/$(basename "$f")" || fail "controller: $(basename "$f") differs on 1 thread"
+done
+
+# --- bad input ---------------------------------------------------------------------------------
+expect_error "unknown experiment" "$WORK/none" "unknown experiment 'cosine'" experiment cosine --out "$WORK/none"
+expect_error "--runs 0" "$WORK/none" "--runs" experiment sine --runs 0 --out "$WORK/none"
+expect_error "--queries x" "$WORK/none" "--queries" experiment sine --queries x --out "$WORK/none"
+expect_error "--c for controller" "$WORK/none" "--c applies to the sine experiment only" experiment controller --c 3 --out "$WORK/none"
+expect_error "--c 0" "$WORK/none" "--c" experiment sine --c 0 --out "$WORK/none"
+expect_error "--relearn -1" "$WORK/none" "--relearn" experiment sine --relearn -1 --out "$WORK/none"
+printf 'x' >"$WORK/file"
+expect_error "--out is a file" "$WORK/none" "$WORK/file" experiment sine --runs 1 --queries 2 --out "$WORK/file"
+SMOOTHBETA_PLOT_DIR=$WORK/noplots expect_error "no plotting scripts" "$WORK/none" "SMOOTHBETA_PLOT_DIR" \
+  experiment sine --runs 1 --queries 2 --out "$WORK/p"
+
+if [ "$failed" -ne 0 ]; then
+  echo "experiment_test: $failed checks failed ($checks runs of smoothbeta)" >&2
+  exit 1
+fi
+echo "experiment_test: all checks passed ($checks runs of smoothbeta)"
