@@ -61,6 +61,7 @@ void add_density_rows(Table& table, const std::string* criterion, const Problem&
 
 struct Errors {
   double mean = 0.0, mode = 0.0, peak_mean = 0.0, off_peak_mean = 0.0;
+  double precision = 0.0;  // the kernel precision the posterior was computed with
 };
 
 Errors errors(const Problem& pr, const BetaPosterior& post) {
@@ -81,7 +82,8 @@ struct RunResult {
   std::vector<Index> queried;   // grid index of each query
   std::vector<double> outcome;  // 1 success, 0 failure
   BetaPosterior at_figure;      // posterior after figure_queries queries
-  int peak_queries = 0;
+  int peak_queries = 0;         // queries at grid points within 0.1 of p = 0 or 1
+  int peak_queries_figure = 0;  // of them, among the first figure_queries
 };
 
 RunResult run_once(const Problem& pr, const SineOptions& sine, const Criterion& criterion,
@@ -104,8 +106,11 @@ RunResult run_once(const Problem& pr, const SineOptions& sine, const Criterion& 
     cache.sync(model);
     r.queried.push_back(j);
     r.outcome.push_back(y);
-    r.peak_queries += std::abs(pr.p(j) - 0.5) > kPeakMargin;
+    const bool at_peak = std::abs(pr.p(j) - 0.5) > kPeakMargin;
+    r.peak_queries += at_peak;
+    if (q < figure_queries) r.peak_queries_figure += at_peak;
     r.after.push_back(errors(pr, cache.posterior()));
+    r.after.back().precision = model.precision()(0);
     if (q + 1 == figure_queries) r.at_figure = cache.posterior();
   }
   return r;
@@ -193,7 +198,7 @@ void run_sine(const ExperimentOptions& options, const SineOptions& sine) {
   write_figure1(dir, pr, sine, internal::stream_seed(options.seed, 0xF161));
   write_figure2(dir);
 
-  Table runs_table({"criterion", "run", "queries", "sse_mean", "sse_mode"});
+  Table runs_table({"criterion", "run", "queries", "sse_mean", "sse_mode", "precision"});
   Table error_table(
       {"criterion", "queries", "sse_mean", "sse_mean_sd", "sse_mode", "sse_mode_sd"});
   Table density5({"criterion", "x", "p", "density"});
@@ -203,7 +208,8 @@ void run_sine(const ExperimentOptions& options, const SineOptions& sine) {
   for (const int q : checkpoints)
     if (q <= queries) summary_header.push_back("sse_mean_at_" + std::to_string(q));
   for (const char* name : {"sse_mean_final", "sse_mode_final", "peak_query_fraction",
-                           "peak_sse_at_figure", "off_peak_sse_at_figure"})
+                           "peak_query_fraction_at_figure", "peak_sse_at_figure",
+                           "off_peak_sse_at_figure"})
     summary_header.push_back(name);
   Table summary(summary_header);
 
@@ -215,14 +221,15 @@ void run_sine(const ExperimentOptions& options, const SineOptions& sine) {
       const std::uint64_t run_seed = internal::stream_seed(options.seed, 1 + static_cast<std::uint64_t>(run));
       results.push_back(run_once(pr, sine, criterion, queries, figure_queries, run_seed));
     }
-    long peak = 0;
+    long peak = 0, peak_figure = 0;
     std::vector<double> peak_fig, off_peak_fig;
     for (int run = 0; run < runs; ++run) {
       const RunResult& r = results[static_cast<std::size_t>(run)];
       peak += r.peak_queries;
+      peak_figure += r.peak_queries_figure;
       for (int q = 0; q < queries; ++q)
         runs_table.text(name).integer(run).integer(q + 1).number(r.after[q].mean)
-            .number(r.after[q].mode).end_row();
+            .number(r.after[q].mode).number(r.after[q].precision).end_row();
       peak_fig.push_back(r.after[static_cast<std::size_t>(figure_queries - 1)].peak_mean);
       off_peak_fig.push_back(r.after[static_cast<std::size_t>(figure_queries - 1)].off_peak_mean);
     }
@@ -242,6 +249,7 @@ void run_sine(const ExperimentOptions& options, const SineOptions& sine) {
     }
     summary.number(mean_of(final_mean)).number(mean_of(final_mode));
     summary.number(static_cast<double>(peak) / (static_cast<double>(runs) * queries));
+    summary.number(static_cast<double>(peak_figure) / (static_cast<double>(runs) * figure_queries));
     summary.number(mean_of(peak_fig)).number(mean_of(off_peak_fig)).end_row();
 
     const bool in_figure5 =

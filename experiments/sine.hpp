@@ -35,7 +35,7 @@ struct SineOptions {
 //   fig5_density.csv       criterion,x,p,density     run 0 after figure_queries queries (all
 //                                                    of them in a shorter run)
 //   fig5_queries.csv       criterion,order,x,outcome the queries of those runs
-//   fig6_runs.csv          criterion,run,queries,sse_mean,sse_mode   every run
+//   fig6_runs.csv          criterion,run,queries,sse_mean,sse_mode,precision   every run
 //   fig6_error.csv         criterion,queries,sse_mean,sse_mean_sd,sse_mode,sse_mode_sd
 //   summary.csv            criterion and the figures docs/RESULTS.md compares with the paper
 //   settings.csv           name,value: the options used

@@ -36,9 +36,9 @@ shape "$S/fig1_density.csv" "x,p,density" $((201 * 101))
 shape "$S/fig2_criteria.csv" "alpha,beta,variance,entropy,ei,ei-extreme" $((59 * 59))
 shape "$S/fig5_density.csv" "criterion,x,p,density" $((4 * 201 * 101))
 shape "$S/fig5_queries.csv" "criterion,order,x,outcome" $((4 * 12))
-shape "$S/fig6_runs.csv" "criterion,run,queries,sse_mean,sse_mode" $((5 * 2 * 12))
+shape "$S/fig6_runs.csv" "criterion,run,queries,sse_mean,sse_mode,precision" $((5 * 2 * 12))
 shape "$S/fig6_error.csv" "criterion,queries,sse_mean,sse_mean_sd,sse_mode,sse_mode_sd" $((5 * 12))
-shape "$S/summary.csv" "criterion,sse_mean_at_1,sse_mean_at_5,sse_mean_at_10,sse_mean_final,sse_mode_final,peak_query_fraction,peak_sse_at_figure,off_peak_sse_at_figure" 5
+shape "$S/summary.csv" "criterion,sse_mean_at_1,sse_mean_at_5,sse_mean_at_10,sse_mean_final,sse_mode_final,peak_query_fraction,peak_query_fraction_at_figure,peak_sse_at_figure,off_peak_sse_at_figure" 5
 for png in fig1 fig2 fig5 fig6; do
   [ "$(head -c 4 "$S/$png.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "sine: $png.png is not a PNG"
 done
