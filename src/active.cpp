@@ -198,6 +198,8 @@ void SelectOptions::validate() const {
   if (count < 1)
     throw std::invalid_argument("SelectOptions::count must be >= 1, got " +
                                 std::to_string(count));
+  if (batch != BatchMode::kGreedy && batch != BatchMode::kTop)
+    throw std::invalid_argument("SelectOptions::batch is not a BatchMode");
 }
 
 namespace {

@@ -45,11 +45,15 @@ def main():
     crit = read(folder, "fig2_criteria.csv")
     names = [k for k in crit if k not in ("alpha", "beta")]
     a, b = np.unique(crit["alpha"]), np.unique(crit["beta"])
-    fig, axes = plt.subplots(1, len(names), figsize=(3.3 * len(names), 3.2))
+    fig, axes = plt.subplots(1, len(names), figsize=(3.8 * len(names), 3.2))
     for ax, name in zip(axes, names):
         image = crit[name].reshape(len(a), len(b)).T
-        ax.imshow(image, origin="lower", cmap="gray", extent=[a[0], a[-1], b[0], b[-1]])
-        ax.set_title(name)
+        # The positive criteria span decades: their logarithm shows the whole grid.
+        positive = np.all(image > 0)
+        shown = np.log10(image) if positive else image
+        im = ax.imshow(shown, origin="lower", cmap="gray", extent=[a[0], a[-1], b[0], b[-1]])
+        fig.colorbar(im, ax=ax, shrink=0.8)
+        ax.set_title(("log10 " if positive else "") + name)
         ax.set_xlabel("alpha")
         ax.set_ylabel("beta")
     save(fig, folder, "fig2.png")

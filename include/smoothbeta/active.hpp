@@ -28,9 +28,9 @@ class PoolCache {
   PoolCache(const SmoothedBeta& model, RowMatrix&& pool) = delete;
 
   // Brings the cache up to date with `model`: the trials added to it since the last sync are
-  // added at O(m * active) each. If the precisions or the prior changed, or the trials seen so
-  // far are no longer the model's first trials (a different or shrunk model), the posterior is
-  // recomputed from all trials instead.
+  // added at O(m * active) each. If the precisions or the prior changed, or `model` is not an
+  // extension of the trials seen so far (fewer trials, or another trial where the last one seen
+  // was: a different model), the posterior is recomputed from all trials instead.
   void sync(const SmoothedBeta& model);
 
   Index size() const noexcept { return m_; }
