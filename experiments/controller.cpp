@@ -128,20 +128,6 @@ std::vector<EpochResult> run_once(const ControllerOptions& c, const Criterion& c
   return results;
 }
 
-double mean_of(const std::vector<double>& v) {
-  double sum = 0.0;
-  for (const double x : v) sum += x;
-  return sum / static_cast<double>(v.size());
-}
-
-double sd_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double sum = 0.0;
-  for (const double x : v) sum += (x - m) * (x - m);
-  return std::sqrt(sum / static_cast<double>(v.size() - 1));
-}
-
 }  // namespace
 
 void ControllerOptions::validate() const {

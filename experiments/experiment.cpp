@@ -4,6 +4,7 @@
 
 #include <array>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -56,6 +57,20 @@ void Table::write(const std::string& path) const {
   contents += '\n';
   contents += body_.str();
   write_file_atomic(path, contents);
+}
+
+double mean_of(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (const double x : values) sum += x;
+  return sum / static_cast<double>(values.size());
+}
+
+double sd_of(const std::vector<double>& values) {
+  if (values.size() < 2) return 0.0;
+  const double m = mean_of(values);
+  double sum = 0.0;
+  for (const double x : values) sum += (x - m) * (x - m);
+  return std::sqrt(sum / static_cast<double>(values.size() - 1));
 }
 
 void make_output_dir(const std::string& dir) {

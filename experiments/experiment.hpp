@@ -44,6 +44,10 @@ class Table {
   Index rows_ = 0;
 };
 
+// The mean and the sample standard deviation (0 for fewer than 2 values) of runs' results.
+double mean_of(const std::vector<double>& values);
+double sd_of(const std::vector<double>& values);
+
 // Creates `dir` (and its parents) if needed; FileError if it cannot.
 void make_output_dir(const std::string& dir);
 

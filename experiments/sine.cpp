@@ -157,20 +157,6 @@ void write_figure2(const std::string& dir) {
   table.write(dir + "/fig2_criteria.csv");
 }
 
-double mean_of(const std::vector<double>& v) {
-  double s = 0.0;
-  for (const double x : v) s += x;
-  return s / static_cast<double>(v.size());
-}
-
-double sd_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double s = 0.0;
-  for (const double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
-
 }  // namespace
 
 void SineOptions::validate() const {
