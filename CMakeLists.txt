@@ -72,6 +72,23 @@ target_link_libraries(smoothbeta_vision
   PUBLIC smoothbeta_core ${OpenCV_LIBS}
   PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:smoothbeta_flags>)
 
+# The simulated grasping world (paper Sec. 5.1, 6.3): MuJoCo physics, rendering off-screen
+# through OSMesa. src/sim/ holds its sources; the target exists once they do.
+option(SMOOTHBETA_BUILD_SIM "Build the simulated grasping world (needs MuJoCo and OSMesa)" ON)
+file(GLOB SMOOTHBETA_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
+if(SMOOTHBETA_BUILD_SIM AND SMOOTHBETA_SIM_SOURCES)
+  find_package(mujoco 2.2 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  add_library(smoothbeta_sim ${SMOOTHBETA_SIM_SOURCES})
+  add_library(smoothbeta::sim ALIAS smoothbeta_sim)
+  target_include_directories(smoothbeta_sim PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(smoothbeta_sim PUBLIC smoothbeta_core smoothbeta_vision mujoco::mujoco
+    PRIVATE PkgConfig::OSMESA OpenMP::OpenMP_CXX $<BUILD_INTERFACE:smoothbeta_flags>)
+endif()
+
 if(SMOOTHBETA_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)

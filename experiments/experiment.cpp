@@ -26,10 +26,14 @@ void ExperimentOptions::validate() const {
 Table::Table(std::vector<std::string> header) : header_(std::move(header)) {}
 
 Table& Table::text(const std::string& cell) {
-  // Names are plain identifiers (criteria, objects); anything needing quotes is a bug here.
-  if (cell.find_first_of(",\"\n\r") != std::string::npos)
-    throw std::logic_error("Table: cell '" + cell + "' would need CSV quoting");
-  body_ << (cells_ == 0 ? "" : ",") << cell;
+  body_ << (cells_ == 0 ? "" : ",");
+  if (cell.find_first_of(",\"\n\r") == std::string::npos) {
+    body_ << cell;
+  } else {  // RFC 4180 quoting (a folder name with a comma): quotes doubled inside quotes
+    body_ << '"';
+    for (const char c : cell) body_ << (c == '"' ? "\"\"" : std::string(1, c));
+    body_ << '"';
+  }
   ++cells_;
   return *this;
 }
@@ -125,6 +129,6 @@ void report(const ExperimentOptions& options, const std::string& line) {
   if (options.progress) *options.progress << line << std::endl;
 }
 
-std::vector<std::string> experiment_names() { return {"sine", "controller"}; }
+std::vector<std::string> experiment_names() { return {"sine", "controller", "grasp-active"}; }
 
 }  // namespace smoothbeta::experiments

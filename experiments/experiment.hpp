@@ -26,7 +26,7 @@ struct ExperimentOptions {
 };
 
 // A CSV file built in memory and written atomically: a header, then rows whose cells are text
-// (criterion names) or numbers (shortest round-trip form).
+// (criterion names, quoted as RFC 4180 says where needed) or numbers (shortest round-trip form).
 class Table {
  public:
   explicit Table(std::vector<std::string> header);
@@ -62,7 +62,7 @@ void draw_figures(const std::string& script, const std::string& dir);
 // Writes `line` and a newline to options.progress, if set, and flushes it.
 void report(const ExperimentOptions& options, const std::string& line);
 
-// The experiments by name (experiment.cpp dispatches): "sine", "controller".
+// The experiments by name: "sine", "controller", "grasp-active".
 std::vector<std::string> experiment_names();
 
 }  // namespace smoothbeta::experiments

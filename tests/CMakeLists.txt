@@ -2,6 +2,10 @@ include(GoogleTest)
 # One test executable per concept, as the layout promises: tests/<concept>_test.cpp.
 file(GLOB SMOOTHBETA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/vision/*_test.cpp)
+if(TARGET smoothbeta::sim)
+  file(GLOB SMOOTHBETA_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*_test.cpp)
+  list(APPEND SMOOTHBETA_TEST_SOURCES ${SMOOTHBETA_SIM_TEST_SOURCES})
+endif()
 foreach(source IN LISTS SMOOTHBETA_TEST_SOURCES)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
@@ -9,6 +13,12 @@ foreach(source IN LISTS SMOOTHBETA_TEST_SOURCES)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE smoothbeta::core smoothbeta::vision GTest::gtest_main
     OpenMP::OpenMP_CXX smoothbeta_flags)
+  if(TARGET smoothbeta::sim)
+    target_link_libraries(${name} PRIVATE smoothbeta::sim)
+  endif()
+  if(TARGET smoothbeta_experiments)  # the experiments' own tests (tests/experiments_*_test.cpp)
+    target_link_libraries(${name} PRIVATE smoothbeta_experiments)
+  endif()
   target_compile_definitions(${name} PRIVATE
     SMOOTHBETA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     SMOOTHBETA_PEERS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/peers")

@@ -73,6 +73,21 @@ for f in "$C"/*.csv; do
   cmp -s "$f" "$WORK/ctl1/$(basename "$f")" || fail "controller: $(basename "$f") differs on 1 thread"
 done
 
+# --- grasp-active on a synthetic view set with labels: 2 epochs --------------------------------
+"$PY" "$(dirname "$0")/data/make_views.py" "$WORK/views" || fail "make_views.py failed"
+expect_ok "grasp-active" experiment grasp-active --views "$WORK/views" --epochs 2 --seed 2 --out "$WORK/ga"
+G=$WORK/ga
+grep -q "^criterion  graspable  non-graspable$" "$OUT" || fail "grasp-active prints no Table 2: $(cat "$OUT")"
+shape "$G/trials.csv" "criterion,epoch,view,row,col,outcome,score" $((3 * (5 + 21 * 2)))
+shape "$G/views.csv" "criterion,view,graspable,best_row,best_col,best_mean,above_half,correct" $((3 * 21))
+shape "$G/table2.csv" "criterion,graspable_correct,graspable_total,non_graspable_correct,non_graspable_total" 3
+grep -q "^ei,[0-9]*,18,[0-9]*,3$" "$G/table2.csv" || fail "grasp-active table2: $(cat "$G/table2.csv")"
+[ "$(ls "$G/maps" | wc -l)" -eq $((3 * 21)) ] || fail "grasp-active: $(ls "$G/maps" | wc -l) maps, expected 63"
+[ "$(ls "$G/panels" | wc -l)" -eq 21 ] || fail "grasp-active: $(ls "$G/panels" | wc -l) panels, expected 21"
+expect_error "grasp-active without --views" "$WORK/none" "--views" experiment grasp-active --out "$WORK/none"
+expect_error "grasp-active bad criterion" "$WORK/none" "--criteria" \
+  experiment grasp-active --views "$WORK/views" --criteria ei,best --out "$WORK/none"
+
 # --- bad input ---------------------------------------------------------------------------------
 expect_error "unknown experiment" "$WORK/none" "unknown experiment 'cosine'" experiment cosine --out "$WORK/none"
 expect_error "--runs 0" "$WORK/none" "--runs" experiment sine --runs 0 --out "$WORK/none"

@@ -1,0 +1,300 @@
+#include "grasp_active.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "seed_mix.hpp"
+#include "smoothbeta/active.hpp"
+#include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/npy.hpp"
+#include "smoothbeta/vision/feature_scaler.hpp"
+#include "smoothbeta/vision/filter_bank.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+namespace smoothbeta::experiments {
+
+namespace {
+
+enum Stream : std::uint64_t { kSelect = 1, kOutcome, kRandomPick, kTie };
+
+double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t i) {
+  return static_cast<double>(internal::stream_seed(internal::stream_seed(seed, stream), i) >>
+                             11) *
+         0x1.0p-53;
+}
+
+// A view ready for the protocol: its labels and the descriptor-bank responses of every
+// candidate pixel (standardised), one row per candidate in row-major grid order.
+struct PreparedView {
+  const ViewRecord* record = nullptr;
+  LoadedView data;
+  int rows = 0, cols = 0;  // the candidate grid
+  RowMatrix pool;
+};
+
+struct Pixel {
+  int row, col;  // full-resolution image coordinates
+};
+
+Pixel pixel_of(const PreparedView& v, Index k, int stride) {
+  return {static_cast<int>(k / v.cols) * stride, static_cast<int>(k % v.cols) * stride};
+}
+
+Index candidate_at(const PreparedView& v, double row, double col, int stride) {
+  const int r = std::clamp(static_cast<int>(std::lround(row / stride)), 0, v.rows - 1);
+  const int c = std::clamp(static_cast<int>(std::lround(col / stride)), 0, v.cols - 1);
+  return static_cast<Index>(r) * v.cols + c;
+}
+
+std::vector<PreparedView> prepare(const ViewSet& set, int stride, std::vector<std::string>& names) {
+  vision::FilterBankOptions bank_options;
+  bank_options.stride = stride;
+  const vision::FilterBank bank(bank_options);
+  names = bank.names();
+  std::vector<PreparedView> out(set.views.size());
+  vision::FeatureScaler scaler;
+  for (std::size_t i = 0; i < set.views.size(); ++i) {
+    PreparedView& v = out[i];
+    v.record = &set.views[i];
+    v.data = load_view(set, set.views[i]);
+    cv::Mat features = bank.compute(v.data.image);
+    // The statistics of the first view scale every view: a robot has them from its first image.
+    if (i == 0) scaler = vision::FeatureScaler::fit(features, names);
+    scaler.apply(features);
+    v.rows = features.rows;
+    v.cols = features.cols;
+    const Index m = static_cast<Index>(v.rows) * v.cols;
+    v.pool.resize(m, bank.size());
+    for (int r = 0; r < v.rows; ++r) {
+      const float* p = features.ptr<float>(r);
+      for (int c = 0; c < v.cols; ++c)
+        for (int k = 0; k < bank.size(); ++k)
+          v.pool(static_cast<Index>(r) * v.cols + c, k) = p[c * bank.size() + k];
+    }
+  }
+  return out;
+}
+
+// The paper's bootstrap (Sec. 6.3): four failures on the background and one success, the same
+// for every criterion. From the first view with a grasp point: the success at its most likely
+// grasp point (the probability map's largest value inside the mask, else the mask point nearest
+// the mask's centroid), the failures at the candidates nearest the four corners, inset by a
+// tenth of the image, that are outside the mask.
+void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& views, int stride,
+                        Table& trials, const std::string& criterion) {
+  const auto first = std::find_if(views.begin(), views.end(),
+                                  [](const PreparedView& v) { return v.record->graspable; });
+  if (first == views.end())
+    throw std::invalid_argument("grasp-active: no view has a grasp point to start from");
+  const PreparedView& v = *first;
+  const cv::Mat& mask = v.data.mask;
+  Index positive = -1;
+  double best = -1.0;
+  const cv::Moments mo = cv::moments(mask, true);
+  const double cy = mo.m01 / mo.m00, cx = mo.m10 / mo.m00;
+  for (Index k = 0; k < v.pool.rows(); ++k) {
+    const Pixel p = pixel_of(v, k, stride);
+    if (!mask.at<unsigned char>(p.row, p.col)) continue;
+    const double value = !v.data.probability.empty()
+                             ? v.data.probability.at<float>(p.row, p.col)
+                             : -std::hypot(p.row - cy, p.col - cx);
+    if (positive < 0 || value > best) positive = k, best = value;
+  }
+  if (positive < 0)
+    throw std::invalid_argument("grasp-active: the grasp points of view " +
+                                std::to_string(v.record->index) +
+                                " fall between the candidates; use a smaller stride");
+  const auto add = [&](Index k, double y) {
+    model.add(v.pool.row(k).transpose(), y, 1.0 - y);
+    const Pixel p = pixel_of(v, k, stride);
+    trials.text(criterion).integer(0).integer(v.record->index).integer(p.row).integer(p.col);
+    trials.number(y).number(NAN).end_row();
+  };
+  add(positive, 1.0);
+  const double h = mask.rows - 1, w = mask.cols - 1;
+  for (const auto& [fy, fx] : {std::pair{0.1, 0.1}, {0.1, 0.9}, {0.9, 0.1}, {0.9, 0.9}}) {
+    Index k = candidate_at(v, fy * h, fx * w, stride);
+    const Pixel p = pixel_of(v, k, stride);
+    if (mask.at<unsigned char>(p.row, p.col))
+      throw std::invalid_argument("grasp-active: the corners of view " +
+                                  std::to_string(v.record->index) +
+                                  " are grasp points; the bootstrap needs background there");
+    add(k, 0.0);
+  }
+}
+
+}  // namespace
+
+LabelOracle::LabelOracle(double inside, double outside) : inside_(inside), outside_(outside) {
+  if (!(inside >= 0.0 && inside <= 1.0 && outside >= 0.0 && outside <= 1.0))
+    throw std::invalid_argument("LabelOracle: probabilities must be in [0, 1]");
+}
+
+bool LabelOracle::try_grasp(const ViewRecord&, const LoadedView& data, int row, int col,
+                            std::uint64_t seed) {
+  const double p = !data.probability.empty() ? data.probability.at<float>(row, col)
+                   : data.mask.at<unsigned char>(row, col) ? inside_
+                                                           : outside_;
+  return uniform01(seed, 0, 0) < p;
+}
+
+void GraspActiveOptions::validate() const {
+  if (criteria.empty()) throw std::invalid_argument("grasp-active: no criteria");
+  for (const std::string& c : criteria) parse_criterion(c);
+  if (epochs < 1) throw std::invalid_argument("grasp-active: epochs must be >= 1");
+  if (stride < 1) throw std::invalid_argument("grasp-active: --stride must be >= 1");
+  if (!(random_sigma > 0.0 && std::isfinite(random_sigma)))
+    throw std::invalid_argument("grasp-active: random_sigma must be > 0");
+  if (relearn_every < 0) throw std::invalid_argument("grasp-active: --relearn must be >= 0");
+  if (max_evaluations < 1) throw std::invalid_argument("grasp-active: max_evaluations >= 1");
+}
+
+std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& oracle,
+                                             const ExperimentOptions& options,
+                                             const GraspActiveOptions& g) {
+  options.validate();
+  g.validate();
+  if (options.plots) plot_script("grasp_active.py");
+  const std::string& dir = options.out_dir;
+  make_output_dir(dir);
+  make_output_dir(dir + "/maps");
+  std::vector<std::string> names;
+  const auto prep_start = std::chrono::steady_clock::now();
+  const std::vector<PreparedView> views = prepare(set, g.stride, names);
+  const Index dims = static_cast<Index>(names.size());
+  report(options, "grasp-active: " + std::to_string(views.size()) + " views, " +
+                      std::to_string(views[0].pool.rows()) + " candidates each, features in " +
+                      std::to_string(std::chrono::duration<double>(
+                                         std::chrono::steady_clock::now() - prep_start)
+                                         .count()) +
+                      " s");
+
+  Table trials({"criterion", "epoch", "view", "row", "col", "outcome", "score"});
+  Table per_view({"criterion", "view", "graspable", "best_row", "best_col", "best_mean",
+                  "above_half", "correct"});
+  Table table2({"criterion", "graspable_correct", "graspable_total", "non_graspable_correct",
+                "non_graspable_total"});
+  Table precision_table({"criterion", "epoch", "active", "features"});
+  std::vector<CriterionScore> scores;
+  // Every criterion meets the same outcome draws for its k-th trial.
+  const std::uint64_t run_seed = internal::stream_seed(options.seed, 1);
+
+  for (const std::string& name : g.criteria) {
+    const Criterion criterion = parse_criterion(name);
+    const bool random = name == "random";
+    const auto start = std::chrono::steady_clock::now();
+    SmoothedBeta model(VectorXd::Constant(dims, 3.0 / static_cast<double>(dims)));
+    model.set_feature_names(names);
+    add_initial_trials(model, views, g.stride, trials, name);
+    std::vector<std::unique_ptr<PoolCache>> caches(views.size());
+    const auto cache_of = [&](std::size_t v) -> PoolCache& {
+      if (!caches[v]) caches[v] = std::make_unique<PoolCache>(model, views[v].pool);
+      caches[v]->sync(model);
+      return *caches[v];
+    };
+    for (int epoch = 1; epoch <= g.epochs; ++epoch) {
+      for (std::size_t v = 0; v < views.size(); ++v) {
+        const PreparedView& view = views[v];
+        const std::uint64_t t = static_cast<std::uint64_t>(model.size());
+        Index k = 0;
+        double score = NAN;
+        if (random) {  // Box-Muller from two uniform draws: a Gaussian around the centre
+          const double u1 = 1.0 - uniform01(run_seed, kRandomPick, 2 * t);
+          const double u2 = uniform01(run_seed, kRandomPick, 2 * t + 1);
+          const double radius = std::sqrt(-2.0 * std::log(u1));
+          const double dy = radius * std::cos(2 * M_PI * u2), dx = radius * std::sin(2 * M_PI * u2);
+          const int h = view.data.image.rows, w = view.data.image.cols;
+          k = candidate_at(view, (h - 1) / 2.0 + dy * g.random_sigma * h,
+                           (w - 1) / 2.0 + dx * g.random_sigma * w, g.stride);
+        } else {
+          SelectOptions select_options;
+          select_options.seed = internal::stream_seed(internal::stream_seed(run_seed, kSelect), t);
+          const Selection s = select(cache_of(v), criterion, select_options);
+          k = s.indices[0];
+          score = s.scores[0];
+        }
+        const Pixel p = pixel_of(view, k, g.stride);
+        const bool success = oracle.try_grasp(
+            *view.record, view.data, p.row, p.col,
+            internal::stream_seed(internal::stream_seed(run_seed, kOutcome), t));
+        model.add(view.pool.row(k).transpose(), success, !success);
+        trials.text(name).integer(epoch).integer(view.record->index).integer(p.row).integer(p.col);
+        trials.number(success).number(score).end_row();
+      }
+      if (g.relearn_every > 0 && epoch % g.relearn_every == 0) {
+        BandwidthOptions b;
+        b.max_evaluations = g.max_evaluations;
+        const BandwidthSummary summary = learn_precision(model, b);
+        std::string active;
+        for (const Index a : summary.active) active += (active.empty() ? "" : ";") + names[a];
+        precision_table.text(name).integer(epoch).integer(static_cast<long long>(summary.active.size()));
+        precision_table.text(active.empty() ? "none" : active).end_row();
+      }
+      std::ostringstream line;
+      line.precision(3);
+      line << "grasp-active: " << name << ": epoch " << epoch << "/" << g.epochs << ", "
+           << model.size() << " trials, "
+           << active_features(model.precision()).size() << " active features ("
+           << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
+           << " s)";
+      report(options, line.str());
+    }
+
+    CriterionScore cs;
+    cs.criterion = name;
+    cs.trials = static_cast<int>(model.size());
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      const PreparedView& view = views[v];
+      const VectorXd mean = cache_of(v).posterior().mean();
+      const Index best = seeded_argmax(mean, internal::stream_seed(run_seed, kTie));
+      const Pixel p = pixel_of(view, best, g.stride);
+      const long above = (mean.array() > 0.5).count();
+      const bool graspable = view.record->graspable;
+      const bool correct = graspable ? view.data.mask.at<unsigned char>(p.row, p.col) != 0
+                                     : mean(best) <= 0.5;
+      (graspable ? cs.graspable_total : cs.non_graspable_total) += 1;
+      (graspable ? cs.graspable_correct : cs.non_graspable_correct) += correct;
+      per_view.text(name).integer(view.record->index).integer(graspable).integer(p.row);
+      per_view.integer(p.col).number(mean(best)).integer(above).integer(correct).end_row();
+      const std::vector<float> map(mean.data(), mean.data() + mean.size());
+      write_npy(dir + "/maps/" + name + "_view" + std::to_string(view.record->index) + ".npy",
+                map.data(), {static_cast<std::size_t>(view.rows), static_cast<std::size_t>(view.cols)});
+    }
+    table2.text(name).integer(cs.graspable_correct).integer(cs.graspable_total);
+    table2.integer(cs.non_graspable_correct).integer(cs.non_graspable_total).end_row();
+    report(options, "grasp-active: " + name + ": graspable views " +
+                        std::to_string(cs.graspable_correct) + "/" +
+                        std::to_string(cs.graspable_total) + ", non-graspable " +
+                        std::to_string(cs.non_graspable_correct) + "/" +
+                        std::to_string(cs.non_graspable_total));
+    scores.push_back(cs);
+  }
+  trials.write(dir + "/trials.csv");
+  per_view.write(dir + "/views.csv");
+  table2.write(dir + "/table2.csv");
+  precision_table.write(dir + "/precision.csv");
+  Table settings({"name", "value"});
+  settings.text("views").text(std::filesystem::absolute(set.dir).string()).end_row();
+  settings.text("object").text(set.object.empty() ? "unnamed" : set.object).end_row();
+  settings.text("oracle").text(oracle.name()).end_row();
+  settings.text("seed").text(std::to_string(options.seed)).end_row();
+  settings.text("epochs").integer(g.epochs).end_row();
+  settings.text("stride").integer(g.stride).end_row();
+  settings.text("random_sigma").number(g.random_sigma).end_row();
+  settings.text("relearn_every").integer(g.relearn_every).end_row();
+  settings.text("max_evaluations").integer(g.max_evaluations).end_row();
+  settings.write(dir + "/settings.csv");
+  if (options.plots) {
+    draw_figures("grasp_active.py", dir);
+    report(options, "grasp-active: panels in " + dir + "/panels");
+  }
+  return scores;
+}
+
+}  // namespace smoothbeta::experiments

@@ -1,0 +1,79 @@
+// Active learning of grasping points over the views of one object (paper Sec. 6.3.1, Table 2,
+// Fig. 8). Every pixel of a view is a candidate, described by the 151 responses of the
+// descriptor bank; the model starts from 4 failures on the background and 1 success; in each
+// epoch every view is visited once and the one pixel the criterion picks is tried. At the end,
+// for every view: is the pixel of highest predicted mean a true grasp point (views with one),
+// or does the model predict no point above 0.5 (views without)?
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "experiment.hpp"
+#include "views.hpp"
+
+namespace smoothbeta::experiments {
+
+// Decides the outcome of trying to grasp at a pixel: the simulated hand, or labels.
+class GraspOracle {
+ public:
+  virtual ~GraspOracle() = default;
+  // Success (true) or failure of one grasp at pixel (row, col) of the view (full-resolution
+  // image coordinates). The same seed gives the same outcome.
+  virtual bool try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
+                         std::uint64_t seed) = 0;
+  virtual std::string name() const = 0;
+};
+
+// Outcomes drawn from the labels of the view: a Bernoulli draw with the view's true probability
+// at the pixel where the folder has a probability map, else inside (p = inside) or outside
+// (p = outside) the grasp mask. For datasets without a simulator, e.g. real images with masks.
+class LabelOracle : public GraspOracle {
+ public:
+  explicit LabelOracle(double inside = 0.9, double outside = 0.0);
+  bool try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
+                 std::uint64_t seed) override;
+  std::string name() const override { return "labels"; }
+
+ private:
+  double inside_, outside_;
+};
+
+struct GraspActiveOptions {
+  std::vector<std::string> criteria{"ei", "variance", "random"};  // "random": see below
+  int epochs = 24;  // each tries one pixel in every view (the paper: 24 x 21 = 504 trials)
+  int stride = 2;   // candidates are every stride-th pixel in each direction
+  // The paper's random baseline draws around the image centre, where the object is: a Gaussian
+  // of this standard deviation, as a fraction of the image's width (x) and height (y).
+  double random_sigma = 0.15;
+  // Learn the precisions by leave-one-out (Eq. 10) after every this many epochs; 0 keeps the
+  // initial precision 3 / 151 (standardised features) throughout.
+  int relearn_every = 2;
+  int max_evaluations = 150;  // of the leave-one-out search, per learning
+
+  void validate() const;  // std::invalid_argument naming the bad option
+};
+
+struct CriterionScore {
+  std::string criterion;
+  int graspable_correct = 0, graspable_total = 0;
+  int non_graspable_correct = 0, non_graspable_total = 0;
+  int trials = 0;
+};
+
+// Writes into options.out_dir:
+//   trials.csv     criterion,epoch,view,row,col,outcome,score (epoch 0: the 5 initial trials)
+//   views.csv      criterion,view,graspable,best_row,best_col,best_mean,above_half,correct
+//   table2.csv     criterion,graspable_correct,graspable_total,non_graspable_correct,
+//                  non_graspable_total
+//   precision.csv  criterion,epoch,active,features (names of the active features)
+//   maps/<criterion>_view<i>.npy  the predicted mean on the candidate grid, float32
+//   settings.csv
+// and, if options.plots, panels/view<i>.png (Fig. 8-style: image, true grasp points, each
+// criterion's map with its points above 0.5 and its best point). Returns Table 2's counts.
+std::vector<CriterionScore> run_grasp_active(const ViewSet& views, GraspOracle& oracle,
+                                             const ExperimentOptions& options,
+                                             const GraspActiveOptions& grasp = {});
+
+}  // namespace smoothbeta::experiments

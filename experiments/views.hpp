@@ -1,0 +1,52 @@
+// The dataset layout of the grasping experiments (paper Sec. 6.3): a folder of views of one
+// object, each an image with the grasp points marked, as `smoothbeta render` writes it and as a
+// user can write it for real images (docs/DATASET.md):
+//
+//   DIR/views.json             {"object": NAME, "views": [{"index": i, "image": FILE,
+//                               "mask": FILE, "graspable": bool, optional "probability",
+//                               "depth", "segmentation" files and "camera": {...}}, ...]}
+//   DIR/<image>                8-bit colour image (PNG, JPEG, ...)
+//   DIR/<mask>                 8-bit single-channel image, non-zero = a grasp point
+//   DIR/<probability>          optional .npy float H x W: the true success probability
+//   DIR/<depth>, <segmentation> optional .npy float H x W (metres) and int-valued body ids
+//
+// File names are relative to DIR. A view is "graspable" if its mask has a point; views.json
+// may say so explicitly, and then it must agree with the mask.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace smoothbeta::experiments {
+
+struct ViewRecord {
+  int index = 0;
+  std::string image, mask, probability, depth, segmentation;  // file names in the folder
+  bool graspable = false;
+  nlohmann::json camera;  // as written by the renderer (object pose, camera); may be null
+};
+
+struct ViewSet {
+  std::string dir;
+  std::string object;
+  std::vector<ViewRecord> views;
+};
+
+// Reads DIR/views.json. FileError naming the file and the entry for anything malformed
+// (missing keys, wrong types, files that do not exist).
+ViewSet read_view_set(const std::string& dir);
+// Writes DIR/views.json (atomically) for the views, whose files must already be in DIR.
+void write_view_set(const ViewSet& set);
+
+struct LoadedView {
+  cv::Mat image;        // CV_8UC3, BGR
+  cv::Mat mask;         // CV_8U, 1 where a grasp point is, 0 elsewhere; the image's size
+  cv::Mat probability;  // CV_32F or empty
+};
+
+// FileError naming the file if an image cannot be read, or sizes differ between the files.
+LoadedView load_view(const ViewSet& set, const ViewRecord& view);
+
+}  // namespace smoothbeta::experiments
