@@ -1,5 +1,7 @@
 #include "grasp_active.hpp"
 
+#include "grasp_common.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,8 +14,6 @@
 #include "smoothbeta/active.hpp"
 #include "smoothbeta/bandwidth.hpp"
 #include "smoothbeta/npy.hpp"
-#include "smoothbeta/vision/feature_scaler.hpp"
-#include "smoothbeta/vision/filter_bank.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -23,70 +23,12 @@ namespace {
 
 enum Stream : std::uint64_t { kSelect = 1, kOutcome, kRandomPick, kTie };
 
-double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t i) {
-  return static_cast<double>(internal::stream_seed(internal::stream_seed(seed, stream), i) >>
-                             11) *
-         0x1.0p-53;
-}
-
-// A view ready for the protocol: its labels and the descriptor-bank responses of every
-// candidate pixel (standardised), one row per candidate in row-major grid order.
-struct PreparedView {
-  const ViewRecord* record = nullptr;
-  LoadedView data;
-  int rows = 0, cols = 0;  // the candidate grid
-  RowMatrix pool;
-};
-
-struct Pixel {
-  int row, col;  // full-resolution image coordinates
-};
-
-Pixel pixel_of(const PreparedView& v, Index k, int stride) {
-  return {static_cast<int>(k / v.cols) * stride, static_cast<int>(k % v.cols) * stride};
-}
-
-Index candidate_at(const PreparedView& v, double row, double col, int stride) {
-  const int r = std::clamp(static_cast<int>(std::lround(row / stride)), 0, v.rows - 1);
-  const int c = std::clamp(static_cast<int>(std::lround(col / stride)), 0, v.cols - 1);
-  return static_cast<Index>(r) * v.cols + c;
-}
-
-std::vector<PreparedView> prepare(const ViewSet& set, int stride, std::vector<std::string>& names) {
-  vision::FilterBankOptions bank_options;
-  bank_options.stride = stride;
-  const vision::FilterBank bank(bank_options);
-  names = bank.names();
-  std::vector<PreparedView> out(set.views.size());
-  vision::FeatureScaler scaler;
-  for (std::size_t i = 0; i < set.views.size(); ++i) {
-    PreparedView& v = out[i];
-    v.record = &set.views[i];
-    v.data = load_view(set, set.views[i]);
-    cv::Mat features = bank.compute(v.data.image);
-    // The statistics of the first view scale every view: a robot has them from its first image.
-    if (i == 0) scaler = vision::FeatureScaler::fit(features, names);
-    scaler.apply(features);
-    v.rows = features.rows;
-    v.cols = features.cols;
-    const Index m = static_cast<Index>(v.rows) * v.cols;
-    v.pool.resize(m, bank.size());
-    for (int r = 0; r < v.rows; ++r) {
-      const float* p = features.ptr<float>(r);
-      for (int c = 0; c < v.cols; ++c)
-        for (int k = 0; k < bank.size(); ++k)
-          v.pool(static_cast<Index>(r) * v.cols + c, k) = p[c * bank.size() + k];
-    }
-  }
-  return out;
-}
-
 // The paper's bootstrap (Sec. 6.3): four failures on the background and one success, the same
 // for every criterion. From the first view with a grasp point: the success at its most likely
 // grasp point (the probability map's largest value inside the mask, else the mask point nearest
 // the mask's centroid), the failures at the candidates nearest the four corners, inset by a
 // tenth of the image, that are outside the mask.
-void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& views, int stride,
+void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& views,
                         Table& trials, const std::string& criterion) {
   const auto first = std::find_if(views.begin(), views.end(),
                                   [](const PreparedView& v) { return v.record->graspable; });
@@ -99,7 +41,7 @@ void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& vi
   const cv::Moments mo = cv::moments(mask, true);
   const double cy = mo.m01 / mo.m00, cx = mo.m10 / mo.m00;
   for (Index k = 0; k < v.pool.rows(); ++k) {
-    const Pixel p = pixel_of(v, k, stride);
+    const Pixel p = pixel_of(v, k);
     if (!mask.at<unsigned char>(p.row, p.col)) continue;
     const double value = !v.data.probability.empty()
                              ? v.data.probability.at<float>(p.row, p.col)
@@ -112,15 +54,15 @@ void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& vi
                                 " fall between the candidates; use a smaller stride");
   const auto add = [&](Index k, double y) {
     model.add(v.pool.row(k).transpose(), y, 1.0 - y);
-    const Pixel p = pixel_of(v, k, stride);
+    const Pixel p = pixel_of(v, k);
     trials.text(criterion).integer(0).integer(v.record->index).integer(p.row).integer(p.col);
     trials.number(y).number(NAN).end_row();
   };
   add(positive, 1.0);
   const double h = mask.rows - 1, w = mask.cols - 1;
   for (const auto& [fy, fx] : {std::pair{0.1, 0.1}, {0.1, 0.9}, {0.9, 0.1}, {0.9, 0.9}}) {
-    Index k = candidate_at(v, fy * h, fx * w, stride);
-    const Pixel p = pixel_of(v, k, stride);
+    Index k = candidate_at(v, fy * h, fx * w);
+    const Pixel p = pixel_of(v, k);
     if (mask.at<unsigned char>(p.row, p.col))
       throw std::invalid_argument("grasp-active: the corners of view " +
                                   std::to_string(v.record->index) +
@@ -130,19 +72,6 @@ void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& vi
 }
 
 }  // namespace
-
-LabelOracle::LabelOracle(double inside, double outside) : inside_(inside), outside_(outside) {
-  if (!(inside >= 0.0 && inside <= 1.0 && outside >= 0.0 && outside <= 1.0))
-    throw std::invalid_argument("LabelOracle: probabilities must be in [0, 1]");
-}
-
-bool LabelOracle::try_grasp(const ViewRecord&, const LoadedView& data, int row, int col,
-                            std::uint64_t seed) {
-  const double p = !data.probability.empty() ? data.probability.at<float>(row, col)
-                   : data.mask.at<unsigned char>(row, col) ? inside_
-                                                           : outside_;
-  return uniform01(seed, 0, 0) < p;
-}
 
 void GraspActiveOptions::validate() const {
   if (criteria.empty()) throw std::invalid_argument("grasp-active: no criteria");
@@ -164,9 +93,10 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
   const std::string& dir = options.out_dir;
   make_output_dir(dir);
   make_output_dir(dir + "/maps");
-  std::vector<std::string> names;
+  const std::vector<std::string> names = bank_feature_names();
   const auto prep_start = std::chrono::steady_clock::now();
-  const std::vector<PreparedView> views = prepare(set, g.stride, names);
+  vision::FeatureScaler scaler;
+  const std::vector<PreparedView> views = prepare_views(set, g.stride, scaler);
   const Index dims = static_cast<Index>(names.size());
   report(options, "grasp-active: " + std::to_string(views.size()) + " views, " +
                       std::to_string(views[0].pool.rows()) + " candidates each, features in " +
@@ -191,7 +121,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
     const auto start = std::chrono::steady_clock::now();
     SmoothedBeta model(VectorXd::Constant(dims, 3.0 / static_cast<double>(dims)));
     model.set_feature_names(names);
-    add_initial_trials(model, views, g.stride, trials, name);
+    add_initial_trials(model, views, trials, name);
     std::vector<std::unique_ptr<PoolCache>> caches(views.size());
     const auto cache_of = [&](std::size_t v) -> PoolCache& {
       if (!caches[v]) caches[v] = std::make_unique<PoolCache>(model, views[v].pool);
@@ -204,14 +134,8 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
         const std::uint64_t t = static_cast<std::uint64_t>(model.size());
         Index k = 0;
         double score = NAN;
-        if (random) {  // Box-Muller from two uniform draws: a Gaussian around the centre
-          const double u1 = 1.0 - uniform01(run_seed, kRandomPick, 2 * t);
-          const double u2 = uniform01(run_seed, kRandomPick, 2 * t + 1);
-          const double radius = std::sqrt(-2.0 * std::log(u1));
-          const double dy = radius * std::cos(2 * M_PI * u2), dx = radius * std::sin(2 * M_PI * u2);
-          const int h = view.data.image.rows, w = view.data.image.cols;
-          k = candidate_at(view, (h - 1) / 2.0 + dy * g.random_sigma * h,
-                           (w - 1) / 2.0 + dx * g.random_sigma * w, g.stride);
+        if (random) {
+          k = random_candidate(view, g.random_sigma, run_seed, kRandomPick, t);
         } else {
           SelectOptions select_options;
           select_options.seed = internal::stream_seed(internal::stream_seed(run_seed, kSelect), t);
@@ -219,7 +143,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
           k = s.indices[0];
           score = s.scores[0];
         }
-        const Pixel p = pixel_of(view, k, g.stride);
+        const Pixel p = pixel_of(view, k);
         const bool success = oracle.try_grasp(
             *view.record, view.data, p.row, p.col,
             internal::stream_seed(internal::stream_seed(run_seed, kOutcome), t));
@@ -253,7 +177,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
       const PreparedView& view = views[v];
       const VectorXd mean = cache_of(v).posterior().mean();
       const Index best = seeded_argmax(mean, internal::stream_seed(run_seed, kTie));
-      const Pixel p = pixel_of(view, best, g.stride);
+      const Pixel p = pixel_of(view, best);
       const long above = (mean.array() > 0.5).count();
       const bool graspable = view.record->graspable;
       const bool correct = graspable ? view.data.mask.at<unsigned char>(p.row, p.col) != 0

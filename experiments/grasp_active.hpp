@@ -11,34 +11,10 @@
 #include <vector>
 
 #include "experiment.hpp"
+#include "grasp_common.hpp"
 #include "views.hpp"
 
 namespace smoothbeta::experiments {
-
-// Decides the outcome of trying to grasp at a pixel: the simulated hand, or labels.
-class GraspOracle {
- public:
-  virtual ~GraspOracle() = default;
-  // Success (true) or failure of one grasp at pixel (row, col) of the view (full-resolution
-  // image coordinates). The same seed gives the same outcome.
-  virtual bool try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
-                         std::uint64_t seed) = 0;
-  virtual std::string name() const = 0;
-};
-
-// Outcomes drawn from the labels of the view: a Bernoulli draw with the view's true probability
-// at the pixel where the folder has a probability map, else inside (p = inside) or outside
-// (p = outside) the grasp mask. For datasets without a simulator, e.g. real images with masks.
-class LabelOracle : public GraspOracle {
- public:
-  explicit LabelOracle(double inside = 0.9, double outside = 0.0);
-  bool try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
-                 std::uint64_t seed) override;
-  std::string name() const override { return "labels"; }
-
- private:
-  double inside_, outside_;
-};
 
 struct GraspActiveOptions {
   std::vector<std::string> criteria{"ei", "variance", "random"};  // "random": see below

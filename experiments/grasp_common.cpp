@@ -1,0 +1,82 @@
+#include "grasp_common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "seed_mix.hpp"
+#include "smoothbeta/vision/filter_bank.hpp"
+
+namespace smoothbeta::experiments {
+
+double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t i) {
+  return static_cast<double>(internal::stream_seed(internal::stream_seed(seed, stream), i) >>
+                             11) *
+         0x1.0p-53;
+}
+
+LabelOracle::LabelOracle(double inside, double outside) : inside_(inside), outside_(outside) {
+  if (!(inside >= 0.0 && inside <= 1.0 && outside >= 0.0 && outside <= 1.0))
+    throw std::invalid_argument("LabelOracle: probabilities must be in [0, 1]");
+}
+
+bool LabelOracle::try_grasp(const ViewRecord&, const LoadedView& data, int row, int col,
+                            std::uint64_t seed) {
+  const double p = !data.probability.empty() ? data.probability.at<float>(row, col)
+                   : data.mask.at<unsigned char>(row, col) ? inside_
+                                                           : outside_;
+  return uniform01(seed, 0, 0) < p;
+}
+
+Pixel pixel_of(const PreparedView& v, Index k) {
+  return {static_cast<int>(k / v.cols) * v.stride, static_cast<int>(k % v.cols) * v.stride};
+}
+
+Index candidate_at(const PreparedView& v, double row, double col) {
+  const int r = std::clamp(static_cast<int>(std::lround(row / v.stride)), 0, v.rows - 1);
+  const int c = std::clamp(static_cast<int>(std::lround(col / v.stride)), 0, v.cols - 1);
+  return static_cast<Index>(r) * v.cols + c;
+}
+
+std::vector<std::string> bank_feature_names() { return vision::FilterBank().names(); }
+
+std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
+                                        vision::FeatureScaler& scaler) {
+  vision::FilterBankOptions bank_options;
+  bank_options.stride = stride;
+  const vision::FilterBank bank(bank_options);
+  const int d = bank.size();
+  std::vector<PreparedView> out(set.views.size());
+  for (std::size_t i = 0; i < set.views.size(); ++i) {
+    PreparedView& v = out[i];
+    v.record = &set.views[i];
+    v.data = load_view(set, set.views[i]);
+    v.stride = stride;
+    cv::Mat features = bank.compute(v.data.image);
+    if (scaler.names().empty()) scaler = vision::FeatureScaler::fit(features, bank.names());
+    scaler.apply(features);
+    v.rows = features.rows;
+    v.cols = features.cols;
+    v.pool.resize(static_cast<Index>(v.rows) * v.cols, d);
+    for (int r = 0; r < v.rows; ++r) {
+      const float* p = features.ptr<float>(r);
+      for (int c = 0; c < v.cols; ++c)
+        for (int k = 0; k < d; ++k)
+          v.pool(static_cast<Index>(r) * v.cols + c, k) = p[c * d + k];
+    }
+  }
+  return out;
+}
+
+Index random_candidate(const PreparedView& v, double sigma, std::uint64_t seed,
+                       std::uint64_t stream, std::uint64_t i) {
+  // Box-Muller from two uniform draws; 1 - u lies in (0, 1], so its log is finite.
+  const double u1 = 1.0 - uniform01(seed, stream, 2 * i);
+  const double u2 = uniform01(seed, stream, 2 * i + 1);
+  const double radius = std::sqrt(-2.0 * std::log(u1));
+  const double dy = radius * std::cos(2 * M_PI * u2), dx = radius * std::sin(2 * M_PI * u2);
+  const int h = v.data.image.rows, w = v.data.image.cols;
+  return candidate_at(v, (h - 1) / 2.0 + dy * sigma * h, (w - 1) / 2.0 + dx * sigma * w);
+}
+
+}  // namespace smoothbeta::experiments

@@ -1,0 +1,76 @@
+// What the grasping experiments (grasp_active, grasp_single, grasp_transfer) share: views turned
+// into pools of candidate pixels, candidate <-> pixel coordinates, the paper's random baseline,
+// and the seeded uniform streams every random choice comes from.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "smoothbeta/kernel.hpp"
+#include "smoothbeta/vision/feature_scaler.hpp"
+#include "views.hpp"
+
+namespace smoothbeta::experiments {
+
+// Decides the outcome of trying to grasp at a pixel: the simulated hand, or labels.
+class GraspOracle {
+ public:
+  virtual ~GraspOracle() = default;
+  // Success (true) or failure of one grasp at pixel (row, col) of the view (full-resolution
+  // image coordinates). The same seed gives the same outcome.
+  virtual bool try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
+                         std::uint64_t seed) = 0;
+  virtual std::string name() const = 0;
+};
+
+// Outcomes drawn from the labels of the view: a Bernoulli draw with the view's true probability
+// at the pixel where the folder has a probability map, else inside (p = inside) or outside
+// (p = outside) the grasp mask. For datasets without a simulator, e.g. real images with masks.
+class LabelOracle : public GraspOracle {
+ public:
+  explicit LabelOracle(double inside = 0.9, double outside = 0.0);
+  bool try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
+                 std::uint64_t seed) override;
+  std::string name() const override { return "labels"; }
+
+ private:
+  double inside_, outside_;
+};
+
+// A uniform draw in [0, 1): draw i of stream `stream` under `seed`, independent of every other
+// (seed, stream, i).
+double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t i);
+
+// A view ready for an experiment: its labels and the descriptor-bank responses of every
+// candidate pixel (standardised), one row per candidate in row-major grid order.
+struct PreparedView {
+  const ViewRecord* record = nullptr;
+  LoadedView data;
+  int stride = 1;
+  int rows = 0, cols = 0;  // the candidate grid: pixel (r stride, c stride) is candidate r cols + c
+  RowMatrix pool;
+};
+
+struct Pixel {
+  int row, col;  // full-resolution image coordinates
+};
+
+Pixel pixel_of(const PreparedView& v, Index candidate);
+// The candidate nearest the full-resolution point (row, col), clamped to the image.
+Index candidate_at(const PreparedView& v, double row, double col);
+
+// The views of `set` as pools of every stride-th pixel. `scaler` standardises the features; if
+// it is empty (no names), it is first fitted on the first view (a robot has those statistics
+// from its first image) and returned, so that other view sets can be scaled the same way.
+std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
+                                        vision::FeatureScaler& scaler);
+std::vector<std::string> bank_feature_names();
+
+// The paper's random baseline (Sec. 6.3.1): a pixel drawn from a Gaussian around the image
+// centre, of standard deviation `sigma` times the image's height (rows) and width (columns),
+// because the object is always presented there. Draws 2 i and 2 i + 1 of `stream`.
+Index random_candidate(const PreparedView& v, double sigma, std::uint64_t seed,
+                       std::uint64_t stream, std::uint64_t i);
+
+}  // namespace smoothbeta::experiments
