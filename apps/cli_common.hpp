@@ -84,6 +84,10 @@ struct ExperimentArgs {
   std::string epochs;    // empty: 24
   std::string stride;    // empty: 2
   std::string criteria;  // empty: ei,variance,random
+  // grasp-single, grasp-transfer
+  std::string trials;         // grasps (single) or batch trials (transfer)
+  std::string train, test;    // grasp-transfer: comma-separated view folders
+  std::string control_sigma;  // grasp-transfer: positioning error, pixels
   // sine
   std::string c;
   std::string precision;

@@ -1,7 +1,8 @@
 # The paper's experiments (Sec. 6), linked into the command-line tool (`smoothbeta experiment`).
 # Not installed: they are the project's own, not part of the library's API.
 add_library(smoothbeta_experiments STATIC experiment.cpp sine.cpp controller.cpp views.cpp
-  grasp_common.cpp grasp_active.cpp)
+  grasp_common.cpp grasp_active.cpp grasp_single.cpp
+  grasp_transfer.cpp)
 target_include_directories(smoothbeta_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${PROJECT_SOURCE_DIR}/src)  # src/ for the seed streams (seed_mix.hpp)
 target_link_libraries(smoothbeta_experiments PUBLIC smoothbeta::core smoothbeta::vision

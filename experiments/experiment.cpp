@@ -129,6 +129,6 @@ void report(const ExperimentOptions& options, const std::string& line) {
   if (options.progress) *options.progress << line << std::endl;
 }
 
-std::vector<std::string> experiment_names() { return {"sine", "controller", "grasp-active"}; }
+std::vector<std::string> experiment_names() { return {"sine", "controller", "grasp-active", "grasp-single", "grasp-transfer"}; }
 
 }  // namespace smoothbeta::experiments

@@ -15,7 +15,6 @@
 #include "smoothbeta/bandwidth.hpp"
 #include "smoothbeta/npy.hpp"
 
-#include <opencv2/imgproc.hpp>
 
 namespace smoothbeta::experiments {
 
@@ -23,51 +22,15 @@ namespace {
 
 enum Stream : std::uint64_t { kSelect = 1, kOutcome, kRandomPick, kTie };
 
-// The paper's bootstrap (Sec. 6.3): four failures on the background and one success, the same
-// for every criterion. From the first view with a grasp point: the success at its most likely
-// grasp point (the probability map's largest value inside the mask, else the mask point nearest
-// the mask's centroid), the failures at the candidates nearest the four corners, inset by a
-// tenth of the image, that are outside the mask.
+// The bootstrap trials, added to the model and to the trials table (epoch 0).
 void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& views,
                         Table& trials, const std::string& criterion) {
-  const auto first = std::find_if(views.begin(), views.end(),
-                                  [](const PreparedView& v) { return v.record->graspable; });
-  if (first == views.end())
-    throw std::invalid_argument("grasp-active: no view has a grasp point to start from");
-  const PreparedView& v = *first;
-  const cv::Mat& mask = v.data.mask;
-  Index positive = -1;
-  double best = -1.0;
-  const cv::Moments mo = cv::moments(mask, true);
-  const double cy = mo.m01 / mo.m00, cx = mo.m10 / mo.m00;
-  for (Index k = 0; k < v.pool.rows(); ++k) {
-    const Pixel p = pixel_of(v, k);
-    if (!mask.at<unsigned char>(p.row, p.col)) continue;
-    const double value = !v.data.probability.empty()
-                             ? v.data.probability.at<float>(p.row, p.col)
-                             : -std::hypot(p.row - cy, p.col - cx);
-    if (positive < 0 || value > best) positive = k, best = value;
-  }
-  if (positive < 0)
-    throw std::invalid_argument("grasp-active: the grasp points of view " +
-                                std::to_string(v.record->index) +
-                                " fall between the candidates; use a smaller stride");
-  const auto add = [&](Index k, double y) {
-    model.add(v.pool.row(k).transpose(), y, 1.0 - y);
-    const Pixel p = pixel_of(v, k);
+  for (const BootstrapTrial& b : bootstrap_trials(views)) {
+    const PreparedView& v = views[b.view];
+    model.add(v.pool.row(b.candidate).transpose(), b.outcome, 1.0 - b.outcome);
+    const Pixel p = pixel_of(v, b.candidate);
     trials.text(criterion).integer(0).integer(v.record->index).integer(p.row).integer(p.col);
-    trials.number(y).number(NAN).end_row();
-  };
-  add(positive, 1.0);
-  const double h = mask.rows - 1, w = mask.cols - 1;
-  for (const auto& [fy, fx] : {std::pair{0.1, 0.1}, {0.1, 0.9}, {0.9, 0.1}, {0.9, 0.9}}) {
-    Index k = candidate_at(v, fy * h, fx * w);
-    const Pixel p = pixel_of(v, k);
-    if (mask.at<unsigned char>(p.row, p.col))
-      throw std::invalid_argument("grasp-active: the corners of view " +
-                                  std::to_string(v.record->index) +
-                                  " are grasp points; the bootstrap needs background there");
-    add(k, 0.0);
+    trials.number(b.outcome).number(NAN).end_row();
   }
 }
 

@@ -7,6 +7,8 @@
 #include "seed_mix.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 namespace smoothbeta::experiments {
 
 double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t i) {
@@ -66,6 +68,42 @@ std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
     }
   }
   return out;
+}
+
+std::vector<BootstrapTrial> bootstrap_trials(const std::vector<PreparedView>& views) {
+  const auto first = std::find_if(views.begin(), views.end(),
+                                  [](const PreparedView& v) { return v.record->graspable; });
+  if (first == views.end())
+    throw std::invalid_argument("no view has a grasp point to start from");
+  const PreparedView& v = *first;
+  const std::size_t index = static_cast<std::size_t>(first - views.begin());
+  const cv::Mat& mask = v.data.mask;
+  Index positive = -1;
+  double best = -1.0;
+  const cv::Moments mo = cv::moments(mask, true);
+  const double cy = mo.m01 / mo.m00, cx = mo.m10 / mo.m00;
+  for (Index k = 0; k < v.pool.rows(); ++k) {
+    const Pixel p = pixel_of(v, k);
+    if (!mask.at<unsigned char>(p.row, p.col)) continue;
+    const double value = !v.data.probability.empty()
+                             ? v.data.probability.at<float>(p.row, p.col)
+                             : -std::hypot(p.row - cy, p.col - cx);
+    if (positive < 0 || value > best) positive = k, best = value;
+  }
+  if (positive < 0)
+    throw std::invalid_argument("the grasp points of view " + std::to_string(v.record->index) +
+                                " fall between the candidates; use a smaller stride");
+  std::vector<BootstrapTrial> trials{{index, positive, 1.0}};
+  const double h = mask.rows - 1, w = mask.cols - 1;
+  for (const auto& [fy, fx] : {std::pair{0.1, 0.1}, {0.1, 0.9}, {0.9, 0.1}, {0.9, 0.9}}) {
+    const Index k = candidate_at(v, fy * h, fx * w);
+    const Pixel p = pixel_of(v, k);
+    if (mask.at<unsigned char>(p.row, p.col))
+      throw std::invalid_argument("the corners of view " + std::to_string(v.record->index) +
+                                  " are grasp points; the bootstrap needs background there");
+    trials.push_back({index, k, 0.0});
+  }
+  return trials;
 }
 
 Index random_candidate(const PreparedView& v, double sigma, std::uint64_t seed,

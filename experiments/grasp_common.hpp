@@ -67,6 +67,19 @@ std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
                                         vision::FeatureScaler& scaler);
 std::vector<std::string> bank_feature_names();
 
+// The paper's bootstrap (Sec. 6.3): four failures on the background and one success, the same
+// for every criterion. From the first view with a grasp point: the success at its most likely
+// grasp point (the probability map's largest value inside the mask, else the mask point nearest
+// the mask's centroid), the failures at the candidates nearest the four corners, inset by a
+// tenth of the image, which must be outside the mask (std::invalid_argument otherwise, or if no
+// view has a grasp point on the candidate grid).
+struct BootstrapTrial {
+  std::size_t view;
+  Index candidate;
+  double outcome;  // 1 success, 0 failure
+};
+std::vector<BootstrapTrial> bootstrap_trials(const std::vector<PreparedView>& views);
+
 // The paper's random baseline (Sec. 6.3.1): a pixel drawn from a Gaussian around the image
 // centre, of standard deviation `sigma` times the image's height (rows) and width (columns),
 // because the object is always presented there. Draws 2 i and 2 i + 1 of `stream`.

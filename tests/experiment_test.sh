@@ -84,6 +84,24 @@ shape "$G/table2.csv" "criterion,graspable_correct,graspable_total,non_graspable
 grep -q "^ei,[0-9]*,18,[0-9]*,3$" "$G/table2.csv" || fail "grasp-active table2: $(cat "$G/table2.csv")"
 [ "$(ls "$G/maps" | wc -l)" -eq $((3 * 21)) ] || fail "grasp-active: $(ls "$G/maps" | wc -l) maps, expected 63"
 [ "$(ls "$G/panels" | wc -l)" -eq 21 ] || fail "grasp-active: $(ls "$G/panels" | wc -l) panels, expected 21"
+# --- grasp-single and grasp-transfer on synthetic view sets ----------------------------------------
+"$PY" "$(dirname "$0")/data/make_views.py" "$WORK/views1" 1 || fail "make_views.py 1 failed"
+expect_ok "grasp-single" experiment grasp-single --views "$WORK/views" --trials 6 --runs 2 --out "$WORK/gs"
+shape "$WORK/gs/accumulated.csv" "criterion,run,trial,view,row,col,outcome,successes" $((2 * 2 * 6))
+shape "$WORK/gs/accumulated_mean.csv" "criterion,trial,successes,successes_sd" $((2 * 6))
+shape "$WORK/gs/map_error.csv" "criterion,run,high_error,low_error" $((2 * 2))
+for f in reference ei random; do [ -s "$WORK/gs/maps/$f.npy" ] || fail "grasp-single: no maps/$f.npy"; done
+[ "$(head -c 4 "$WORK/gs/fig10.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-single: fig10.png is not a PNG"
+expect_ok "grasp-transfer" experiment grasp-transfer --train "$WORK/views" --test "$WORK/views1,$WORK/views" \
+  --trials 60 --out "$WORK/gt"
+shape "$WORK/gt/starts.csv" "start,loss,active,features" 5
+shape "$WORK/gt/table3.csv" "object,view,point,row,col,predicted,expected,variance,successes,trials" 4
+grep -q "^synthetic1,0,robust," "$WORK/gt/table3.csv" || fail "grasp-transfer: table3 lacks the robust point of synthetic1"
+[ "$(head -c 4 "$WORK/gt/fig12.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-transfer: fig12.png is not a PNG"
+expect_error "grasp-transfer without --test" "$WORK/none" "--test" experiment grasp-transfer --train "$WORK/views" --out "$WORK/none"
+expect_error "grasp-single with --train" "$WORK/none" "grasp-transfer" \
+  experiment grasp-single --views "$WORK/views" --train "$WORK/views" --out "$WORK/none"
+
 expect_error "grasp-active without --views" "$WORK/none" "--views" experiment grasp-active --out "$WORK/none"
 expect_error "grasp-active bad criterion" "$WORK/none" "--criteria" \
   experiment grasp-active --views "$WORK/views" --criteria ei,best --out "$WORK/none"

@@ -1,0 +1,165 @@
+#include "grasp_transfer.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "seed_mix.hpp"
+#include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/control.hpp"
+#include "smoothbeta/npy.hpp"
+
+namespace smoothbeta::experiments {
+
+namespace {
+
+enum Stream : std::uint64_t { kPick = 1, kOutcome, kStart, kTestOutcome, kTie };
+
+std::string join_names(const std::vector<Index>& active, const std::vector<std::string>& names) {
+  std::string out;
+  for (const Index a : active) out += (out.empty() ? "" : ";") + names[static_cast<std::size_t>(a)];
+  return out.empty() ? "none" : out;
+}
+
+}  // namespace
+
+void GraspTransferOptions::validate() const {
+  if (trials < 2 || starts < 1 || max_evaluations < 1 || test_trials < 1)
+    throw std::invalid_argument(
+        "grasp-transfer: trials >= 2, and starts, max_evaluations, test_trials >= 1");
+  if (!(start_spread >= 1.0 && std::isfinite(start_spread)))
+    throw std::invalid_argument("grasp-transfer: start_spread must be >= 1");
+  if (stride < 1) throw std::invalid_argument("grasp-transfer: --stride must be >= 1");
+  if (!(random_sigma > 0.0 && std::isfinite(random_sigma)))
+    throw std::invalid_argument("grasp-transfer: random_sigma must be > 0");
+  if (!(control_sigma >= 0.0 && std::isfinite(control_sigma)))
+    throw std::invalid_argument("grasp-transfer: --control-sigma must be >= 0");
+}
+
+void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<ViewSet>& test,
+                        GraspOracle& oracle, const ExperimentOptions& options,
+                        const GraspTransferOptions& g) {
+  options.validate();
+  g.validate();
+  if (training.empty() || test.empty())
+    throw std::invalid_argument("grasp-transfer needs training and test objects");
+  if (options.plots) plot_script("grasp_transfer.py");
+  const std::string& dir = options.out_dir;
+  make_output_dir(dir + "/maps");
+  const std::uint64_t seed = internal::stream_seed(options.seed, 1);
+  const std::vector<std::string> names = bank_feature_names();
+  const Index d = static_cast<Index>(names.size());
+
+  // The training trials: in turn over the objects, and over each object's views.
+  vision::FeatureScaler scaler;
+  std::vector<std::vector<PreparedView>> train_views;
+  for (const ViewSet& set : training) train_views.push_back(prepare_views(set, g.stride, scaler));
+  SmoothedBeta model(VectorXd::Constant(d, 3.0 / static_cast<double>(d)));
+  model.set_feature_names(names);
+  for (int t = 0; t < g.trials; ++t) {
+    const auto& object = train_views[static_cast<std::size_t>(t) % train_views.size()];
+    const PreparedView& v = object[static_cast<std::size_t>(t / train_views.size()) % object.size()];
+    const Index k = random_candidate(v, g.random_sigma, seed, kPick, t);
+    const Pixel p = pixel_of(v, k);
+    const bool y = oracle.try_grasp(*v.record, v.data, p.row, p.col,
+                                    internal::stream_seed(internal::stream_seed(seed, kOutcome), t));
+    model.add(v.pool.row(k).transpose(), y, !y);
+  }
+  const double success_rate = model.successes().sum() / static_cast<double>(model.size());
+  report(options, "grasp-transfer: " + std::to_string(model.size()) + " training trials on " +
+                      std::to_string(training.size()) + " objects, " +
+                      std::to_string(static_cast<int>(std::lround(100 * success_rate))) +
+                      "% successes");
+
+  // Leave-one-out from random starts (Sec. 6.3.2: "initialized with random values").
+  Table starts({"start", "loss", "active", "features"});
+  std::vector<int> active_count(static_cast<std::size_t>(d), 0);
+  BandwidthSummary best;
+  for (int s = 0; s < g.starts; ++s) {
+    BandwidthOptions b;
+    b.max_evaluations = g.max_evaluations;
+    b.initial_precision.resize(d);
+    for (Index k = 0; k < d; ++k) {
+      const double u = uniform01(seed, kStart, static_cast<std::uint64_t>(s * d + k));
+      b.initial_precision(k) = 3.0 / static_cast<double>(d) * std::pow(g.start_spread, 2 * u - 1);
+    }
+    SmoothedBeta trial_model = model;
+    const BandwidthSummary summary = learn_precision(trial_model, b);
+    for (const Index a : summary.active) ++active_count[static_cast<std::size_t>(a)];
+    starts.integer(s).number(summary.loss).integer(static_cast<long long>(summary.active.size()));
+    starts.text(join_names(summary.active, names)).end_row();
+    if (s == 0 || summary.loss < best.loss) best = summary;
+    report(options, "grasp-transfer: start " + std::to_string(s + 1) + "/" +
+                        std::to_string(g.starts) + ": " + std::to_string(summary.active.size()) +
+                        " active features, loss " + std::to_string(summary.loss));
+  }
+  model.set_precision(best.precision);
+  Table features({"feature", "precision", "starts_active"});
+  for (Index k = 0; k < d; ++k)
+    if (best.precision(k) > 0.0 || active_count[static_cast<std::size_t>(k)] > 0)
+      features.text(names[static_cast<std::size_t>(k)]).number(best.precision(k))
+          .integer(active_count[static_cast<std::size_t>(k)]).end_row();
+
+  // Each novel object: its first view, the two points, test_trials grasps at each.
+  Table table3({"object", "view", "point", "row", "col", "predicted", "expected", "variance",
+                "successes", "trials"});
+  int trial_index = 0;
+  for (std::size_t o = 0; o < test.size(); ++o) {
+    vision::FeatureScaler same = scaler;  // the training statistics
+    ViewSet first_view = test[o];
+    first_view.views.resize(1);
+    const std::vector<PreparedView> prepared = prepare_views(first_view, g.stride, same);
+    const PreparedView& v = prepared[0];
+    const BetaPosterior post = model.posterior(v.pool);
+    const VectorXd mean = post.mean(), var = post.variance();
+    const RowMatrix map = Eigen::Map<const RowMatrix>(mean.data(), v.rows, v.cols);
+    ControlErrorOptions control;
+    control.sigma = g.control_sigma / g.stride;  // in candidate-grid cells
+    control.seed = internal::stream_seed(seed, kTie);
+    const ControlErrorPoint points = control_error_aware_point(map, control);
+    const std::string object =
+        test[o].object.empty() ? "object" + std::to_string(o) : test[o].object;
+    for (const auto& [label, point] : {std::pair{"best", points.plain}, {"robust", points.robust}}) {
+      const Index k = point.row * v.cols + point.col;
+      const Pixel p = pixel_of(v, k);
+      int successes = 0;
+      for (int t = 0; t < g.test_trials; ++t, ++trial_index)
+        successes += oracle.try_grasp(*v.record, v.data, p.row, p.col,
+                                      internal::stream_seed(internal::stream_seed(seed, kTestOutcome),
+                                                            static_cast<std::uint64_t>(trial_index)));
+      table3.text(object).integer(v.record->index).text(label).integer(p.row).integer(p.col);
+      table3.number(mean(k)).number(point.expected).number(var(k)).integer(successes);
+      table3.integer(g.test_trials).end_row();
+    }
+    const std::vector<float> values(mean.data(), mean.data() + mean.size());
+    write_npy(dir + "/maps/" + object + ".npy", values.data(),
+              {static_cast<std::size_t>(v.rows), static_cast<std::size_t>(v.cols)});
+  }
+  starts.write(dir + "/starts.csv");
+  features.write(dir + "/features.csv");
+  table3.write(dir + "/table3.csv");
+  Table settings({"name", "value"});
+  std::string train_dirs, test_dirs;
+  for (const ViewSet& s : training) train_dirs += (train_dirs.empty() ? "" : ";") + std::filesystem::absolute(s.dir).string();
+  for (const ViewSet& s : test) test_dirs += (test_dirs.empty() ? "" : ";") + std::filesystem::absolute(s.dir).string();
+  settings.text("training").text(train_dirs).end_row();
+  settings.text("test").text(test_dirs).end_row();
+  settings.text("oracle").text(oracle.name()).end_row();
+  settings.text("seed").text(std::to_string(options.seed)).end_row();
+  settings.text("trials").integer(g.trials).end_row();
+  settings.text("starts").integer(g.starts).end_row();
+  settings.text("stride").integer(g.stride).end_row();
+  settings.text("control_sigma").number(g.control_sigma).end_row();
+  settings.text("test_trials").integer(g.test_trials).end_row();
+  settings.text("success_rate").number(success_rate).end_row();
+  settings.text("active").integer(static_cast<long long>(best.active.size())).end_row();
+  settings.write(dir + "/settings.csv");
+  if (options.plots) {
+    draw_figures("grasp_transfer.py", dir);
+    report(options, "grasp-transfer: figure fig12.png in " + dir);
+  }
+}
+
+}  // namespace smoothbeta::experiments

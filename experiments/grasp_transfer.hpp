@@ -1,0 +1,45 @@
+// Grasping novel objects from a model learned in batch (paper Sec. 6.3.2, Table 3, Figs. 11-12):
+// about 550 trials over a set of training objects, precisions learned by leave-one-out from
+// random starts (how many of the 151 features stay on, which, and do the starts agree?), then,
+// on each novel object, grasps at the point of highest predicted mean and at the point that is
+// best under the robot's positioning error (control.hpp), against the predicted success.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "experiment.hpp"
+#include "grasp_common.hpp"
+
+namespace smoothbeta::experiments {
+
+struct GraspTransferOptions {
+  int trials = 550;  // batch trials, spread in turn over the training objects and their views
+  int starts = 5;    // leave-one-out searches, each from its own random start
+  // Each start draws every precision log-uniformly within this factor of the default start
+  // 3 / 151 (standardised features).
+  double start_spread = 10.0;
+  int max_evaluations = 300;  // per start
+  int stride = 2;
+  double random_sigma = 0.15;    // the batch trials: the random baseline around the centre
+  double control_sigma = 4.0;    // the positioning error, in image pixels (Fig. 12's asterisk)
+  int test_trials = 5;           // grasps at each chosen point of each test object (Table 3)
+
+  void validate() const;  // std::invalid_argument naming the bad option
+};
+
+// Writes into options.out_dir:
+//   starts.csv     start,loss,active,features: every leave-one-out start's result
+//   features.csv   feature,precision,starts_active: the winning precisions (non-zero only) and
+//                  in how many starts each feature was active
+//   table3.csv     object,view,point,row,col,predicted,expected,variance,successes,trials:
+//                  point "best" (largest mean) and "robust" (largest mean under the error)
+//   maps/<object>.npy  predicted mean on the test view's candidate grid
+//   settings.csv
+// and fig12.png if options.plots. The model is fitted on the training objects (features
+// standardised with the first training view's statistics, applied to every object).
+void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<ViewSet>& test,
+                        GraspOracle& oracle, const ExperimentOptions& options,
+                        const GraspTransferOptions& transfer = {});
+
+}  // namespace smoothbeta::experiments
