@@ -1,0 +1,262 @@
+// The grasp protocol of paper Sec. 5.1 (try_grasp, declared in hand.hpp).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sim/mjcf_text.hpp"
+#include "smoothbeta/sim/hand.hpp"
+
+namespace smoothbeta::sim {
+namespace {
+
+using internal::require;
+
+bool starts_with(const char* name, const char* prefix) {
+  return name != nullptr && std::string(name).rfind(prefix, 0) == 0;
+}
+
+// The hand's ids in one model, found by the names hand.hpp promises.
+struct HandIds {
+  int body = -1;
+  int qpos[3] = {-1, -1, -1};  // qpos addresses of hand_x, hand_y, hand_z
+  int dof[3] = {-1, -1, -1};
+  int servo[3] = {-1, -1, -1};  // actuators hand_x, hand_y, hand_z
+  std::vector<int> grip;        // actuators hand_grip*
+  std::vector<char> is_hand;    // per geom
+  std::vector<int> finger;      // per geom: index of its finger body, or -1
+  int fingers = 0;
+};
+
+HandIds find_hand(const mjModel* m) {
+  HandIds ids;
+  ids.body = mj_name2id(m, mjOBJ_BODY, "hand");
+  require(ids.body >= 0, "try_grasp: the scene has no body named 'hand' (sim::hand_mjcf)");
+  const char* axes[3] = {"hand_x", "hand_y", "hand_z"};
+  for (int a = 0; a < 3; ++a) {
+    const int joint = mj_name2id(m, mjOBJ_JOINT, axes[a]);
+    require(joint >= 0 && m->jnt_type[joint] == mjJNT_SLIDE,
+            std::string("try_grasp: the hand has no slide joint named '") + axes[a] + "'");
+    ids.qpos[a] = m->jnt_qposadr[joint];
+    ids.dof[a] = m->jnt_dofadr[joint];
+    ids.servo[a] = mj_name2id(m, mjOBJ_ACTUATOR, axes[a]);
+    require(ids.servo[a] >= 0,
+            std::string("try_grasp: the hand has no actuator named '") + axes[a] + "'");
+  }
+  for (int u = 0; u < m->nu; ++u) {
+    const char* name = mj_id2name(m, mjOBJ_ACTUATOR, u);
+    if (!starts_with(name, "hand_grip")) continue;
+    require(m->actuator_ctrllimited[u],
+            std::string("try_grasp: actuator '") + name + "' needs a ctrlrange (open, closed)");
+    ids.grip.push_back(u);
+  }
+  require(!ids.grip.empty(), "try_grasp: the hand has no actuator named 'hand_grip*'");
+  std::vector<int> finger_of_body(m->nbody, -1);
+  for (int b = 0; b < m->nbody; ++b) {
+    if (starts_with(mj_id2name(m, mjOBJ_BODY, b), "hand_finger")) {
+      finger_of_body[b] = ids.fingers++;
+    }
+  }
+  ids.is_hand.assign(m->ngeom, 0);
+  ids.finger.assign(m->ngeom, -1);
+  for (int g = 0; g < m->ngeom; ++g) {
+    const int b = m->geom_bodyid[g];
+    ids.is_hand[g] = starts_with(mj_id2name(m, mjOBJ_BODY, b), "hand") ? 1 : 0;
+    ids.finger[g] = finger_of_body[b];
+  }
+  return ids;
+}
+
+Eigen::Vector3d tool_point(const mjData* d, const HandIds& ids) {
+  return Eigen::Vector3d(d->xpos[3 * ids.body], d->xpos[3 * ids.body + 1],
+                         d->xpos[3 * ids.body + 2]);
+}
+
+bool hand_touches_scene(const mjData* d, const HandIds& ids) {
+  for (int i = 0; i < d->ncon; ++i) {
+    if (ids.is_hand[d->contact[i].geom1] != ids.is_hand[d->contact[i].geom2]) return true;
+  }
+  return false;
+}
+
+int fingers_touching(const mjModel* m, const mjData* d, const HandIds& ids, int object) {
+  std::vector<char> touching(ids.fingers, 0);
+  for (int i = 0; i < d->ncon; ++i) {
+    const int g1 = d->contact[i].geom1;
+    const int g2 = d->contact[i].geom2;
+    for (auto [finger_geom, other] : {std::pair{g1, g2}, {g2, g1}}) {
+      if (ids.finger[finger_geom] >= 0 && m->body_rootid[m->geom_bodyid[other]] == object) {
+        touching[ids.finger[finger_geom]] = 1;
+      }
+    }
+  }
+  return static_cast<int>(std::count(touching.begin(), touching.end(), 1));
+}
+
+// Half extents of a geom's world-axis bounding box: exact for boxes, the bounding sphere for
+// other shapes.
+Eigen::Vector3d half_extents(const mjModel* m, const mjData* d, int g) {
+  if (m->geom_type[g] != mjGEOM_BOX) return Eigen::Vector3d::Constant(m->geom_rbound[g]);
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      half(i) += std::abs(d->geom_xmat[9 * g + 3 * i + j]) * m->geom_size[3 * g + j];
+  }
+  return half;
+}
+
+// The tool point's height at which the hand, centred on (x, y), clears everything below it by
+// `clearance`: rays straight down, 4 mm apart, over the hand's footprint, ignoring the hand's
+// own geom group 3.
+double start_height(const mjModel* m, const mjData* d, const HandIds& ids, double x, double y,
+                    double clearance) {
+  const Eigen::Vector3d tool = tool_point(d, ids);
+  double lo_x = 0, hi_x = 0, lo_y = 0, hi_y = 0, bottom = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (!ids.is_hand[g]) continue;
+    const Eigen::Vector3d half = half_extents(m, d, g);
+    const double dx = d->geom_xpos[3 * g] - tool.x();
+    const double dy = d->geom_xpos[3 * g + 1] - tool.y();
+    const double dz = d->geom_xpos[3 * g + 2] - tool.z();
+    lo_x = std::min(lo_x, dx - half.x());
+    hi_x = std::max(hi_x, dx + half.x());
+    lo_y = std::min(lo_y, dy - half.y());
+    hi_y = std::max(hi_y, dy + half.y());
+    bottom = std::min(bottom, dz - half.z());
+  }
+  const mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1};
+  const int nx = 1 + static_cast<int>(std::ceil((hi_x - lo_x) / 0.004));
+  const int ny = 1 + static_cast<int>(std::ceil((hi_y - lo_y) / 0.004));
+  const double top = 100.0;
+  double highest = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= nx; ++i) {
+    for (int j = 0; j <= ny; ++j) {
+      const mjtNum from[3] = {x + lo_x + (hi_x - lo_x) * i / nx, y + lo_y + (hi_y - lo_y) * j / ny,
+                              top};
+      const mjtNum down[3] = {0, 0, -1};
+      int geom = -1;
+      const mjtNum distance = mj_ray(m, d, from, down, groups, 1, -1, &geom);
+      if (distance >= 0) highest = std::max(highest, top - distance);
+    }
+  }
+  return highest + clearance - bottom;
+}
+
+int steps_for(double seconds, double timestep) {
+  return std::max(1, static_cast<int>(std::ceil(seconds / timestep - 1e-9)));
+}
+
+std::string format(const char* pattern, double a, double b, int c) {
+  char text[256];
+  std::snprintf(text, sizeof(text), pattern, a, b, c);
+  return text;
+}
+
+}  // namespace
+
+GraspResult try_grasp(World& world, const Eigen::Vector3d& target, const GraspOptions& options,
+                      std::uint64_t seed) {
+  options.validate();
+  internal::require_finite(target, "grasp target");
+  const int object = world.object_body();
+  require(object >= 0, "try_grasp: the scene has no body named 'object'");
+  const mjModel* m = world.model();
+  const HandIds ids = find_hand(m);
+  mjData* d = world.data();
+  const double dt = m->opt.timestep;
+
+  GraspResult result;
+  result.target = target;
+  result.commanded = target + positioning_error(options.position_sigma, seed);
+  world.reset();
+  const int warnings_before = d->warning[mjWARN_BADQACC].number;
+
+  // 1. Above the point (the open-loop approach of Sec. 5.1, in free space: the hand is placed
+  //    there with zero velocity rather than flown along a path that touches nothing).
+  const Eigen::Vector3d tool = tool_point(d, ids);
+  double start[3] = {result.commanded.x(), result.commanded.y(),
+                     std::max(target.z() + options.clearance,
+                              start_height(m, d, ids, result.commanded.x(), result.commanded.y(),
+                                           options.clearance))};
+  for (int a = 0; a < 3; ++a) {
+    const double q = d->qpos[ids.qpos[a]] + (start[a] - tool(a));  // joint value there
+    d->qpos[ids.qpos[a]] = q;
+    d->qvel[ids.dof[a]] = 0;
+    d->ctrl[ids.servo[a]] = q;
+  }
+  for (int u : ids.grip) d->ctrl[u] = m->actuator_ctrlrange[2 * u];
+  mj_forward(m, d);
+
+  // 2. Down until contact (Sec. 5.1: contact triggers the closure; the image gives no depth).
+  double& z_target = d->ctrl[ids.servo[2]];
+  const int descent_steps = steps_for(options.max_descent / options.descent_speed, dt);
+  for (int i = 0; i < descent_steps && !result.contact_reached; ++i) {
+    z_target -= options.descent_speed * dt;
+    mj_step(m, d);
+    ++result.steps;
+    result.contact_reached = hand_touches_scene(d, ids);
+  }
+  z_target = d->qpos[ids.qpos[2]];  // stop where contact was made, without pressing on
+  result.contact_position = tool_point(d, ids);
+
+  // 3. Close (the preprogrammed closure).
+  for (int u : ids.grip) d->ctrl[u] = m->actuator_ctrlrange[2 * u + 1];
+  const int close_steps = steps_for(options.close_time, dt);
+  for (int i = 0; i < close_steps; ++i) mj_step(m, d);
+  result.steps += close_steps;
+  mj_forward(m, d);
+  const double hand_z0 = tool_point(d, ids).z();
+  const double object_z0 = d->subtree_com[3 * object + 2];
+
+  // 4. Lift, then hold still before judging.
+  const int lift_steps = steps_for(options.lift_height / options.lift_speed, dt);
+  const double rise = options.lift_height / lift_steps;
+  for (int i = 0; i < lift_steps; ++i) {
+    z_target += rise;
+    mj_step(m, d);
+  }
+  const int hold_steps = options.hold_time > 0 ? steps_for(options.hold_time, dt) : 0;
+  for (int i = 0; i < hold_steps; ++i) mj_step(m, d);
+  result.steps += lift_steps + hold_steps;
+  mj_forward(m, d);
+
+  // 5. Judge: "if the object does not fall during the motion, the grasp is a success".
+  result.final_hand_position = tool_point(d, ids);
+  result.final_object_position = Eigen::Vector3d(
+      d->subtree_com[3 * object], d->subtree_com[3 * object + 1], d->subtree_com[3 * object + 2]);
+  result.hand_lift = result.final_hand_position.z() - hand_z0;
+  result.object_lift = result.final_object_position.z() - object_z0;
+  result.fingers_in_contact = fingers_touching(m, d, ids, object);
+  const double needed = options.min_lift_fraction * options.lift_height;
+  const std::string contact = result.contact_reached ? "" : " (descent found no contact)";
+  if (d->warning[mjWARN_BADQACC].number > warnings_before) {
+    result.outcome = GraspOutcome::kUnstable;
+    result.reason = "the simulation diverged and MuJoCo reset it";
+  } else if (result.object_lift < needed) {
+    result.outcome = GraspOutcome::kNotLifted;
+    result.reason = format("not lifted: the object rose %.4f m, the hand %.4f m",
+                           result.object_lift, result.hand_lift, 0) +
+                    contact;
+  } else if (result.fingers_in_contact < options.min_fingers) {
+    result.outcome = GraspOutcome::kFingersLost;
+    result.reason = format(
+                        "fingers lost: the object rose %.4f m (hand %.4f m) but touches %d "
+                        "finger(s)",
+                        result.object_lift, result.hand_lift, result.fingers_in_contact) +
+                    contact;
+  } else {
+    result.outcome = GraspOutcome::kHeld;
+    result.success = true;
+    result.reason = format(
+        "held: the object rose %.4f m with the hand (%.4f m), %d fingers "
+        "touching",
+        result.object_lift, result.hand_lift, result.fingers_in_contact);
+  }
+  return result;
+}
+
+}  // namespace smoothbeta::sim
