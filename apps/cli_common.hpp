@@ -72,6 +72,20 @@ struct SelectArgs {
   std::string seed = "0";
 };
 
+struct RenderArgs {
+  std::string object;
+  std::string out;
+  std::string views = "21";
+  std::string hidden = "3";
+  std::string seed = "1";
+  std::string width = "640";
+  std::string height = "480";
+  std::string trials = "8";      // ground-truth trials per grid point
+  std::string spacing = "0.01";  // ground-truth grid spacing, metres
+  std::string cache;             // empty: $XDG_CACHE_HOME/smoothbeta or ~/.cache/smoothbeta
+  bool list = false;
+};
+
 struct ExperimentArgs {
   std::string name;
   std::string runs;     // empty: the experiment's default
@@ -88,6 +102,9 @@ struct ExperimentArgs {
   std::string trials;         // grasps (single) or batch trials (transfer)
   std::string train, test;    // grasp-transfer: comma-separated view folders
   std::string control_sigma;  // grasp-transfer: positioning error, pixels
+  std::string object;         // grasp-active, grasp-single: render this object's views
+  std::string cache;          // ground-truth cache (as render's --cache)
+  std::string width, height;  // of rendered views (empty: render's defaults)
   // sine
   std::string c;
   std::string precision;
@@ -101,6 +118,7 @@ CLI::App* add_features_command(CLI::App& app, FeaturesArgs& args);
 CLI::App* add_score_command(CLI::App& app, ScoreArgs& args);
 CLI::App* add_select_command(CLI::App& app, SelectArgs& args);
 CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args);
+CLI::App* add_render_command(CLI::App& app, RenderArgs& args);  // null without the sim
 
 void run_fit(const FitArgs& args);
 void run_predict(const PredictArgs& args);
@@ -109,6 +127,7 @@ void run_features(const FeaturesArgs& args);
 void run_score(const ScoreArgs& args);
 void run_select(const SelectArgs& args);
 void run_experiment(const ExperimentArgs& args);
+void run_render(const RenderArgs& args);
 
 // Numbers given on the command line are parsed here rather than by CLI11, so that they follow
 // the same strict syntax as the CSV files (no hex, no octal, no trailing text, no negative

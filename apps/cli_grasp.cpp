@@ -1,12 +1,18 @@
 #include "cli_grasp.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
+#include "cli_render.hpp"
 #include "grasp_active.hpp"
 #include "grasp_single.hpp"
 #include "grasp_transfer.hpp"
 #include "smoothbeta/acquisition.hpp"
+#ifdef SMOOTHBETA_HAVE_SIM
+#include "smoothbeta/sim/objects.hpp"
+#endif
 
 namespace smoothbeta::cli {
 
@@ -35,11 +41,70 @@ std::vector<std::string> parse_criteria(const std::string& text) {
   return criteria;
 }
 
+// Trials by the simulated hand where a view was rendered from the simulated world, from the
+// labels elsewhere (a folder of real images with masks).
+class AutoOracle : public experiments::GraspOracle {
+ public:
+#ifdef SMOOTHBETA_HAVE_SIM
+  explicit AutoOracle(experiments::RenderViewsOptions options) : sim_(std::move(options)) {}
+#endif
+  bool try_grasp(const experiments::ViewRecord& view, const experiments::LoadedView& data,
+                 int row, int col, std::uint64_t seed) override {
+#ifdef SMOOTHBETA_HAVE_SIM
+    if (experiments::SimOracle::can_try(view, data))
+      return sim_.try_grasp(view, data, row, col, seed);
+#endif
+    return labels_.try_grasp(view, data, row, col, seed);
+  }
+  std::string name() const override {
+#ifdef SMOOTHBETA_HAVE_SIM
+    return "simulated hand where the views are rendered, labels elsewhere";
+#else
+    return labels_.name();
+#endif
+  }
+
+ private:
+#ifdef SMOOTHBETA_HAVE_SIM
+  experiments::SimOracle sim_;
+#endif
+  experiments::LabelOracle labels_;
+};
+
+#ifdef SMOOTHBETA_HAVE_SIM
+experiments::RenderViewsOptions render_options_of(const ExperimentArgs& args) {
+  return render_options(args.width, args.height, args.cache);
+}
+#endif
+
+// A view folder, or (with the simulated world) an object name whose views are rendered into
+// <out>/views/<name> first.
+experiments::ViewSet view_set_of(const std::string& item, const ExperimentArgs& args,
+                                 const experiments::ExperimentOptions& options) {
+  if (std::filesystem::is_directory(item)) return experiments::read_view_set(item);
+#ifdef SMOOTHBETA_HAVE_SIM
+  const std::vector<std::string> names = sim::object_names();
+  if (std::find(names.begin(), names.end(), item) != names.end())
+    return experiments::render_view_set(
+        item, options.out_dir + "/views/" + item, render_options_of(args),
+        [&](const std::string& line) { experiments::report(options, line); });
+  throw std::invalid_argument("'" + item + "' is neither a view folder nor an object (" +
+                              join(names) + ")");
+#else
+  (void)args;
+  (void)options;
+  throw std::invalid_argument("'" + item + "' is not a view folder");
+#endif
+}
+
 std::vector<experiments::ViewSet> read_view_sets(const std::string& option,
-                                                 const std::string& text) {
-  if (text.empty()) throw std::invalid_argument(option + ": give one or more view folders");
+                                                 const std::string& text,
+                                                 const ExperimentArgs& args,
+                                                 const experiments::ExperimentOptions& options) {
+  if (text.empty())
+    throw std::invalid_argument(option + ": give one or more view folders or object names");
   std::vector<experiments::ViewSet> sets;
-  for (const std::string& dir : split_list(text)) sets.push_back(experiments::read_view_set(dir));
+  for (const std::string& item : split_list(text)) sets.push_back(view_set_of(item, args, options));
   return sets;
 }
 
@@ -70,10 +135,19 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
                   "grasp-active, grasp-single: a folder of views (docs/DATASET.md); outcomes "
                   "are drawn from its labels")
       ->type_name("DIR");
-  cmd->add_option("--train", args.train, "grasp-transfer: training view folders, comma-separated")
-      ->type_name("DIRS");
-  cmd->add_option("--test", args.test, "grasp-transfer: novel objects' view folders")
-      ->type_name("DIRS");
+  cmd->add_option("--object", args.object,
+                  "grasp-active, grasp-single: an object of the simulated world, rendered into "
+                  "<out>/views and tried by the simulated hand (see 'smoothbeta render --list')")
+      ->type_name("NAME");
+  cmd->add_option("--train", args.train,
+                  "grasp-transfer: training objects, comma-separated view folders or object names")
+      ->type_name("LIST");
+  cmd->add_option("--test", args.test, "grasp-transfer: novel objects, as --train")
+      ->type_name("LIST");
+  cmd->add_option("--cache", args.cache, "ground-truth cache of rendered objects (as render's)")
+      ->type_name("DIR");
+  cmd->add_option("--width", args.width, "rendered views' width (640)")->type_name("PX");
+  cmd->add_option("--height", args.height, "rendered views' height (480)")->type_name("PX");
   cmd->add_option("--epochs", args.epochs, "grasp-active: epochs, one trial per view each (24)")
       ->type_name("N");
   cmd->add_option("--trials", args.trials,
@@ -91,14 +165,20 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
 
 void run_grasp_experiment(const ExperimentArgs& args,
                           const experiments::ExperimentOptions& options) {
-  experiments::LabelOracle oracle;
+#ifdef SMOOTHBETA_HAVE_SIM
+  AutoOracle oracle(render_options_of(args));
+#else
+  AutoOracle oracle;
+#endif
   const int stride = args.stride.empty() ? 2 : integer("--stride", args.stride, 1, 4096);
   if (args.name == "grasp-active" || args.name == "grasp-single") {
     if (!args.train.empty() || !args.test.empty() || !args.control_sigma.empty())
       throw std::invalid_argument("--train, --test and --control-sigma apply to grasp-transfer");
-    if (args.views.empty())
-      throw std::invalid_argument(args.name + " needs --views DIR (a folder of views)");
+    if (args.views.empty() == args.object.empty())
+      throw std::invalid_argument(args.name +
+                                  " needs either --views DIR (a folder of views) or --object NAME");
   }
+  const std::string source = args.views.empty() ? args.object : args.views;
   if (args.name == "grasp-active") {
     if (!args.runs.empty() || !args.trials.empty())
       throw std::invalid_argument("--runs and --trials do not apply to grasp-active");
@@ -107,7 +187,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
     if (!args.epochs.empty()) g.epochs = integer("--epochs", args.epochs, 1, 100000);
     if (!args.relearn.empty()) g.relearn_every = integer("--relearn", args.relearn, 0, 100000);
     if (!args.criteria.empty()) g.criteria = parse_criteria(args.criteria);
-    const experiments::ViewSet views = experiments::read_view_set(args.views);
+    const experiments::ViewSet views = view_set_of(source, args, options);
     print_table2(views.object.empty() ? args.views : views.object,
                  experiments::run_grasp_active(views, oracle, options, g));
   } else if (args.name == "grasp-single") {
@@ -118,13 +198,13 @@ void run_grasp_experiment(const ExperimentArgs& args,
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, 1, 100000);
     if (!args.runs.empty()) g.runs = integer("--runs", args.runs, 1, 100000);
     if (!args.criteria.empty()) g.criteria = parse_criteria(args.criteria);
-    experiments::run_grasp_single(experiments::read_view_set(args.views), oracle, options, g);
+    experiments::run_grasp_single(view_set_of(source, args, options), oracle, options, g);
   } else {
-    if (!args.views.empty() || !args.epochs.empty() || !args.criteria.empty() ||
-        !args.relearn.empty() || !args.runs.empty())
+    if (!args.views.empty() || !args.object.empty() || !args.epochs.empty() ||
+        !args.criteria.empty() || !args.relearn.empty() || !args.runs.empty())
       throw std::invalid_argument(
-          "grasp-transfer takes --train and --test, not --views, --epochs, --criteria, "
-          "--relearn or --runs");
+          "grasp-transfer takes --train and --test, not --views, --object, --epochs, "
+          "--criteria, --relearn or --runs");
     experiments::GraspTransferOptions g;
     g.stride = stride;
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, 2, 10000000);
@@ -132,8 +212,8 @@ void run_grasp_experiment(const ExperimentArgs& args,
       g.control_sigma = parse_double_option("--control-sigma", args.control_sigma);
       if (g.control_sigma < 0.0) throw std::invalid_argument("--control-sigma must be >= 0");
     }
-    const auto training = read_view_sets("--train", args.train);
-    const auto test = read_view_sets("--test", args.test);
+    const auto training = read_view_sets("--train", args.train, args, options);
+    const auto test = read_view_sets("--test", args.test, args, options);
     experiments::run_grasp_transfer(training, test, oracle, options, g);
   }
 }

@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   cli::ScoreArgs score_args;
   cli::SelectArgs select_args;
   cli::ExperimentArgs experiment_args;
+  cli::RenderArgs render_args;
   CLI::App* fit = cli::add_fit_command(app, fit_args);
   CLI::App* predict = cli::add_predict_command(app, predict_args);
   CLI::App* info = cli::add_info_command(app, info_args);
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
   CLI::App* score = cli::add_score_command(app, score_args);
   CLI::App* select = cli::add_select_command(app, select_args);
   CLI::App* experiment = cli::add_experiment_command(app, experiment_args);
+  CLI::App* render = cli::add_render_command(app, render_args);
 
   try {
     app.parse(argc, argv);
@@ -79,6 +81,7 @@ int main(int argc, char** argv) {
     if (score->parsed()) cli::run_score(score_args);
     if (select->parsed()) cli::run_select(select_args);
     if (experiment->parsed()) cli::run_experiment(experiment_args);
+    if (render && render->parsed()) cli::run_render(render_args);
   } catch (const std::exception& e) {
     return report_error(e.what());
   } catch (...) {

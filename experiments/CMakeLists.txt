@@ -10,3 +10,9 @@ target_link_libraries(smoothbeta_experiments PUBLIC smoothbeta::core smoothbeta:
 # Where the plotting scripts are, unless SMOOTHBETA_PLOT_DIR says otherwise at run time.
 target_compile_definitions(smoothbeta_experiments PRIVATE
   SMOOTHBETA_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
+# With the simulated world: views rendered from it and trials by its hand (sim_views.cpp).
+if(TARGET smoothbeta::sim)
+  target_sources(smoothbeta_experiments PRIVATE sim_views.cpp)
+  target_link_libraries(smoothbeta_experiments PUBLIC smoothbeta::sim)
+  target_compile_definitions(smoothbeta_experiments PUBLIC SMOOTHBETA_HAVE_SIM=1)
+endif()

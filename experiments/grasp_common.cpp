@@ -74,7 +74,8 @@ std::vector<BootstrapTrial> bootstrap_trials(const std::vector<PreparedView>& vi
   const auto first = std::find_if(views.begin(), views.end(),
                                   [](const PreparedView& v) { return v.record->graspable; });
   if (first == views.end())
-    throw std::invalid_argument("no view has a grasp point to start from");
+    throw std::invalid_argument(
+        "no view has a grasp point (mask pixel) to start from: the bootstrap needs one success");
   const PreparedView& v = *first;
   const std::size_t index = static_cast<std::size_t>(first - views.begin());
   const cv::Mat& mask = v.data.mask;

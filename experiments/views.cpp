@@ -114,6 +114,7 @@ LoadedView load_view(const ViewSet& set, const ViewRecord& view) {
   out.mask /= 255;
   if (!view.probability.empty())
     out.probability = read_float_map(file_in(set.dir, view.probability), out.image.size());
+  if (!view.depth.empty()) out.depth = read_float_map(file_in(set.dir, view.depth), out.image.size());
   return out;
 }
 

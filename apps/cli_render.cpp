@@ -1,0 +1,92 @@
+// smoothbeta render: an object of the simulated world rendered from many cameras into a view
+// folder (docs/DATASET.md), with its true grasp probability per pixel from the ground truth.
+#include <cstdlib>
+#include <iostream>
+#include <stdexcept>
+
+#include "cli_common.hpp"
+#include "cli_render.hpp"
+#ifdef SMOOTHBETA_HAVE_SIM
+#include "sim_views.hpp"
+#include "smoothbeta/sim/objects.hpp"
+#endif
+
+namespace smoothbeta::cli {
+
+std::string default_cache_dir() {
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  if (xdg && *xdg) return std::string(xdg) + "/smoothbeta";
+  const char* home = std::getenv("HOME");
+  return (home && *home ? std::string(home) : std::string(".")) + "/.cache/smoothbeta";
+}
+
+#ifndef SMOOTHBETA_HAVE_SIM
+
+CLI::App* add_render_command(CLI::App&, RenderArgs&) { return nullptr; }
+void run_render(const RenderArgs&) {}
+
+#else
+
+CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
+  CLI::App* cmd = app.add_subcommand("render", "Render an object of the simulated world (MuJoCo)");
+  cmd->footer(
+      "Writes DIR/view<i>.png, the depth, segmentation and true probability (.npy), the grasp "
+      "mask (probability > 0.5, PNG) and views.json (docs/DATASET.md). The true probability "
+      "comes from simulated grasps on a grid around the object, cached in --cache. --list "
+      "prints the objects.");
+  cmd->add_flag("--list", args.list, "list the objects and exit");
+  cmd->add_option("--object", args.object, "object name (see --list)")->type_name("NAME");
+  cmd->add_option("--out", args.out, "output folder")->type_name("DIR");
+  cmd->add_option("--views", args.views, "number of views")->capture_default_str()->type_name("N");
+  cmd->add_option("--hidden", args.hidden, "of them, views with the object outside the frame")
+      ->capture_default_str()
+      ->type_name("N");
+  cmd->add_option("--seed", args.seed, "seed of the cameras' jitter")->capture_default_str()->type_name("S");
+  cmd->add_option("--width", args.width, "image width")->capture_default_str()->type_name("PX");
+  cmd->add_option("--height", args.height, "image height")->capture_default_str()->type_name("PX");
+  cmd->add_option("--trials", args.trials, "ground truth: simulated grasps per grid point")
+      ->capture_default_str()
+      ->type_name("N");
+  cmd->add_option("--spacing", args.spacing, "ground truth: grid spacing, metres")
+      ->capture_default_str()
+      ->type_name("M");
+  cmd->add_option("--cache", args.cache, "ground-truth cache folder (default " +
+                                             default_cache_dir() + ")")
+      ->type_name("DIR");
+  return cmd;
+}
+
+experiments::RenderViewsOptions render_options(const std::string& width,
+                                               const std::string& height,
+                                               const std::string& cache) {
+  experiments::RenderViewsOptions o;
+  if (!width.empty()) o.width = static_cast<int>(parse_integer_option("--width", width, 8, 8192));
+  if (!height.empty())
+    o.height = static_cast<int>(parse_integer_option("--height", height, 8, 8192));
+  o.truth.cache_dir = cache.empty() ? default_cache_dir() : cache;
+  return o;
+}
+
+void run_render(const RenderArgs& args) {
+  if (args.list) {
+    for (const std::string& name : sim::object_names())
+      std::cout << name << "  " << sim::make_object(name).description << "\n";
+    return;
+  }
+  if (args.object.empty()) throw std::invalid_argument("render needs --object NAME (or --list)");
+  if (args.out.empty()) throw std::invalid_argument("render needs --out DIR");
+  experiments::RenderViewsOptions o = render_options(args.width, args.height, args.cache);
+  o.views = static_cast<int>(parse_integer_option("--views", args.views, 1, 10000));
+  o.hidden = static_cast<int>(parse_integer_option("--hidden", args.hidden, 0, 10000));
+  o.seed = parse_unsigned_option("--seed", args.seed);
+  o.truth.trials = static_cast<int>(parse_integer_option("--trials", args.trials, 1, 100000));
+  o.truth.spacing = parse_positive_option("--spacing", args.spacing);
+  sim::make_object(args.object);  // an unknown name is reported before any work
+  experiments::render_view_set(args.object, args.out, o,
+                               [](const std::string& line) { std::cerr << line << std::endl; });
+  std::cout << "wrote " << o.views << " views of " << args.object << " to " << args.out << "\n";
+}
+
+#endif
+
+}  // namespace smoothbeta::cli

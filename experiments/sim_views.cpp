@@ -1,0 +1,187 @@
+#include "sim_views.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+
+#include "seed_mix.hpp"
+#include "smoothbeta/error.hpp"
+#include "smoothbeta/npy.hpp"
+#include "smoothbeta/sim/objects.hpp"
+
+namespace smoothbeta::experiments {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+nlohmann::json matrix_json(const Eigen::Matrix3d& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) a.push_back(m(r, c));
+  return a;
+}
+
+Eigen::Matrix3d matrix_from(const nlohmann::json& a, const std::string& what) {
+  if (!a.is_array() || a.size() != 9) throw std::invalid_argument(what + ": expected 9 numbers");
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = a[static_cast<std::size_t>(3 * r + c)].get<double>();
+  return m;
+}
+
+void write_map(const std::string& path, const cv::Mat& m) {
+  cv::Mat f;
+  m.convertTo(f, CV_32F);
+  write_npy(path, f.ptr<float>(), {static_cast<std::size_t>(f.rows), static_cast<std::size_t>(f.cols)});
+}
+
+}  // namespace
+
+void RenderViewsOptions::validate() const {
+  if (views < 1) throw std::invalid_argument("render: --views must be >= 1");
+  if (hidden < 0 || hidden >= views)
+    throw std::invalid_argument("render: the hidden views must be fewer than the views");
+  if (width < 8 || height < 8 || width > 8192 || height > 8192)
+    throw std::invalid_argument("render: --width and --height must be in [8, 8192]");
+  truth.validate();
+  hand.validate();
+  grasp.validate();
+  world.validate();
+}
+
+std::vector<sim::Camera> view_cameras(const RenderViewsOptions& o, double object_height) {
+  std::vector<sim::Camera> cameras;
+  const auto u = [&](int view, int k) {
+    return static_cast<double>(internal::stream_seed(internal::stream_seed(o.seed, view), k) >> 11) *
+           0x1.0p-53;
+  };
+  for (int i = 0; i < o.views; ++i) {
+    sim::Camera c;
+    c.azimuth = 360.0 * (i + 0.5 * u(i, 0)) / o.views;
+    c.elevation = 35.0 + 30.0 * u(i, 1);
+    c.distance = 0.45 + 0.15 * u(i, 2);
+    c.lookat = Eigen::Vector3d(0.0, 0.0, 0.5 * object_height);
+    cameras.push_back(c);
+  }
+  // The hidden views, spread evenly among the others: the camera turned to the table beside the
+  // object, far enough that the object (and the hand's reach) is out of the frame.
+  for (int h = 0; h < o.hidden; ++h) {
+    sim::Camera& c = cameras[static_cast<std::size_t>((2 * h + 1) * o.views / (2 * o.hidden))];
+    const double a = c.azimuth * kPi / 180.0 + kPi / 2;
+    c.lookat = Eigen::Vector3d(0.5 * std::cos(a), 0.5 * std::sin(a), 0.0);
+    c.elevation = 60.0;
+  }
+  return cameras;
+}
+
+sim::SceneSpec scene_of(const std::string& object, const RenderViewsOptions& o) {
+  sim::SceneSpec scene;
+  scene.object = sim::make_object(object);
+  scene.hand = o.hand;
+  scene.grasp = o.grasp;
+  scene.world = o.world;
+  return scene;
+}
+
+ViewSet render_view_set(const std::string& object, const std::string& dir,
+                        const RenderViewsOptions& o,
+                        const std::function<void(const std::string&)>& progress) {
+  o.validate();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir)) throw FileError(dir, "cannot create the folder");
+  const sim::SceneSpec scene = scene_of(object, o);
+  const sim::GroundTruth truth = sim::ground_truth(scene, o.truth, [&](int done, int total) {
+    if (progress && (done == total || done % 50 == 0))
+      progress("render: " + object + ": ground truth " + std::to_string(done) + "/" +
+               std::to_string(total) + " grid points");
+  });
+  if (progress && truth.from_cache) progress("render: " + object + ": ground truth from the cache");
+  sim::World world = sim::make_world(scene);
+  sim::RendererOptions ro;
+  ro.width = o.width;
+  ro.height = o.height;
+  sim::Renderer renderer(ro);
+  ViewSet set;
+  set.dir = dir;
+  set.object = object;
+  const std::vector<sim::Camera> cameras = view_cameras(o, scene.object.size[2]);
+  for (int i = 0; i < o.views; ++i) {
+    const sim::View view = renderer.render(world, cameras[static_cast<std::size_t>(i)]);
+    const cv::Mat probability = sim::probability_map(truth, view);
+    const cv::Mat mask = probability > 0.5;
+    const std::string stem = "view" + std::to_string(i);
+    ViewRecord v;
+    v.index = i;
+    v.image = stem + ".png";
+    v.mask = stem + "_mask.png";
+    v.probability = stem + "_probability.npy";
+    v.depth = stem + "_depth.npy";
+    v.segmentation = stem + "_segmentation.npy";
+    v.graspable = cv::countNonZero(mask) > 0;
+    if (!cv::imwrite(dir + "/" + v.image, view.rgb) || !cv::imwrite(dir + "/" + v.mask, mask))
+      throw FileError(dir + "/" + v.image, "cannot write the image");
+    write_map(dir + "/" + v.probability, probability);
+    write_map(dir + "/" + v.depth, view.depth);
+    write_map(dir + "/" + v.segmentation, view.segmentation);
+    const sim::Camera& c = view.camera;
+    v.camera = {{"azimuth", c.azimuth},
+                {"elevation", c.elevation},
+                {"distance", c.distance},
+                {"lookat", {c.lookat.x(), c.lookat.y(), c.lookat.z()}},
+                {"fovy", c.fovy},
+                {"intrinsics", matrix_json(view.intrinsics)},
+                {"rotation", matrix_json(view.rotation)},
+                {"position", {view.position.x(), view.position.y(), view.position.z()}},
+                {"object", object},
+                {"ground_truth", truth.key}};
+    set.views.push_back(v);
+  }
+  write_view_set(set);
+  if (progress) {
+    int graspable = 0;
+    for (const ViewRecord& v : set.views) graspable += v.graspable;
+    progress("render: " + object + ": " + std::to_string(o.views) + " views in " + dir + ", " +
+             std::to_string(graspable) + " with a grasp point");
+  }
+  return set;
+}
+
+SimOracle::SimOracle(RenderViewsOptions options) : options_(std::move(options)) {
+  options_.validate();
+}
+
+SimOracle::~SimOracle() = default;
+
+bool SimOracle::can_try(const ViewRecord& view, const LoadedView& data) {
+  return view.camera.is_object() && view.camera.contains("object") &&
+         view.camera["object"].is_string() && view.camera.contains("intrinsics") &&
+         view.camera.contains("rotation") && view.camera.contains("position") &&
+         !data.depth.empty();
+}
+
+bool SimOracle::try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
+                          std::uint64_t seed) {
+  if (!can_try(view, data))
+    throw std::invalid_argument("view " + std::to_string(view.index) +
+                                ": the simulated hand needs the view's object, camera and depth "
+                                "(render the views with `smoothbeta render`)");
+  const std::string object = view.camera["object"].get<std::string>();
+  auto& world = worlds_[object];
+  if (!world) world = std::make_unique<sim::World>(sim::make_world(scene_of(object, options_)));
+  const float depth = data.depth.at<float>(row, col);
+  if (!std::isfinite(depth)) return false;  // nothing there to grasp
+  const Eigen::Matrix3d k = matrix_from(view.camera["intrinsics"], "camera intrinsics");
+  const Eigen::Matrix3d r = matrix_from(view.camera["rotation"], "camera rotation");
+  const auto& p = view.camera["position"];
+  const Eigen::Vector3d position(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+  // The pixel's ray in the camera frame (x right, y down, z forward), scaled to its depth.
+  const Eigen::Vector3d ray = k.inverse() * Eigen::Vector3d(col, row, 1.0);
+  const Eigen::Vector3d target = position + r * (ray * depth);
+  return sim::try_grasp(*world, target, options_.grasp, seed).success;
+}
+
+}  // namespace smoothbeta::experiments

@@ -1,0 +1,69 @@
+// The simulated world as a source of views and trials for the grasping experiments (issue 5,
+// items 3-4): an object rendered from many cameras into the view folder layout
+// (docs/DATASET.md), with each view's true probability map and grasp mask from the ground
+// truth, and an oracle that decides a trial at a pixel by running the simulated hand there.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "grasp_common.hpp"
+#include "smoothbeta/sim/ground_truth.hpp"
+#include "smoothbeta/sim/renderer.hpp"
+#include "views.hpp"
+
+namespace smoothbeta::experiments {
+
+struct RenderViewsOptions {
+  int views = 21;
+  // Of them, this many look at the table beside the object, which is then outside the frame:
+  // views with no grasp point (Table 2's "non-graspable" column).
+  int hidden = 3;
+  int width = 640, height = 480;
+  std::uint64_t seed = 1;  // the cameras' jitter
+  sim::GroundTruthOptions truth;
+  sim::HandOptions hand;
+  sim::GraspOptions grasp;
+  sim::WorldOptions world;
+
+  void validate() const;  // std::invalid_argument naming the bad option
+};
+
+// The cameras: azimuths spread evenly around the object with a seeded jitter, elevations between
+// 35 and 65 degrees, distances 0.45 to 0.6 m, looking at the object's middle; the `hidden` ones
+// (spread among the others) look at the table 0.5 m away.
+std::vector<sim::Camera> view_cameras(const RenderViewsOptions& options, double object_height);
+
+// The scene of `object` (a library name) with the options' hand, protocol and world.
+sim::SceneSpec scene_of(const std::string& object, const RenderViewsOptions& options);
+
+// Renders every view of `object` into `dir` (created): view<i>.png, view<i>_depth.npy,
+// view<i>_segmentation.npy, view<i>_probability.npy, view<i>_mask.png and views.json, whose
+// "camera" entries hold what the oracle needs (intrinsics, rotation, position) and whose
+// "scene" holds the object and the ground truth's key. `progress` (may be empty) gets lines.
+ViewSet render_view_set(const std::string& object, const std::string& dir,
+                        const RenderViewsOptions& options,
+                        const std::function<void(const std::string&)>& progress = {});
+
+// Trials by the simulated hand: the pixel's 3-D point (the view's depth and camera) is the
+// target of sim::try_grasp in a world of the view's object (its camera entry's "object", as
+// render_view_set writes it). Views without these are refused with a clear error.
+class SimOracle : public GraspOracle {
+ public:
+  explicit SimOracle(RenderViewsOptions options = {});
+  ~SimOracle() override;
+  bool try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
+                 std::uint64_t seed) override;
+  std::string name() const override { return "simulated hand"; }
+  // Whether the view carries what a simulated trial needs.
+  static bool can_try(const ViewRecord& view, const LoadedView& data);
+
+ private:
+  RenderViewsOptions options_;
+  std::map<std::string, std::unique_ptr<sim::World>> worlds_;  // one per object, built once
+};
+
+}  // namespace smoothbeta::experiments
