@@ -106,6 +106,36 @@ expect_error "grasp-active without --views" "$WORK/none" "--views" experiment gr
 expect_error "grasp-active bad criterion" "$WORK/none" "--criteria" \
   experiment grasp-active --views "$WORK/views" --criteria ei,best --out "$WORK/none"
 
+# --- render (with the simulated world): a few small views and their files -----------------------
+if "$BIN" render --help >/dev/null 2>&1; then
+  expect_ok "render --list" render --list
+  [ "$(wc -l <"$OUT")" -ge 16 ] || fail "render --list lists $(wc -l <"$OUT") objects"
+  grep -q "^martini_glass " "$OUT" || fail "render --list lacks martini_glass"
+  expect_ok "render" render --object ball --views 3 --hidden 1 --width 64 --height 48 --trials 1 \
+    --spacing 0.04 --cache "$WORK/cache" --out "$WORK/ball"
+  for f in view0.png view0_mask.png view0_depth.npy view0_probability.npy view0_segmentation.npy views.json; do
+    [ -s "$WORK/ball/$f" ] || fail "render: no $f"
+  done
+  "$PY" - "$WORK/ball" <<'PYEOF' || fail "render: views.json or the arrays are not as documented"
+import json, os, sys
+import numpy as np
+d = sys.argv[1]
+j = json.load(open(os.path.join(d, "views.json")))
+assert j["object"] == "ball" and len(j["views"]) == 3
+for v in j["views"]:
+    depth = np.load(os.path.join(d, v["depth"]))
+    seg = np.load(os.path.join(d, v["segmentation"]))
+    p = np.load(os.path.join(d, v["probability"]))
+    assert depth.shape == seg.shape == p.shape == (48, 64)
+    assert (np.isfinite(depth) == (seg >= 0)).all()
+    assert ((p >= 0) & (p <= 1)).all()
+    assert len(v["camera"]["intrinsics"]) == 9 and v["camera"]["object"] == "ball"
+PYEOF
+  [ "$(ls "$WORK/cache" | wc -l)" -eq 1 ] || fail "render: the ground truth was not cached"
+  expect_error "render unknown object" "$WORK/none" "unknown" render --object teapot --out "$WORK/none"
+  expect_error "render --hidden" "$WORK/none" "hidden" render --object ball --views 2 --hidden 2 --out "$WORK/none"
+fi
+
 # --- bad input ---------------------------------------------------------------------------------
 expect_error "unknown experiment" "$WORK/none" "unknown experiment 'cosine'" experiment cosine --out "$WORK/none"
 expect_error "--runs 0" "$WORK/none" "--runs" experiment sine --runs 0 --out "$WORK/none"
