@@ -4,3 +4,8 @@ add_executable(smoothbeta_bench bench_main.cpp posterior_bench.cpp bandwidth_ben
 target_include_directories(smoothbeta_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(smoothbeta_bench PRIVATE smoothbeta::core smoothbeta::vision benchmark::benchmark
   smoothbeta_flags)
+# The simulated world's costs, when it is built.
+if(TARGET smoothbeta::sim)
+  target_sources(smoothbeta_bench PRIVATE sim_bench.cpp)
+  target_link_libraries(smoothbeta_bench PRIVATE smoothbeta::sim)
+endif()
