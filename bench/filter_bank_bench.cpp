@@ -1,11 +1,16 @@
-// The descriptor bank (Sec. 5.2) on a 640 x 480 image: the bank itself, the same 151 responses
-// by one cv::filter2D per explicit 2-D kernel, and the memory floor of writing 151 float planes.
+// The descriptor bank (Sec. 5.2) on a 640 x 480 image: the bank itself (exact, and with its
+// large scales recursive), the same 151 responses by one cv::filter2D per explicit 2-D kernel,
+// the memory floor of writing 151 float planes; and one 1-D Gaussian pass down the columns of a
+// 640 x 480 plane, FIR against recursive, for growing sigma.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "smoothbeta/vision/filter_bank.hpp"
+#include "vision/filter_bank_passes.hpp"
+#include "vision/recursive_gaussian.hpp"
 
 namespace smoothbeta::bench {
 namespace {
@@ -29,6 +34,106 @@ void BM_FilterBank(benchmark::State& state) {
   state.counters["features"] = bank.size();
 }
 BENCHMARK(BM_FilterBank)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same with LargeScaleMethod::kRecursive, the 1-D kernels with sigma >= arg / 100
+// recursive (the default threshold is 4).
+void BM_FilterBankRecursive(benchmark::State& state) {
+  const cv::Mat image = test_image();
+  vision::FilterBankOptions options;
+  options.large_scale = vision::LargeScaleMethod::kRecursive;
+  options.recursive_min_sigma = state.range(0) / 100.0;
+  const vision::FilterBank bank(options);
+  cv::Mat f;
+  bank.compute(image, f);
+  for (auto _ : state) {
+    bank.compute(image, f);
+    benchmark::DoNotOptimize(f.data);
+  }
+  state.counters["features"] = bank.size();
+}
+BENCHMARK(BM_FilterBankRecursive)->Arg(400)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FilterBankRecursive)
+    ->Arg(100)
+    ->Arg(141)
+    ->Arg(200)
+    ->Arg(283)
+    ->Arg(566)
+    ->Arg(800)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// One vertical 1-D Gaussian pass over a 640 x 480 plane, one thread: sigma = arg / 4. The
+// plane is 672 floats wide (whole chunks of columns for the FIR loop) and both passes filter
+// all 672 columns.
+cv::Mat test_plane() {
+  const int chunk = vision::detail::kChunkVecs * vision::detail::kFloatLanes;
+  cv::Mat s(480, vision::detail::round_up(640, chunk), CV_32F);
+  cv::RNG(2).fill(s, cv::RNG::UNIFORM, 0.0, 1.0);
+  return s;
+}
+
+// FIR: the bank's own pass (one kernel, taps to 4 sigma, paired with their mirrors).
+void BM_GaussianPassFir(benchmark::State& state) {
+  const double sigma = state.range(0) / 4.0;
+  const int radius = static_cast<int>(std::ceil(4.0 * sigma));
+  const cv::Mat in = test_plane();
+  cv::Mat out(in.size(), CV_32F);
+  std::vector<double> taps =
+      vision::detail::sampled_kernel(vision::detail::GaussianShape::kGaussian, sigma, radius);
+  double sum = 0.0;
+  for (double t : taps) sum += t;
+  for (double& t : taps) t /= sum;
+  const std::vector<vision::detail::Kernel1D> kernels{{radius, taps}};
+  const std::vector<vision::detail::Batch> batches =
+      vision::detail::make_batches({{0, 0, 1.0}}, kernels);
+  const int chunk = vision::detail::kChunkVecs * vision::detail::kFloatLanes;
+  std::vector<const float*> source(static_cast<std::size_t>(2 * radius + 1));
+  vision::detail::VecF acc[vision::detail::kBatch][vision::detail::kChunkVecs];
+  for (auto _ : state) {
+    for (int y = 0; y < in.rows; ++y) {
+      for (int o = -radius; o <= radius; ++o)
+        source[static_cast<std::size_t>(o + radius)] =
+            in.ptr<float>(cv::borderInterpolate(y + o, in.rows, cv::BORDER_REFLECT_101));
+      for (int x0 = 0; x0 < in.cols; x0 += chunk) {
+        vision::detail::run_batch(batches[0], source.data(), x0, acc);
+        vision::detail::store(out.ptr<float>(y) + x0, acc[0], false);
+      }
+    }
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.counters["sigma"] = sigma;
+}
+BENCHMARK(BM_GaussianPassFir)
+    ->Arg(8)
+    ->Arg(16)
+    ->Arg(32)
+    ->Arg(64)
+    ->Arg(128)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Recursive: the same pass by filter_columns (warm-up of 7 sigma at each end included).
+void BM_GaussianPassRecursive(benchmark::State& state) {
+  const double sigma = state.range(0) / 4.0;
+  const cv::Mat in = test_plane();
+  cv::Mat out(in.size(), CV_32F);
+  const vision::detail::RecursiveKernel k =
+      vision::detail::make_recursive_kernel(vision::detail::GaussianShape::kGaussian, sigma);
+  for (auto _ : state) {
+    vision::detail::filter_columns(k, in.ptr<float>(), in.step1(), in.rows, in.cols,
+                                   out.ptr<float>(), out.step1());
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.counters["sigma"] = sigma;
+}
+BENCHMARK(BM_GaussianPassRecursive)
+    ->Arg(8)
+    ->Arg(16)
+    ->Arg(32)
+    ->Arg(64)
+    ->Arg(128)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // A first call: a new bank and a new result each time, so the 185 MB result and the
 // intermediate planes are fresh memory (page faults included).

@@ -107,7 +107,8 @@ expect_error "grasp-active bad criterion" "$WORK/none" "--criteria" \
   experiment grasp-active --views "$WORK/views" --criteria ei,best --out "$WORK/none"
 
 # --- render (with the simulated world): a few small views and their files -----------------------
-if "$BIN" render --help >/dev/null 2>&1; then
+# (a build without MuJoCo has no render subcommand)
+if "$BIN" --help | grep -q "^  render "; then
   expect_ok "render --list" render --list
   [ "$(wc -l <"$OUT")" -ge 16 ] || fail "render --list lists $(wc -l <"$OUT") objects"
   grep -q "^martini_glass " "$OUT" || fail "render --list lacks martini_glass"

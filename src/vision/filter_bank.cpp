@@ -36,6 +36,9 @@ Kernel1D gaussian(double sigma, double truncation) {
     sum += k.taps.back();
   }
   for (double& t : k.taps) t /= sum;
+  k.gaussian = true;
+  k.shape = detail::GaussianShape::kGaussian;
+  k.sigma = sigma;
   return k;
 }
 
@@ -51,6 +54,7 @@ Kernel1D gaussian_second(double sigma, double truncation) {
     sum += t;
   }
   for (std::size_t i = 0; i < k.taps.size(); ++i) k.taps[i] -= sum * g.taps[i];
+  k.shape = detail::GaussianShape::kSecond;
   return k;
 }
 
@@ -64,6 +68,7 @@ Kernel1D half_gaussian(double sigma, double truncation, bool first) {
     sum += t;
   }
   for (double& t : k.taps) t /= sum;
+  k.shape = first ? detail::GaussianShape::kHalfBefore : detail::GaussianShape::kHalfAfter;
   return k;
 }
 
@@ -108,6 +113,11 @@ void FilterBankOptions::validate() const {
     if (h < 1) throw std::invalid_argument("FilterBankOptions::laplacian_spacings must be >= 1");
   if (!(truncation >= 1.0) || !std::isfinite(truncation))
     throw std::invalid_argument("FilterBankOptions::truncation must be >= 1");
+  if (large_scale != LargeScaleMethod::kExact && large_scale != LargeScaleMethod::kRecursive)
+    throw std::invalid_argument("FilterBankOptions::large_scale is not a LargeScaleMethod");
+  // The recursive design is fitted and tested from sigma = 1 (src/vision/recursive_gaussian.hpp).
+  if (!(recursive_min_sigma >= 1.0))
+    throw std::invalid_argument("FilterBankOptions::recursive_min_sigma must be >= 1");
   if (stride < 1)
     throw std::invalid_argument("FilterBankOptions::stride must be >= 1, got " +
                                 std::to_string(stride));
@@ -276,6 +286,8 @@ FilterBank::FilterBank(FilterBankOptions options) : options_(std::move(options))
   }
   for (const Feature& f : plan->features) names_.push_back(f.name);
   plan->make_batches();
+  if (options_.large_scale == LargeScaleMethod::kRecursive)
+    plan->make_recursive(options_.recursive_min_sigma);
   plan_ = std::move(plan);
   workspace_ = std::make_shared<Workspace>();
 }

@@ -9,14 +9,19 @@
 #include <vector>
 
 #include "../fast_exp.hpp"  // the target's vector width
+#include "recursive_gaussian.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
 namespace smoothbeta::vision::detail {
 
-// A centred 1-D kernel of length 2 radius + 1; index i is offset i - radius.
+// A centred 1-D kernel of length 2 radius + 1; index i is offset i - radius. The Gaussian
+// family also records its shape and sigma, for LargeScaleMethod::kRecursive.
 struct Kernel1D {
   int radius = 0;
   std::vector<double> taps;
+  bool gaussian = false;
+  GaussianShape shape = GaussianShape::kGaussian;
+  double sigma = 0.0;
 };
 
 // One separable term of a feature: weight * vertical(v) * horizontal(u).
@@ -65,6 +70,33 @@ struct BatchItem {
 // Batches of similar length (longest first) for the items, all reading one input.
 std::vector<Batch> make_batches(std::vector<BatchItem> items, const std::vector<Kernel1D>& kernels);
 
+// LargeScaleMethod::kRecursive (filter_bank_recursive.cpp). A recursion needs whole lines, so
+// a term whose vertical kernel is recursive runs its vertical pass first, on the image, once per
+// distinct kernel down whole columns (a "vertical plane"), and its horizontal pass per output
+// row along that plane's row; every other term runs as in the exact path, horizontal pass first
+// (FIR, or recursive along whole image rows, one row per vector lane), vertical pass (FIR) per
+// output row. Recursive horizontal passes of the first kind run in groups, one term per vector
+// lane, each lane with its own kernel (lanes_compatible).
+struct RecursivePlan {
+  std::vector<RecursiveKernel> filters;
+  // Horizontal first: the planes (their kernel; recursive filter or -1), the FIR ones batched
+  // (slot = plane), and for each plane the vertical FIR terms that read it (slot = feature).
+  std::vector<int> row_kernel, row_filter;
+  std::vector<Batch> row_fir;
+  std::vector<std::vector<Batch>> row_terms;
+  // Vertical first: the planes' recursive filters; each plane's FIR horizontal terms (slot =
+  // feature) and the recursive horizontal terms in lane groups.
+  std::vector<int> column_filter;
+  std::vector<std::vector<Batch>> column_terms;
+  struct Lane {
+    int plane, feature, filter;
+    double weight;
+  };
+  std::vector<std::vector<Lane>> groups;  // at most filter_lanes_width() compatible lanes each
+  int row_pad = 0;                        // the longest FIR horizontal radius
+  int column_pad = 0;                     // the longest FIR vertical radius
+};
+
 }  // namespace smoothbeta::vision::detail
 
 namespace smoothbeta::vision {
@@ -78,9 +110,12 @@ struct FilterBank::Plan {
   // kernel k, the vertical terms that read its plane, batched (vertical[k]).
   std::vector<detail::Batch> horizontal;
   std::vector<std::vector<detail::Batch>> vertical;
+  detail::RecursivePlan recursive;  // for LargeScaleMethod::kRecursive only
 
   int add(const std::string& key, const std::function<detail::Kernel1D()>& make);
   void make_batches();  // fills `horizontal` and `vertical` once the features are defined
+  // Fills `recursive` (src/vision/filter_bank_recursive.cpp).
+  void make_recursive(double min_sigma);
 };
 
 // The horizontal planes of the last call, reused by the next (fresh pages cost more than the
@@ -88,6 +123,12 @@ struct FilterBank::Plan {
 struct FilterBank::Workspace {
   std::mutex busy;
   std::vector<cv::Mat> horizontal;
+  std::vector<cv::Mat> vertical;  // LargeScaleMethod::kRecursive: the vertical planes,
+  cv::Mat image;                  // the saturation image padded to whole vectors, and
+  struct Scratch {                // each thread's buffers (fresh ones cost page faults)
+    std::vector<float> lines, padded, full, in, out;
+  };
+  std::vector<Scratch> scratch;
 };
 
 }  // namespace smoothbeta::vision

@@ -18,6 +18,16 @@
 
 namespace smoothbeta::vision {
 
+// How the Gaussian-family 1-D kernels (Gaussian, second derivative, half-Gaussian) at large
+// scales are applied (docs/FEATURES.md, "Large scales"):
+//  - kExact: every kernel is the FIR filter written out in docs/FEATURES.md, truncated at
+//    `truncation` sigma; the cost of a pass grows with sigma.
+//  - kRecursive: those with sigma >= recursive_min_sigma are recursive (IIR) filters whose cost
+//    per pixel does not depend on sigma (Deriche's parallel form, src/vision/
+//    recursive_gaussian.hpp); they approximate the untruncated sampled kernels, to within 6e-6
+//    of the kernel's peak, and differ from kExact by kExact's truncation.
+enum class LargeScaleMethod { kExact, kRecursive };
+
 struct FilterBankOptions {
   // Standard deviations (pixels) of the 8 scales: powers of sqrt(2) from 1 to 8 sqrt(2).
   std::vector<double> scales{1.0, 1.4142135623730951, 2.0, 2.8284271247461903,
@@ -28,6 +38,12 @@ struct FilterBankOptions {
   std::vector<double> sobel_angles_deg{0.0, 36.0, 72.0, 108.0, 144.0};
   std::vector<int> laplacian_spacings{1, 2};
   double truncation = 4.0;  // a Gaussian of standard deviation sigma has radius ceil(4 sigma)
+  // Default exact: the recursive responses differ from the exact ones by up to 1.3e-3 of a
+  // response's range on random images (the exact kernels' truncation at 4 sigma; measured,
+  // docs/FEATURES.md), above the 1e-4 the exact bank is held to. Threshold 4 (radius 16):
+  // measured, the bank's time hardly changes between 2.83 and 8, and grows below 2.
+  LargeScaleMethod large_scale = LargeScaleMethod::kExact;
+  double recursive_min_sigma = 4.0;
 
   int stride = 1;  // keep every stride-th row and column (of the region of interest)
   cv::Rect roi;    // empty: the whole image
@@ -58,7 +74,8 @@ class FilterBank {
 
   // The explicit 2-D kernel of one feature (CV_64F, odd size, centre at the middle), so that
   // response = sum over (u, v) of kernel(v, u) * image(y + v - r, x + u - r) with the border rule
-  // BORDER_REFLECT_101; for tests and the contact sheet of docs/FEATURES.md.
+  // BORDER_REFLECT_101; for tests and the contact sheet of docs/FEATURES.md. With kRecursive,
+  // still the exact kernel (the recursive responses approximate it untruncated).
   cv::Mat kernel(int feature) const;
 
   // Every kernel in a grid, each scaled to a cell of `cell` pixels with its name under it
@@ -69,6 +86,9 @@ class FilterBank {
  private:
   struct Plan;       // kernels, features and pass batches (src/vision/filter_bank_plan.hpp)
   struct Workspace;  // intermediate planes kept between calls (filter_bank_plan.hpp)
+
+  // LargeScaleMethod::kRecursive (src/vision/filter_bank_recursive.cpp).
+  void compute_recursive(const cv::Mat& sat, const cv::Rect& roi, cv::Mat& result) const;
 
   FilterBankOptions options_;
   std::shared_ptr<const Plan> plan_;
