@@ -78,8 +78,7 @@ std::vector<sim::Camera> view_cameras(const RenderViewsOptions& o, double object
 }
 
 sim::SceneSpec scene_of(const std::string& object, const RenderViewsOptions& o) {
-  sim::SceneSpec scene;
-  scene.object = sim::make_object(object);
+  sim::SceneSpec scene = sim::make_scene(object);  // the object in its scene pose
   scene.hand = o.hand;
   scene.grasp = o.grasp;
   scene.world = o.world;
@@ -108,7 +107,7 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
   ViewSet set;
   set.dir = dir;
   set.object = object;
-  const std::vector<sim::Camera> cameras = view_cameras(o, scene.object.size[2]);
+  const std::vector<sim::Camera> cameras = view_cameras(o, sim::placed_object(scene).size[2]);
   for (int i = 0; i < o.views; ++i) {
     const sim::View view = renderer.render(world, cameras[static_cast<std::size_t>(i)]);
     const cv::Mat probability = sim::probability_map(truth, view);

@@ -97,6 +97,17 @@ int fingers_touching(const mjModel* m, const mjData* d, const HandIds& ids, int 
   return static_cast<int>(std::count(touching.begin(), touching.end(), 1));
 }
 
+// Whether any hand geom touches the subtree of body `object`.
+bool hand_touches(const mjModel* m, const mjData* d, const HandIds& ids, int object) {
+  for (int i = 0; i < d->ncon; ++i) {
+    const int g1 = d->contact[i].geom1, g2 = d->contact[i].geom2;
+    for (auto [hand_geom, other] : {std::pair{g1, g2}, {g2, g1}}) {
+      if (ids.is_hand[hand_geom] && m->body_rootid[m->geom_bodyid[other]] == object) return true;
+    }
+  }
+  return false;
+}
+
 // Half extents of a geom's world-axis bounding box: exact for boxes, the bounding sphere for
 // other shapes.
 Eigen::Vector3d half_extents(const mjModel* m, const mjData* d, int g) {
@@ -211,17 +222,32 @@ GraspResult try_grasp(World& world, const Eigen::Vector3d& target, const GraspOp
   mj_forward(m, d);
   const double hand_z0 = tool_point(d, ids).z();
   const double object_z0 = d->subtree_com[3 * object + 2];
-
-  // 4. Lift, then hold still before judging.
+  const int steps_closed = result.steps;
+  // 4. Lift, then hold still before judging. With stop_when_released, a trial ends as soon as
+  //    the hand has not touched the object for kReleasedSteps steps: the hand started above
+  //    everything under it and only rises, so an object it let go of can only fall away.
+  constexpr int kReleasedSteps = 25;  // 50 ms at 2 ms: no momentary loss of a held contact
+  int untouched = 0;
+  const auto released = [&] {
+    if (!options.stop_when_released) return false;
+    untouched = hand_touches(m, d, ids, object) ? 0 : untouched + 1;
+    return untouched >= kReleasedSteps;
+  };
+  bool let_go = options.stop_when_released && !hand_touches(m, d, ids, object);
   const int lift_steps = steps_for(options.lift_height / options.lift_speed, dt);
   const double rise = options.lift_height / lift_steps;
-  for (int i = 0; i < lift_steps; ++i) {
+  for (int i = 0; i < lift_steps && !let_go; ++i) {
     z_target += rise;
     mj_step(m, d);
+    ++result.steps;
+    let_go = released();
   }
   const int hold_steps = options.hold_time > 0 ? steps_for(options.hold_time, dt) : 0;
-  for (int i = 0; i < hold_steps; ++i) mj_step(m, d);
-  result.steps += lift_steps + hold_steps;
+  for (int i = 0; i < hold_steps && !let_go; ++i) {
+    mj_step(m, d);
+    ++result.steps;
+    let_go = released();
+  }
   mj_forward(m, d);
 
   // 5. Judge: "if the object does not fall during the motion, the grasp is a success".
@@ -236,6 +262,13 @@ GraspResult try_grasp(World& world, const Eigen::Vector3d& target, const GraspOp
   if (d->warning[mjWARN_BADQACC].number > warnings_before) {
     result.outcome = GraspOutcome::kUnstable;
     result.reason = "the simulation diverged and MuJoCo reset it";
+  } else if (let_go) {
+    result.outcome = GraspOutcome::kNotLifted;
+    result.reason = format(
+                        "not lifted: the hand let go of the object (no contact) %.2f s after "
+                        "closing, the trial ended there; the object had risen %.4f m",
+                        (result.steps - steps_closed) * dt, result.object_lift, 0) +
+                    contact;
   } else if (result.object_lift < needed) {
     result.outcome = GraspOutcome::kNotLifted;
     result.reason = format("not lifted: the object rose %.4f m, the hand %.4f m",

@@ -37,7 +37,7 @@ std::string grasp_text(const GraspOptions& g) {
   out.precision(17);
   out << g.position_sigma << ' ' << g.clearance << ' ' << g.descent_speed << ' ' << g.max_descent
       << ' ' << g.close_time << ' ' << g.lift_height << ' ' << g.lift_speed << ' ' << g.hold_time
-      << ' ' << g.min_lift_fraction << ' ' << g.min_fingers;
+      << ' ' << g.min_lift_fraction << ' ' << g.min_fingers << ' ' << g.stop_when_released;
   return out.str();
 }
 
@@ -70,11 +70,13 @@ bool read_cache(const std::string& path, GroundTruth& t) {
 void write_cache(const std::string& path, const GroundTruth& t) {
   std::ostringstream out;
   out.precision(17);
-  out << kMagic << '\n' << t.key << '\n'
+  out << kMagic << '\n'
+      << t.key << '\n'
       << t.x0 << ' ' << t.y0 << ' ' << t.spacing << ' ' << t.successes.cols() << ' '
       << t.successes.rows() << ' ' << t.trials << '\n';
   for (Eigen::Index j = 0; j < t.successes.rows(); ++j) {
-    for (Eigen::Index i = 0; i < t.successes.cols(); ++i) out << (i ? " " : "") << t.successes(j, i);
+    for (Eigen::Index i = 0; i < t.successes.cols(); ++i)
+      out << (i ? " " : "") << t.successes(j, i);
     out << '\n';
   }
   write_file_atomic(path, out.str());
@@ -94,8 +96,10 @@ double GroundTruth::probability(double x, double y) const {
   const double u = (x - x0) / spacing, v = (y - y0) / spacing;
   const Eigen::Index nx = successes.cols(), ny = successes.rows();
   if (!(u >= 0.0 && v >= 0.0 && u <= nx - 1 && v <= ny - 1)) return 0.0;
-  const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(u), nx - 2 < 0 ? 0 : nx - 2);
-  const Eigen::Index j = std::min<Eigen::Index>(static_cast<Eigen::Index>(v), ny - 2 < 0 ? 0 : ny - 2);
+  const Eigen::Index i =
+      std::min<Eigen::Index>(static_cast<Eigen::Index>(u), nx - 2 < 0 ? 0 : nx - 2);
+  const Eigen::Index j =
+      std::min<Eigen::Index>(static_cast<Eigen::Index>(v), ny - 2 < 0 ? 0 : ny - 2);
   const double fu = nx > 1 ? u - i : 0.0, fv = ny > 1 ? v - j : 0.0;
   const auto at = [&](Eigen::Index jj, Eigen::Index ii) {
     return static_cast<double>(successes(std::min(jj, ny - 1), std::min(ii, nx - 1))) / trials;
@@ -104,27 +108,56 @@ double GroundTruth::probability(double x, double y) const {
          fv * ((1 - fu) * at(j + 1, i) + fu * at(j + 1, i + 1));
 }
 
+ObjectSpec placed_object(const SceneSpec& scene) { return posed(scene.object, scene.pose); }
+
 World make_world(const SceneSpec& scene) {
-  return World({scene.object.parts, hand_mjcf(scene.hand)}, scene.world);
+  return World({placed_object(scene).parts, hand_mjcf(scene.hand)}, scene.world);
+}
+
+ObjectPose scene_pose(const std::string& object) {
+  ObjectPose pose;
+  // Long objects and cartons turn their narrow side across the closing direction (world x);
+  // the mug and tea cup turn their handle to +y, out of the fingers' way, so that the hand can
+  // close on the body, or on the handle's upright from either side.
+  for (const char* turned : {"mug", "tea_cup", "thick_pencil", "stapler", "box", "bat", "tea_box",
+                             "tea_box_2", "pencil_box"})
+    if (object == turned) pose.yaw = 90.0;
+  if (object == "martini_glass") {
+    // On its side, stem along y, tilted so that it rests on both the foot's edge (r 38 mm, at
+    // the bottom) and the bowl's rim (r 56 mm, 170 mm up). Standing, no vertical parallel grip
+    // reaches the stem: straight fingers closing on it meet the bowl's flank first (the bowl
+    // is 11.2 cm across right above the stem), so the stem is offered lying down.
+    pose.roll = 90.0 - std::atan2(0.056 - 0.038, 0.17) * 180.0 / 3.14159265358979323846;
+  }
+  return pose;
+}
+
+SceneSpec make_scene(const std::string& object, const ObjectOptions& options) {
+  SceneSpec scene;
+  scene.object = make_object(object, options);
+  scene.pose = scene_pose(object);
+  return scene;
 }
 
 GroundTruth ground_truth(const SceneSpec& scene, const GroundTruthOptions& o,
                          const std::function<void(int, int)>& progress) {
   o.validate();
   scene.grasp.validate();
+  const ObjectSpec object = placed_object(scene);
   GroundTruth t;
-  t.object = scene.object.name;
+  t.object = object.name;
   t.trials = o.trials;
   t.spacing = o.spacing;
-  const double half_x = 0.5 * scene.object.size[0] + o.margin;
-  const double half_y = 0.5 * scene.object.size[1] + o.margin;
+  const double half_x = 0.5 * object.size[0] + o.margin;
+  const double half_y = 0.5 * object.size[1] + o.margin;
   const int nx = 1 + static_cast<int>(std::ceil(2 * half_x / o.spacing));
   const int ny = 1 + static_cast<int>(std::ceil(2 * half_y / o.spacing));
   t.x0 = -0.5 * (nx - 1) * o.spacing;
   t.y0 = -0.5 * (ny - 1) * o.spacing;
   std::ostringstream key;
   key.precision(17);
-  key << compose_mjcf({scene.object.parts, hand_mjcf(scene.hand)}, scene.world) << '\n'
+  // The placed object's MJCF carries the pose, so a turned object has its own key.
+  key << compose_mjcf({object.parts, hand_mjcf(scene.hand)}, scene.world) << '\n'
       << grasp_text(scene.grasp) << '\n'
       << o.spacing << ' ' << o.margin << ' ' << o.trials << ' ' << o.seed;
   t.key = digest(key.str());
@@ -133,14 +166,14 @@ GroundTruth ground_truth(const SceneSpec& scene, const GroundTruthOptions& o,
   t.successes = Eigen::MatrixXi::Zero(ny, nx);
   const int points = nx * ny;
   // A scene that does not compile fails here, before any thread starts.
-  std::vector<World> worlds;
-  worlds.push_back(make_world(scene));
+  const auto build = [&] { return World({object.parts, hand_mjcf(scene.hand)}, scene.world); };
+  build();
   std::atomic<int> done{0};
   std::string failure;
 #pragma omp parallel
   {
     // One world per thread: MuJoCo's model and data are not shared between threads.
-    World own = make_world(scene);
+    World own = build();
 #pragma omp for schedule(dynamic)
     for (int p = 0; p < points; ++p) {
       const int i = p % nx, j = p / nx;

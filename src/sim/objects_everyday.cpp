@@ -64,15 +64,25 @@ ObjectSpec make_thick_pencil(const ObjectOptions& o) {
   const std::string rubber = b.material("rubber", {0.95, 0.40, 0.60}, kMatte);
   // Hexagonal like a real pencil, with a flat side down so that it does not roll; the axis is x.
   const double phase = 3.14159265358979323846 / 6;
-  TriMesh body = revolve({{0, 0}, {0.0065, 0}, {0.0065, 0.165}, {0, 0.165}}, 6, phase);
-  TriMesh tip = revolve({{0, 0.165}, {0.0065, 0.165}, {0, 0.19}}, 6, phase);
-  transform(body, kZToX, {0, 0, 0});
+  // The body is the union of three boxes, each spanning two opposite faces of the hexagon
+  // (a regular hexagon is exactly that union): MuJoCo 2.2 collides box with box by an exact
+  // routine, while a thin mesh pinched at its corners got a wrong contact normal from the
+  // convex collider and was pressed into the table instead of lifted. The boxes overlap, so
+  // the body weighs twice its share against tip, ferrule and eraser: a 5 mm shift of the
+  // centre of mass along the pencil, immaterial to a grasp across it.
+  constexpr double kRadius = 0.0065, kLength = 0.165;
+  for (int k = 0; k < 3; ++k) {
+    const double a = k * 3.14159265358979323846 / 3, c = std::cos(a), s = std::sin(a);
+    b.box("body" + std::string(k ? "_" + std::to_string(k) : ""), {0.5 * kLength, 0, 0},
+          {0.5 * kLength, 0.5 * kRadius, 0.5 * std::sqrt(3.0) * kRadius}, paint,
+          {1, 0, 0, 0, c, -s, 0, s, c});
+  }
+  TriMesh tip = revolve({{0, kLength}, {kRadius, kLength}, {0, 0.19}}, 6, phase);
   transform(tip, kZToX, {0, 0, 0});
-  b.mesh("body", body, paint);
   b.mesh("tip", tip, wood);
   b.cylinder("ferrule", {-0.012, 0, 0}, {0.001, 0, 0}, 0.0045, metal);
   b.cylinder("eraser", {-0.022, 0, 0}, {-0.011, 0, 0}, 0.0042, rubber);
-  b.graspable("body");
+  for (const char* part : {"body", "body_1", "body_2"}) b.graspable(part);
   b.note("11 mm across the flats, 21 cm long: graspable across anywhere along the body");
   return b.finish(0.012, {0.005, 0.03}, {0.7});
 }
@@ -178,12 +188,15 @@ ObjectSpec make_basket(const ObjectOptions& o) {
   const std::string weave =
       b.checker_material("weave", {0.80, 0.45, 0.12}, {0.50, 0.26, 0.06}, kMatte, "60 60");
   const std::string cane = b.material("handle", {0.60, 0.33, 0.08}, kMatte);
-  const double wall = 0.003, height = 0.086;
-  b.box("bottom", {0, 0, 0.004}, {0.11, 0.075, 0.004}, weave);
-  b.box("wall_left", {0, 0.075 - wall, height / 2}, {0.11, wall, height / 2}, weave);
-  b.box("wall_right", {0, -0.075 + wall, height / 2}, {0.11, wall, height / 2}, weave);
-  b.box("wall_front", {0.11 - wall, 0, height / 2}, {wall, 0.075 - 2 * wall, height / 2}, weave);
-  b.box("wall_back", {-0.11 + wall, 0, height / 2}, {wall, 0.075 - 2 * wall, height / 2}, weave);
+  const double wall = 0.003, height = 0.086, floor = 0.008;
+  b.box("bottom", {0, 0, floor / 2}, {0.11, 0.075, floor / 2}, weave);
+  // The walls stand on the bottom, not on the table: the bottom carries the basket either way,
+  // and four walls touching the table tripled the contacts and the cost of every physics step.
+  const double zc = (floor + height) / 2, hz = (height - floor) / 2;
+  b.box("wall_left", {0, 0.075 - wall, zc}, {0.11, wall, hz}, weave);
+  b.box("wall_right", {0, -0.075 + wall, zc}, {0.11, wall, hz}, weave);
+  b.box("wall_front", {0.11 - wall, 0, zc}, {wall, 0.075 - 2 * wall, hz}, weave);
+  b.box("wall_back", {-0.11 + wall, 0, zc}, {wall, 0.075 - 2 * wall, hz}, weave);
   const double y = 0.075 - wall, top = 0.17;
   b.capsule("handle_left", {0, y, height - 0.01}, {0, y, top}, 0.007, cane);
   b.capsule("handle_right", {0, -y, height - 0.01}, {0, -y, top}, 0.007, cane);

@@ -4,11 +4,16 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
 
 #include "sim/objects_build.hpp"
 #include "sim/objects_xml.hpp"
@@ -152,7 +157,110 @@ Placement measure(const mjModel* m, const std::string& path) {
   return p;
 }
 
+using Quat = std::array<double, 4>;  // w, x, y, z
+
+Quat multiply(const Quat& a, const Quat& b) {
+  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
+}
+
+// Rotation of about `degrees` about the world axis `axis` (0, 1, 2).
+Quat axis_quat(int axis, double degrees) {
+  const double half = 0.5 * degrees * 3.14159265358979323846 / 180.0;
+  Quat q{std::cos(half), 0, 0, 0};
+  q[1 + axis] = std::sin(half);
+  return q;
+}
+
+internal::Vec3 rotate(const Quat& q, const internal::Vec3& v) {
+  const Quat p = multiply(multiply(q, {0, v[0], v[1], v[2]}), {q[0], -q[1], -q[2], -q[3]});
+  return {p[1], p[2], p[3]};
+}
+
+template <std::size_t N>
+std::array<double, N> parse_numbers(const std::string& text, const std::string& what) {
+  std::istringstream in(text);
+  std::array<double, N> out{};
+  for (auto& x : out)
+    if (!(in >> x)) throw std::invalid_argument("posed: cannot read " + what + " \"" + text + "\"");
+  return out;
+}
+
 }  // namespace
+
+void ObjectPose::validate() const {
+  for (auto [value, name] : {std::pair{roll, "roll"}, {pitch, "pitch"}, {yaw, "yaw"}})
+    if (!(std::isfinite(value) && std::abs(value) <= 360.0))
+      throw std::invalid_argument(std::string("ObjectPose::") + name +
+                                  " must be finite, in [-360, 360] degrees, got " +
+                                  internal::num(value));
+}
+
+ObjectSpec posed(const ObjectSpec& object, const ObjectPose& pose) {
+  pose.validate();
+  if (pose.identity()) return object;
+  // The opening tag of the root body: <body name="object" ...>.
+  const std::string& body = object.parts.worldbody;
+  std::size_t begin = 0, end = std::string::npos;
+  for (std::size_t at = body.find("<body"); at != std::string::npos;
+       at = body.find("<body", at + 1)) {
+    const std::size_t close = body.find('>', at);
+    if (close == std::string::npos) break;
+    if (body.substr(at, close - at).find("name=\"object\"") != std::string::npos) {
+      begin = at, end = close;
+      break;
+    }
+  }
+  if (end == std::string::npos)
+    throw std::invalid_argument("posed: object '" + object.name + "' has no body \"object\"");
+  std::string tag = body.substr(begin, end - begin);
+  const bool self_closing = !tag.empty() && tag.back() == '/';
+  if (self_closing) tag.pop_back();
+  internal::Vec3 pos{0, 0, 0};
+  Quat quat{1, 0, 0, 0};
+  std::string kept;
+  static const std::regex attribute(R"re(\s+([A-Za-z_]+)="([^"]*)")re");
+  for (auto it = std::sregex_iterator(tag.begin(), tag.end(), attribute);
+       it != std::sregex_iterator(); ++it) {
+    const std::string key = (*it)[1], value = (*it)[2];
+    if (key == "pos") {
+      pos = parse_numbers<3>(value, "pos");
+    } else if (key == "quat") {
+      quat = parse_numbers<4>(value, "quat");
+    } else if (key == "euler" || key == "axisangle" || key == "xyaxes" || key == "zaxis") {
+      throw std::invalid_argument("posed: the body \"object\" of '" + object.name +
+                                  "' is oriented by " + key + "; only quat can be composed");
+    } else {
+      kept += ' ' + key + "=\"" + value + '"';
+    }
+  }
+  // Roll first, then pitch, then yaw, all about world axes: q = qz qy qx q_old.
+  const Quat turn =
+      multiply(axis_quat(2, pose.yaw), multiply(axis_quat(1, pose.pitch), axis_quat(0, pose.roll)));
+  const Quat q = multiply(turn, quat);
+  pos = rotate(turn, pos);
+  const auto with = [&](const internal::Vec3& p) {
+    ObjectSpec out = object;
+    out.parts.worldbody = body.substr(0, begin) + "<body" + kept + " pos=\"" + internal::vec(p) +
+                          "\" quat=\"" + internal::num(q[0]) + ' ' + internal::num(q[1]) + ' ' +
+                          internal::num(q[2]) + ' ' + internal::num(q[3]) + '"' +
+                          (self_closing ? "/" : "") + body.substr(end);
+    return out;
+  };
+  ObjectSpec out = with(pos);
+  std::string error;
+  ModelPtr model = compile_on_plane(out.parts, error);
+  if (!model) throw std::invalid_argument("posed: cannot compile '" + object.name + "': " + error);
+  const Placement p = measure(model.get(), object.name);
+  out =
+      with({pos[0] - (p.lo[0] + p.hi[0]) / 2, pos[1] - (p.lo[1] + p.hi[1]) / 2, pos[2] - p.lo[2]});
+  out.size = {p.hi[0] - p.lo[0], p.hi[1] - p.lo[1], p.hi[2] - p.lo[2]};
+  out.notes.push_back("posed: roll " + internal::num(pose.roll) + ", pitch " +
+                      internal::num(pose.pitch) + ", yaw " + internal::num(pose.yaw) + " degrees");
+  return out;
+}
 
 ObjectSpec load_object_file(const std::string& path) {
   internal::CutObject cut = internal::cut_object(path);

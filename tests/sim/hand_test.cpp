@@ -81,7 +81,7 @@ TEST(Hand, BadOptionsNameTheField) {
 }
 
 TEST(Grasp, ABoxThatFitsIsLifted) {
-  World world = box_world(0.02, 0.02, 0.03);  // 4 cm wide, the hand opens 9 cm
+  World world = box_world(0.02, 0.02, 0.03);  // 4 cm wide, the hand opens 11 cm
   const GraspResult r = try_grasp(world, Eigen::Vector3d(0, 0, 0.06), exact(), 1);
   EXPECT_TRUE(r.success) << r.reason;
   EXPECT_EQ(r.outcome, GraspOutcome::kHeld);
@@ -124,7 +124,7 @@ TEST(Grasp, GraspingTheTableBesideTheObjectFails) {
 }
 
 TEST(Grasp, AHeavyObjectSlipsOut) {
-  // 5 kg: 49 N of weight against 2 x 15 N of grip with friction 1.
+  // 5 kg: 49 N of weight against 2 x 5 N of grip with friction 0.8.
   World world({box_piece(0.02, 0.02, 0.03, 5.0), hand_mjcf()});
   const GraspResult r = try_grasp(world, Eigen::Vector3d(0, 0, 0.06), exact(), 1);
   EXPECT_FALSE(r.success) << r.reason;
@@ -152,7 +152,7 @@ TEST(Grasp, TheSameSeedGivesTheSameTrial) {
     successes += again.success;
   }
   EXPECT_NE(first[0].commanded, first[1].commanded);
-  // With 2 cm of error around a 4 cm box in a 9 cm hand, some trials hold and some miss.
+  // With 2 cm of error around a 4 cm box in an 11 cm hand, some trials hold and some miss.
   EXPECT_GT(successes, 0);
   EXPECT_LT(successes, static_cast<int>(seeds));
 }

@@ -22,8 +22,9 @@ namespace smoothbeta::sim {
 struct GroundTruthOptions {
   double spacing = 0.01;  // m between grid points
   // The grid covers the object's footprint (its bounding box at rest) plus this margin on each
-  // side: far enough that the open hand (9 cm) can no longer reach the object from outside it.
-  double margin = 0.05;
+  // side: far enough that the open hand can no longer reach the object from outside it (the
+  // outer face of a finger is opening / 2 + finger_thickness = 6.5 cm from the tool point).
+  double margin = 0.07;
   int trials = 8;  // per grid point; the probability is successes / trials
   std::uint64_t seed = 1;
   std::string cache_dir;  // empty: no cache
@@ -33,8 +34,8 @@ struct GroundTruthOptions {
 
 struct GroundTruth {
   std::string object;
-  std::string key;          // hex digest of everything the result depends on
-  double x0 = 0, y0 = 0;    // the grid point (0, 0), metres
+  std::string key;        // hex digest of everything the result depends on
+  double x0 = 0, y0 = 0;  // the grid point (0, 0), metres
   double spacing = 0;
   Eigen::MatrixXi successes;  // ny x nx (row j: y = y0 + j spacing)
   int trials = 0;
@@ -47,13 +48,26 @@ struct GroundTruth {
 
 // Everything that defines a grasping scene.
 struct SceneSpec {
-  ObjectSpec object;
+  ObjectSpec object;  // as the library makes it, resting canonically
+  ObjectPose pose;    // how this scene turns it on the table (objects.hpp: posed)
   HandOptions hand;
   GraspOptions grasp;
   WorldOptions world;
 };
 
-// The world of a scene: table, object and hand.
+// The pose make_scene gives a built-in object: the one that offers the hand (fingers closing
+// along world x) the side a person would grasp it by, e.g. the box's 6 cm side, the pencil and
+// the stapler across, the mug's handle to the side. The identity for names it does not know.
+// docs/SIM_OBJECTS.md lists the poses and why.
+ObjectPose scene_pose(const std::string& object);
+
+// The scene of a built-in object in its scene_pose, with default hand, protocol and world.
+SceneSpec make_scene(const std::string& object, const ObjectOptions& options = {});
+
+// The object as the scene places it: posed(scene.object, scene.pose).
+ObjectSpec placed_object(const SceneSpec& scene);
+
+// The world of a scene: table, the placed object and hand.
 World make_world(const SceneSpec& scene);
 
 // Runs (or reads from the cache) the trials of every grid point, in parallel with one World per

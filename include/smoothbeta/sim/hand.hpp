@@ -28,7 +28,9 @@
 //      included), or max_descent; the height servo then holds where contact was made;
 //   4. close for close_time; 5. lift by lift_height at lift_speed; hold for hold_time;
 //   6. held = the object rose at least min_lift_fraction * lift_height since closing and
-//      touches at least min_fingers fingers.
+//      touches at least min_fingers fingers. (A hand that touches nothing of the object after
+//      closing, or lets go of it while lifting, ends there as a failure:
+//      GraspOptions::stop_when_released.)
 #pragma once
 
 #include <Eigen/Core>
@@ -43,14 +45,22 @@ namespace smoothbeta::sim {
 struct HandOptions {
   // Where the tool point rests at reset (metres, world): above the table, out of the way.
   Eigen::Vector3d home{0.0, 0.0, 0.5};
-  double opening = 0.09;             // distance between the finger pads when open (m)
-  double finger_length = 0.06;       // below the palm (m)
-  double finger_thickness = 0.01;    // along the closing direction (m)
-  double finger_width = 0.025;       // across it (m)
-  double palm_height = 0.02;         // (m)
-  double palm_mass = 0.3;            // kg
-  double finger_mass = 0.05;         // kg each
-  double grip_force = 15.0;          // N, each finger, when blocked by the object
+  // Distance between the finger pads when open (m). 11 cm: the widest objects the paper's hand
+  // takes across (the mug's 82 mm body, tea box 2's 8 cm side) fit with about 1.5 cm to spare
+  // on each side, three times the default positioning error, while the martini glass's bowl
+  // (11.2 cm), the cereal bowl (16 cm) and the basket (15.8 x 22 cm) stay too wide.
+  double opening = 0.11;
+  double finger_length = 0.06;     // below the palm (m)
+  double finger_thickness = 0.01;  // along the closing direction (m)
+  double finger_width = 0.025;     // across it (m)
+  double palm_height = 0.02;       // (m)
+  double palm_mass = 0.3;          // kg
+  double finger_mass = 0.05;       // kg each
+  // N, each finger, when blocked by the object. 5 N is a weak hand like the paper's humanoid
+  // hand; it decides two outcomes of Table 3 by physics: the full can (0.37 kg, friction 0.3:
+  // 2 x 5 x 0.3 = 3 N of friction against 3.6 N of weight) slides out, and the 12 g plastic
+  // cup, which a 15 N squeeze at its conical rim shot out of the fingers, is held.
+  double grip_force = 5.0;
   double friction = 1.0;             // pad sliding friction (MuJoCo takes the pair's maximum)
   double torsional_friction = 0.01;  // m, resists the object turning between the pads
   // Servo of the palm's x, y, z joints: stiffness (N/m), damping (N s/m), force limit (N). The
@@ -87,6 +97,12 @@ struct GraspOptions {
   double min_lift_fraction = 0.5;
   // ... and touches at least this many fingers at the end.
   int min_fingers = 2;
+  // End the trial as a failure (kNotLifted) once no hand geom has touched the object for
+  // 50 ms after closing (or right after closing, if it touches nothing then): the hand started
+  // above everything under it and only rises, so an object it let go of can only fall away,
+  // and the full protocol would fail too. Saves the lift and hold of most trials of a
+  // ground-truth grid (a third of the time per grid); false runs them anyway.
+  bool stop_when_released = true;
 
   void validate() const;  // std::invalid_argument naming the bad field
 };

@@ -51,7 +51,7 @@ struct ObjectSpec {
   double friction = 0.0;                   // sliding coefficient of its surfaces
 
   std::vector<std::string> geoms;      // every geom name, "object_<part>"
-  std::vector<std::string> graspable;  // geoms a parallel gripper of ~9 cm opening can close on
+  std::vector<std::string> graspable;  // geoms a parallel gripper of ~11 cm opening can close on
   bool rolls = false;                  // may roll away from x = y = 0 when disturbed (ball, bat)
   std::vector<std::string> notes;      // e.g. "smooth conical glass: slides out of the hand"
   std::string source = "builtin";      // "builtin" or the path of the user's file
@@ -73,5 +73,27 @@ ObjectSpec make_object(const std::string& name, const ObjectOptions& options = {
 // compiled with MuJoCo on a plane before it is returned, so a broken file fails here.
 // Throws smoothbeta::FileError (path, and what is missing or wrong).
 ObjectSpec load_object_file(const std::string& path);
+
+// How a scene puts an object on the table. The hand's orientation is fixed (paper Sec. 5.1:
+// the fingers close along world x), so the object's orientation decides which of its sides
+// lies across the closing direction: a box turned by 90 degrees offers its short side. Angles
+// in degrees, about the world axes, applied in the order roll (x), pitch (y), yaw (z) to the
+// object as it rests canonically; the result is then moved to rest with its lowest point on
+// z = 0, its bounding box centred on x = y = 0 (the world's settling time lets it tip into a
+// stable contact if the chosen orientation is not exactly one).
+struct ObjectPose {
+  double roll = 0.0;
+  double pitch = 0.0;
+  double yaw = 0.0;
+
+  bool identity() const { return roll == 0.0 && pitch == 0.0 && yaw == 0.0; }
+  void validate() const;  // std::invalid_argument: an angle not finite or beyond +-360
+};
+
+// The object turned into `pose`: same parts, masses and names, the root body's pos and quat
+// rewritten, `size` the bounding box of the turned object. The identity returns the object
+// unchanged. Throws std::invalid_argument for a bad pose, or for a root body whose orientation
+// is given by something other than quat (euler, axisangle, xyaxes, zaxis).
+ObjectSpec posed(const ObjectSpec& object, const ObjectPose& pose);
 
 }  // namespace smoothbeta::sim
