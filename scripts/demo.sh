@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The demo of `make demo`: fits the built-in toy grasping example, shows what was learned and
-# predicts on a small grid.   usage: scripts/demo.sh <path to smoothbeta>
-# Files go to demo/ beside the binary's folder (build/demo for build/bin/smoothbeta).
+# The demo of `make demo`: first the built-in toy grasping example (fit, what was learned, a
+# prediction grid; files in demo/ beside the binary's folder, build/demo for
+# build/bin/smoothbeta), then the main job: active learning of grasping points on 21 simulated
+# views of a martini glass (paper Sec. 6.3.1), its Table 2 and its panels in out/demo/ of the
+# source tree.   usage: scripts/demo.sh <path to smoothbeta>
 set -euo pipefail
 
 if [ $# -ne 1 ]; then
@@ -45,3 +47,21 @@ paste -d, "$QUERY" "$OUT/grasp_toy_pred.csv" | awk -F, '
 echo
 echo "Grasps succeed most often at widths around 5 cm once the grasp point is high enough."
 echo "Files are in $OUT."
+
+if ! "$BIN" --help | grep -q "^  render "; then
+  echo
+  echo "This build has no simulated world (MuJoCo and OSMesa were not found), so the main job,"
+  echo "grasp-active on the simulated martini glass, is skipped; scripts/install-deps.sh installs them."
+  exit 0
+fi
+MAIN=$ROOT/out/demo
+say "The main job: active learning of grasping points on a martini glass (paper Sec. 6.3.1)."
+echo "   21 simulated views (3 with the glass outside the frame), 5 bootstrap trials, then 24"
+echo "   epochs of one grasp per view chosen by EI, variance or random around the centre, each"
+echo "   decided by the simulated hand. The ground truth (simulated grasps on a grid around the"
+echo "   glass) takes about half a minute the first time and is cached afterwards."
+show "$BIN" experiment grasp-active --object martini_glass --out "$MAIN"
+echo
+echo "Paper, Table 2 (Stanford martini glass): EI 16/18 and 2/3, variance 12/18 and 2/3,"
+echo "random 1/18 and 3/3. Panels per view (image, true grasp points, each criterion's map with"
+echo "its points above 0.5 and its best point): $MAIN/panels/view<i>.png"
