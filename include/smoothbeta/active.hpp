@@ -22,8 +22,8 @@ class PoolCache {
  public:
   // Projects the pool (m x d, the model's features, finite in every feature the model uses) and
   // computes its posterior from all the model's trials. The cache keeps a pointer to `pool`,
-  // which must outlive it unchanged (it is read again only when the precisions change); a
-  // temporary is refused at compile time.
+  // which must outlive it unchanged (it is read again whenever sync rebuilds); a temporary is
+  // refused at compile time.
   PoolCache(const SmoothedBeta& model, const RowMatrix& pool);
   PoolCache(const SmoothedBeta& model, RowMatrix&& pool) = delete;
 
