@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -166,11 +165,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
   per_view.write(dir + "/views.csv");
   table2.write(dir + "/table2.csv");
   precision_table.write(dir + "/precision.csv");
-  Table settings({"name", "value"});
-  settings.text("views").text(std::filesystem::absolute(set.dir).string()).end_row();
-  settings.text("object").text(set.object.empty() ? "unnamed" : set.object).end_row();
-  settings.text("oracle").text(oracle.name()).end_row();
-  settings.text("seed").text(std::to_string(options.seed)).end_row();
+  Table settings = view_settings(set, oracle, options.seed);
   settings.text("epochs").integer(g.epochs).end_row();
   settings.text("stride").integer(g.stride).end_row();
   settings.text("random_sigma").number(g.random_sigma).end_row();

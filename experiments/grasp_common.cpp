@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 
 #include "seed_mix.hpp"
@@ -28,6 +29,15 @@ bool LabelOracle::try_grasp(const ViewRecord&, const LoadedView& data, int row, 
                    : data.mask.at<unsigned char>(row, col) ? inside_
                                                            : outside_;
   return uniform01(seed, 0, 0) < p;
+}
+
+Table view_settings(const ViewSet& views, const GraspOracle& oracle, std::uint64_t seed) {
+  Table settings({"name", "value"});
+  settings.text("views").text(std::filesystem::absolute(views.dir).string()).end_row();
+  settings.text("object").text(views.object.empty() ? "unnamed" : views.object).end_row();
+  settings.text("oracle").text(oracle.name()).end_row();
+  settings.text("seed").text(std::to_string(seed)).end_row();
+  return settings;
 }
 
 Pixel pixel_of(const PreparedView& v, Index k) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "experiment.hpp"
 #include "smoothbeta/kernel.hpp"
 #include "smoothbeta/vision/feature_scaler.hpp"
 #include "views.hpp"
@@ -37,6 +38,10 @@ class LabelOracle : public GraspOracle {
  private:
   double inside_, outside_;
 };
+
+// The settings table (name,value) of a grasping experiment, holding the rows they all start
+// with: the view folder (absolute), the object, what decided the trials, the seed.
+Table view_settings(const ViewSet& views, const GraspOracle& oracle, std::uint64_t seed);
 
 // A uniform draw in [0, 1): draw i of stream `stream` under `seed`, independent of every other
 // (seed, stream, i).

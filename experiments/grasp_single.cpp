@@ -1,7 +1,6 @@
 #include "grasp_single.hpp"
 
 #include <cmath>
-#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -129,11 +128,7 @@ void run_grasp_single(const ViewSet& set, GraspOracle& oracle, const ExperimentO
   accumulated.write(dir + "/accumulated.csv");
   accumulated_mean.write(dir + "/accumulated_mean.csv");
   map_error.write(dir + "/map_error.csv");
-  Table settings({"name", "value"});
-  settings.text("views").text(std::filesystem::absolute(set.dir).string()).end_row();
-  settings.text("object").text(set.object.empty() ? "unnamed" : set.object).end_row();
-  settings.text("oracle").text(oracle.name()).end_row();
-  settings.text("seed").text(std::to_string(options.seed)).end_row();
+  Table settings = view_settings(set, oracle, options.seed);
   settings.text("trials").integer(g.trials).end_row();
   settings.text("runs").integer(g.runs).end_row();
   settings.text("stride").integer(g.stride).end_row();

@@ -22,6 +22,9 @@ inline constexpr Mat3 kIdentity{1, 0, 0, 0, 1, 0, 0, 0, 1};
 inline constexpr Mat3 kZToX{0, 0, 1, 0, 1, 0, -1, 0, 0};
 Mat3 rotation_y(double angle);  // radians
 Mat3 multiply(const Mat3& a, const Mat3& b);
+// A rotation as MuJoCo writes it: w, x, y, z. The Hamilton product a * b (b applied first).
+using Quat = std::array<double, 4>;
+Quat multiply(const Quat& a, const Quat& b);
 
 // A closed triangle mesh; one texture coordinate per vertex.
 struct TriMesh {

@@ -157,14 +157,8 @@ Placement measure(const mjModel* m, const std::string& path) {
   return p;
 }
 
-using Quat = std::array<double, 4>;  // w, x, y, z
-
-Quat multiply(const Quat& a, const Quat& b) {
-  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
+using internal::Quat;
+using internal::multiply;
 
 // Rotation of about `degrees` about the world axis `axis` (0, 1, 2).
 Quat axis_quat(int axis, double degrees) {

@@ -39,14 +39,6 @@ bool starts_with(const std::string& s, const std::string& prefix) {
 }
 
 constexpr double kPi = 3.14159265358979323846;
-using Quat = std::array<double, 4>;  // w, x, y, z
-
-Quat multiply(const Quat& a, const Quat& b) {
-  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
 
 std::string quat_text(const Quat& q) {
   return num(q[0]) + ' ' + num(q[1]) + ' ' + num(q[2]) + ' ' + num(q[3]);
