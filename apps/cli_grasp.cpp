@@ -114,13 +114,21 @@ int integer(const std::string& option, const std::string& text, int min, int max
 
 void print_table2(const std::string& object,
                   const std::vector<experiments::CriterionScore>& scores) {
+  const bool on_object = std::all_of(scores.begin(), scores.end(),
+                                     [](const auto& s) { return s.on_object_known; });
   std::cout << "Table 2 (" << object << "): correct / total\n"
-            << "criterion  graspable  non-graspable\n";
+            << "criterion  graspable  non-graspable" << (on_object ? "  graspable, on the object" : "")
+            << "\n";
+  const auto cell = [](int correct, int total, std::size_t width) {
+    std::string c = std::to_string(correct) + "/" + std::to_string(total);
+    return c + std::string(c.size() < width ? width - c.size() : 1, ' ');
+  };
   for (const auto& s : scores) {
     const std::string pad(s.criterion.size() < 11 ? 11 - s.criterion.size() : 1, ' ');
-    std::cout << s.criterion << pad << s.graspable_correct << "/" << s.graspable_total
-              << std::string(9, ' ') << s.non_graspable_correct << "/" << s.non_graspable_total
-              << "\n";
+    std::cout << s.criterion << pad << cell(s.graspable_correct, s.graspable_total, 11)
+              << cell(s.non_graspable_correct, s.non_graspable_total, 15);
+    if (on_object) std::cout << s.graspable_on_object << "/" << s.graspable_total;
+    std::cout << "\n";
   }
 }
 

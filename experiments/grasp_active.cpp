@@ -33,6 +33,18 @@ void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& vi
   }
 }
 
+// 1 if pixel p of the view shows the object (its segmentation holds the object's body id, which
+// `smoothbeta render` writes as the camera's "object_body"), 0 if not, -1 if the folder does not
+// say.
+int on_object_at(const PreparedView& view, const Pixel& p) {
+  const nlohmann::json& camera = view.record->camera;
+  if (view.data.segmentation.empty() || !camera.is_object() || !camera.contains("object_body") ||
+      !camera["object_body"].is_number_integer())
+    return -1;
+  const int body = camera["object_body"].get<int>();
+  return static_cast<int>(std::lround(view.data.segmentation.at<float>(p.row, p.col))) == body;
+}
+
 }  // namespace
 
 void GraspActiveOptions::validate() const {
@@ -69,9 +81,9 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
 
   Table trials({"criterion", "epoch", "view", "row", "col", "outcome", "score"});
   Table per_view({"criterion", "view", "graspable", "best_row", "best_col", "best_mean",
-                  "above_half", "correct"});
+                  "above_half", "correct", "on_object", "true_probability"});
   Table table2({"criterion", "graspable_correct", "graspable_total", "non_graspable_correct",
-                "non_graspable_total"});
+                "non_graspable_total", "graspable_on_object"});
   Table precision_table({"criterion", "epoch", "active", "features"});
   std::vector<CriterionScore> scores;
   // Every criterion meets the same outcome draws for its k-th trial.
@@ -135,6 +147,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
     CriterionScore cs;
     cs.criterion = name;
     cs.trials = static_cast<int>(model.size());
+    cs.on_object_known = true;
     for (std::size_t v = 0; v < views.size(); ++v) {
       const PreparedView& view = views[v];
       const VectorXd mean = cache_of(v).posterior().mean();
@@ -144,16 +157,25 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
       const bool graspable = view.record->graspable;
       const bool correct = graspable ? view.data.mask.at<unsigned char>(p.row, p.col) != 0
                                      : mean(best) <= 0.5;
+      // The stricter reading, closer to labels drawn on the object: correct and on the object
+      // itself rather than on the table beside it, where the hand may still straddle it.
+      const int on_object = on_object_at(view, p);
       (graspable ? cs.graspable_total : cs.non_graspable_total) += 1;
       (graspable ? cs.graspable_correct : cs.non_graspable_correct) += correct;
+      if (graspable && correct && on_object == 1) ++cs.graspable_on_object;
+      if (graspable && on_object < 0) cs.on_object_known = false;
+      const double truth =
+          view.data.probability.empty() ? NAN : view.data.probability.at<float>(p.row, p.col);
       per_view.text(name).integer(view.record->index).integer(graspable).integer(p.row);
-      per_view.integer(p.col).number(mean(best)).integer(above).integer(correct).end_row();
+      per_view.integer(p.col).number(mean(best)).integer(above).integer(correct);
+      per_view.integer(on_object).number(truth).end_row();
       const std::vector<float> map(mean.data(), mean.data() + mean.size());
       write_npy(dir + "/maps/" + name + "_view" + std::to_string(view.record->index) + ".npy",
                 map.data(), {static_cast<std::size_t>(view.rows), static_cast<std::size_t>(view.cols)});
     }
     table2.text(name).integer(cs.graspable_correct).integer(cs.graspable_total);
-    table2.integer(cs.non_graspable_correct).integer(cs.non_graspable_total).end_row();
+    table2.integer(cs.non_graspable_correct).integer(cs.non_graspable_total);
+    table2.integer(cs.graspable_on_object).end_row();
     report(options, "grasp-active: " + name + ": graspable views " +
                         std::to_string(cs.graspable_correct) + "/" +
                         std::to_string(cs.graspable_total) + ", non-graspable " +

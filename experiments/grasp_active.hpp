@@ -35,14 +35,20 @@ struct CriterionScore {
   std::string criterion;
   int graspable_correct = 0, graspable_total = 0;
   int non_graspable_correct = 0, non_graspable_total = 0;
+  // Of the graspable views counted correct, those whose best point is on the object itself
+  // (known only where the folder has segmentation images and the object's body id).
+  int graspable_on_object = 0;
+  bool on_object_known = false;  // whether the folder says, for every graspable view
   int trials = 0;
 };
 
 // Writes into options.out_dir:
 //   trials.csv     criterion,epoch,view,row,col,outcome,score (epoch 0: the 5 initial trials)
-//   views.csv      criterion,view,graspable,best_row,best_col,best_mean,above_half,correct
+//   views.csv      criterion,view,graspable,best_row,best_col,best_mean,above_half,correct,
+//                  on_object (1/0; -1 where the folder does not say), true_probability (the
+//                  view's true success probability at the best point; nan without a map)
 //   table2.csv     criterion,graspable_correct,graspable_total,non_graspable_correct,
-//                  non_graspable_total
+//                  non_graspable_total,graspable_on_object
 //   precision.csv  criterion,epoch,active,features (names of the active features)
 //   maps/<criterion>_view<i>.npy  the predicted mean on the candidate grid, float32
 //   settings.csv

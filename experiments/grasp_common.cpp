@@ -52,31 +52,49 @@ Index candidate_at(const PreparedView& v, double row, double col) {
 
 std::vector<std::string> bank_feature_names() { return vision::FilterBank().names(); }
 
-std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
-                                        vision::FeatureScaler& scaler) {
+namespace {
+
+vision::FilterBank bank_at(int stride) {
   vision::FilterBankOptions bank_options;
   bank_options.stride = stride;
-  const vision::FilterBank bank(bank_options);
+  return vision::FilterBank(bank_options);
+}
+
+PreparedView prepare_with(const vision::FilterBank& bank, const ViewSet& set, std::size_t i,
+                          int stride, vision::FeatureScaler& scaler) {
   const int d = bank.size();
-  std::vector<PreparedView> out(set.views.size());
-  for (std::size_t i = 0; i < set.views.size(); ++i) {
-    PreparedView& v = out[i];
-    v.record = &set.views[i];
-    v.data = load_view(set, set.views[i]);
-    v.stride = stride;
-    cv::Mat features = bank.compute(v.data.image);
-    if (scaler.names().empty()) scaler = vision::FeatureScaler::fit(features, bank.names());
-    scaler.apply(features);
-    v.rows = features.rows;
-    v.cols = features.cols;
-    v.pool.resize(static_cast<Index>(v.rows) * v.cols, d);
-    for (int r = 0; r < v.rows; ++r) {
-      const float* p = features.ptr<float>(r);
-      for (int c = 0; c < v.cols; ++c)
-        for (int k = 0; k < d; ++k)
-          v.pool(static_cast<Index>(r) * v.cols + c, k) = p[c * d + k];
-    }
+  PreparedView v;
+  v.record = &set.views.at(i);
+  v.data = load_view(set, set.views[i]);
+  v.stride = stride;
+  cv::Mat features = bank.compute(v.data.image);
+  if (scaler.names().empty()) scaler = vision::FeatureScaler::fit(features, bank.names());
+  scaler.apply(features);
+  v.rows = features.rows;
+  v.cols = features.cols;
+  v.pool.resize(static_cast<Index>(v.rows) * v.cols, d);
+  for (int r = 0; r < v.rows; ++r) {
+    const float* p = features.ptr<float>(r);
+    for (int c = 0; c < v.cols; ++c)
+      for (int k = 0; k < d; ++k) v.pool(static_cast<Index>(r) * v.cols + c, k) = p[c * d + k];
   }
+  return v;
+}
+
+}  // namespace
+
+PreparedView prepare_view(const ViewSet& set, std::size_t index, int stride,
+                          vision::FeatureScaler& scaler) {
+  return prepare_with(bank_at(stride), set, index, stride, scaler);
+}
+
+std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
+                                        vision::FeatureScaler& scaler) {
+  const vision::FilterBank bank = bank_at(stride);
+  std::vector<PreparedView> out;
+  out.reserve(set.views.size());
+  for (std::size_t i = 0; i < set.views.size(); ++i)
+    out.push_back(prepare_with(bank, set, i, stride, scaler));
   return out;
 }
 

@@ -70,6 +70,10 @@ Index candidate_at(const PreparedView& v, double row, double col);
 // from its first image) and returned, so that other view sets can be scaled the same way.
 std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
                                         vision::FeatureScaler& scaler);
+// One view of `set` (set.views[index]), the same way: for experiments that visit many views
+// but need few candidates of each, so that only one pool is in memory at a time.
+PreparedView prepare_view(const ViewSet& set, std::size_t index, int stride,
+                          vision::FeatureScaler& scaler);
 std::vector<std::string> bank_feature_names();
 
 // The paper's bootstrap (Sec. 6.3): four failures on the background and one success, the same

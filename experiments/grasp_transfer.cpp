@@ -1,5 +1,6 @@
 #include "grasp_transfer.hpp"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -21,6 +22,10 @@ std::string join_names(const std::vector<Index>& active, const std::vector<std::
   std::string out;
   for (const Index a : active) out += (out.empty() ? "" : ";") + names[static_cast<std::size_t>(a)];
   return out.empty() ? "none" : out;
+}
+
+std::string object_name(const ViewSet& set, std::size_t index) {
+  return set.object.empty() ? "object" + std::to_string(index) : set.object;
 }
 
 }  // namespace
@@ -52,20 +57,44 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   const std::vector<std::string> names = bank_feature_names();
   const Index d = static_cast<Index>(names.size());
 
-  // The training trials: in turn over the objects, and over each object's views.
-  vision::FeatureScaler scaler;
-  std::vector<std::vector<PreparedView>> train_views;
-  for (const ViewSet& set : training) train_views.push_back(prepare_views(set, g.stride, scaler));
+  // The training trials: in turn over the objects, and over each object's views. One view's
+  // pool is in memory at a time and only the rows of its tried candidates are kept (all pools of
+  // 105 views at 640 x 480 would take about 10 GB); trial t's row and outcome go to slot t, so
+  // the model sees the trials in their order whatever the order the views are visited in.
+  vision::FeatureScaler scaler;  // fitted on the first training object's first view
+  RowMatrix rows(g.trials, d);
+  std::vector<bool> outcomes(static_cast<std::size_t>(g.trials));
+  std::vector<std::array<int, 3>> tried(static_cast<std::size_t>(g.trials));  // view, row, col
+  const std::size_t objects = training.size();
+  for (std::size_t o = 0; o < objects; ++o) {
+    const std::size_t views = training[o].views.size();
+    if (views == 0) throw std::invalid_argument("grasp-transfer: a training object has no views");
+    for (std::size_t i = 0; i < views; ++i) {
+      std::vector<int> visits;  // the trials t at view i of object o
+      for (int t = static_cast<int>(o); t < g.trials; t += static_cast<int>(objects))
+        if ((static_cast<std::size_t>(t) / objects) % views == i) visits.push_back(t);
+      if (visits.empty()) continue;
+      const PreparedView v = prepare_view(training[o], i, g.stride, scaler);
+      for (const int t : visits) {
+        const Index k = random_candidate(v, g.random_sigma, seed, kPick, static_cast<std::uint64_t>(t));
+        const Pixel p = pixel_of(v, k);
+        outcomes[static_cast<std::size_t>(t)] = oracle.try_grasp(
+            *v.record, v.data, p.row, p.col,
+            internal::stream_seed(internal::stream_seed(seed, kOutcome), static_cast<std::uint64_t>(t)));
+        rows.row(t) = v.pool.row(k);
+        tried[static_cast<std::size_t>(t)] = {v.record->index, p.row, p.col};
+      }
+    }
+  }
   SmoothedBeta model(VectorXd::Constant(d, 3.0 / static_cast<double>(d)));
   model.set_feature_names(names);
+  Table trials({"trial", "object", "view", "row", "col", "outcome"});
   for (int t = 0; t < g.trials; ++t) {
-    const auto& object = train_views[static_cast<std::size_t>(t) % train_views.size()];
-    const PreparedView& v = object[static_cast<std::size_t>(t / train_views.size()) % object.size()];
-    const Index k = random_candidate(v, g.random_sigma, seed, kPick, t);
-    const Pixel p = pixel_of(v, k);
-    const bool y = oracle.try_grasp(*v.record, v.data, p.row, p.col,
-                                    internal::stream_seed(internal::stream_seed(seed, kOutcome), t));
-    model.add(v.pool.row(k).transpose(), y, !y);
+    const std::size_t u = static_cast<std::size_t>(t);
+    model.add(rows.row(t).transpose(), outcomes[u], !outcomes[u]);
+    trials.integer(t).text(object_name(training[u % objects], u % objects));
+    trials.integer(tried[u][0]).integer(tried[u][1]).integer(tried[u][2]);
+    trials.integer(outcomes[u]).end_row();
   }
   const double success_rate = model.successes().sum() / static_cast<double>(model.size());
   report(options, "grasp-transfer: " + std::to_string(model.size()) + " training trials on " +
@@ -104,14 +133,12 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
 
   // Each novel object: its first view, the two points, test_trials grasps at each.
   Table table3({"object", "view", "point", "row", "col", "predicted", "expected", "variance",
-                "successes", "trials"});
+                "successes", "trials", "true"});
   int trial_index = 0;
   for (std::size_t o = 0; o < test.size(); ++o) {
     vision::FeatureScaler same = scaler;  // the training statistics
-    ViewSet first_view = test[o];
-    first_view.views.resize(1);
-    const std::vector<PreparedView> prepared = prepare_views(first_view, g.stride, same);
-    const PreparedView& v = prepared[0];
+    if (test[o].views.empty()) throw std::invalid_argument("grasp-transfer: a test object has no views");
+    const PreparedView v = prepare_view(test[o], 0, g.stride, same);
     const BetaPosterior post = model.posterior(v.pool);
     const VectorXd mean = post.mean(), var = post.variance();
     const RowMatrix map = Eigen::Map<const RowMatrix>(mean.data(), v.rows, v.cols);
@@ -119,8 +146,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
     control.sigma = g.control_sigma / g.stride;  // in candidate-grid cells
     control.seed = internal::stream_seed(seed, kTie);
     const ControlErrorPoint points = control_error_aware_point(map, control);
-    const std::string object =
-        test[o].object.empty() ? "object" + std::to_string(o) : test[o].object;
+    const std::string object = object_name(test[o], o);
     for (const auto& [label, point] : {std::pair{"best", points.plain}, {"robust", points.robust}}) {
       const Index k = point.row * v.cols + point.col;
       const Pixel p = pixel_of(v, k);
@@ -131,12 +157,17 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
                                                             static_cast<std::uint64_t>(trial_index)));
       table3.text(object).integer(v.record->index).text(label).integer(p.row).integer(p.col);
       table3.number(mean(k)).number(point.expected).number(var(k)).integer(successes);
-      table3.integer(g.test_trials).end_row();
+      // The view's true success probability there (the simulated ground truth), when the
+      // folder has one: it tells a wrong choice of point from an object the hand cannot hold.
+      table3.integer(g.test_trials);
+      table3.number(v.data.probability.empty() ? NAN : v.data.probability.at<float>(p.row, p.col));
+      table3.end_row();
     }
     const std::vector<float> values(mean.data(), mean.data() + mean.size());
     write_npy(dir + "/maps/" + object + ".npy", values.data(),
               {static_cast<std::size_t>(v.rows), static_cast<std::size_t>(v.cols)});
   }
+  trials.write(dir + "/trials.csv");
   starts.write(dir + "/starts.csv");
   features.write(dir + "/features.csv");
   table3.write(dir + "/table3.csv");

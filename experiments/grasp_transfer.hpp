@@ -29,11 +29,14 @@ struct GraspTransferOptions {
 };
 
 // Writes into options.out_dir:
+//   trials.csv     trial,object,view,row,col,outcome: the batch trials, in the model's order
+//                  (trial t on training object t mod n, at its view (t div n) mod its views)
 //   starts.csv     start,loss,active,features: every leave-one-out start's result
 //   features.csv   feature,precision,starts_active: the winning precisions (non-zero only) and
 //                  in how many starts each feature was active
-//   table3.csv     object,view,point,row,col,predicted,expected,variance,successes,trials:
-//                  point "best" (largest mean) and "robust" (largest mean under the error)
+//   table3.csv     object,view,point,row,col,predicted,expected,variance,successes,trials,true:
+//                  point "best" (largest mean) and "robust" (largest mean under the error);
+//                  "true" is the view's true probability at the point (nan without a map)
 //   maps/<object>.npy  predicted mean on the test view's candidate grid
 //   settings.csv
 // and fig12.png if options.plots. The model is fitted on the training objects (features

@@ -1,6 +1,7 @@
 #include "sim_views.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -38,7 +39,16 @@ void write_map(const std::string& path, const cv::Mat& m) {
   write_npy(path, f.ptr<float>(), {static_cast<std::size_t>(f.rows), static_cast<std::size_t>(f.cols)});
 }
 
+// How finely render_view_set walks a hidden view's aim back from the far table to the object.
+constexpr int kHiddenSteps = 20;
+
 }  // namespace
+
+std::vector<int> hidden_views(const RenderViewsOptions& o) {
+  std::vector<int> out;
+  for (int h = 0; h < o.hidden; ++h) out.push_back((2 * h + 1) * o.views / (2 * o.hidden));
+  return out;
+}
 
 void RenderViewsOptions::validate() const {
   if (views < 1) throw std::invalid_argument("render: --views must be >= 1");
@@ -68,8 +78,8 @@ std::vector<sim::Camera> view_cameras(const RenderViewsOptions& o, double object
   }
   // The hidden views, spread evenly among the others: the camera turned to the table beside the
   // object, far enough that the object (and the hand's reach) is out of the frame.
-  for (int h = 0; h < o.hidden; ++h) {
-    sim::Camera& c = cameras[static_cast<std::size_t>((2 * h + 1) * o.views / (2 * o.hidden))];
+  for (const int h : hidden_views(o)) {
+    sim::Camera& c = cameras[static_cast<std::size_t>(h)];
     const double a = c.azimuth * kPi / 180.0 + kPi / 2;
     c.lookat = Eigen::Vector3d(0.5 * std::cos(a), 0.5 * std::sin(a), 0.0);
     c.elevation = 60.0;
@@ -108,9 +118,26 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
   set.dir = dir;
   set.object = object;
   const std::vector<sim::Camera> cameras = view_cameras(o, sim::placed_object(scene).size[2]);
+  const std::vector<int> hidden = hidden_views(o);
   for (int i = 0; i < o.views; ++i) {
-    const sim::View view = renderer.render(world, cameras[static_cast<std::size_t>(i)]);
-    const cv::Mat probability = sim::probability_map(truth, view);
+    sim::Camera camera = cameras[static_cast<std::size_t>(i)];
+    sim::View view = renderer.render(world, camera);
+    cv::Mat probability = sim::probability_map(truth, view);
+    if (std::find(hidden.begin(), hidden.end(), i) != hidden.end()) {
+      // A hidden view turns from the table far away back towards the object, and stops at the
+      // last step whose frame still holds no grasp point: the object may then show at the
+      // frame's edge, but none of its graspable parts (nor the table beside them) does.
+      const Eigen::Vector3d far = camera.lookat;
+      for (int step = 1; step < kHiddenSteps; ++step) {
+        sim::Camera nearer = camera;
+        nearer.lookat = far * (1.0 - static_cast<double>(step) / kHiddenSteps);
+        sim::View v = renderer.render(world, nearer);
+        cv::Mat p = sim::probability_map(truth, v);
+        if (cv::countNonZero(p > 0.5) > 0) break;
+        view = std::move(v);
+        probability = std::move(p);
+      }
+    }
     const cv::Mat mask = probability > 0.5;
     const std::string stem = "view" + std::to_string(i);
     ViewRecord v;
@@ -136,6 +163,7 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
                 {"rotation", matrix_json(view.rotation)},
                 {"position", {view.position.x(), view.position.y(), view.position.z()}},
                 {"object", object},
+                {"object_body", world.object_body()},
                 {"ground_truth", truth.key}};
     set.views.push_back(v);
   }

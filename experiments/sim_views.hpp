@@ -19,8 +19,9 @@ namespace smoothbeta::experiments {
 
 struct RenderViewsOptions {
   int views = 21;
-  // Of them, this many look at the table beside the object, which is then outside the frame:
-  // views with no grasp point (Table 2's "non-graspable" column).
+  // Of them, this many look at the table beside the object: views with no grasp point (Table 2's
+  // "non-graspable" column). render_view_set aims them as close to the object as it can without
+  // a grasp point entering the frame, so that part of the object may be seen.
   int hidden = 3;
   int width = 640, height = 480;
   std::uint64_t seed = 1;  // the cameras' jitter
@@ -34,16 +35,17 @@ struct RenderViewsOptions {
 
 // The cameras: azimuths spread evenly around the object with a seeded jitter, elevations between
 // 35 and 65 degrees, distances 0.45 to 0.6 m, looking at the object's middle; the `hidden` ones
-// (spread among the others) look at the table 0.5 m away.
+// (spread among the others, at the indices hidden_views gives) look at the table 0.5 m away.
 std::vector<sim::Camera> view_cameras(const RenderViewsOptions& options, double object_height);
+std::vector<int> hidden_views(const RenderViewsOptions& options);
 
 // The scene of `object` (a library name) with the options' hand, protocol and world.
 sim::SceneSpec scene_of(const std::string& object, const RenderViewsOptions& options);
 
 // Renders every view of `object` into `dir` (created): view<i>.png, view<i>_depth.npy,
 // view<i>_segmentation.npy, view<i>_probability.npy, view<i>_mask.png and views.json, whose
-// "camera" entries hold what the oracle needs (intrinsics, rotation, position) and whose
-// "scene" holds the object and the ground truth's key. `progress` (may be empty) gets lines.
+// "camera" entries hold what the oracle needs (intrinsics, rotation, position), the object's
+// name, its body id in the segmentation images ("object_body") and the ground truth's key. `progress` (may be empty) gets lines.
 ViewSet render_view_set(const std::string& object, const std::string& dir,
                         const RenderViewsOptions& options,
                         const std::function<void(const std::string&)>& progress = {});

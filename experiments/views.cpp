@@ -115,6 +115,8 @@ LoadedView load_view(const ViewSet& set, const ViewRecord& view) {
   if (!view.probability.empty())
     out.probability = read_float_map(file_in(set.dir, view.probability), out.image.size());
   if (!view.depth.empty()) out.depth = read_float_map(file_in(set.dir, view.depth), out.image.size());
+  if (!view.segmentation.empty())
+    out.segmentation = read_float_map(file_in(set.dir, view.segmentation), out.image.size());
   return out;
 }
 

@@ -45,6 +45,7 @@ struct LoadedView {
   cv::Mat mask;         // CV_8U, 1 where a grasp point is, 0 elsewhere; the image's size
   cv::Mat probability;  // CV_32F or empty
   cv::Mat depth;        // CV_32F metres (+inf: nothing seen) or empty
+  cv::Mat segmentation; // CV_32F body ids (-1: nothing seen) or empty
 };
 
 // FileError naming the file if an image cannot be read, or sizes differ between the files.

@@ -79,9 +79,9 @@ expect_ok "grasp-active" experiment grasp-active --views "$WORK/views" --epochs 
 G=$WORK/ga
 grep -q "^criterion  graspable  non-graspable$" "$OUT" || fail "grasp-active prints no Table 2: $(cat "$OUT")"
 shape "$G/trials.csv" "criterion,epoch,view,row,col,outcome,score" $((3 * (5 + 21 * 2)))
-shape "$G/views.csv" "criterion,view,graspable,best_row,best_col,best_mean,above_half,correct" $((3 * 21))
-shape "$G/table2.csv" "criterion,graspable_correct,graspable_total,non_graspable_correct,non_graspable_total" 3
-grep -q "^ei,[0-9]*,18,[0-9]*,3$" "$G/table2.csv" || fail "grasp-active table2: $(cat "$G/table2.csv")"
+shape "$G/views.csv" "criterion,view,graspable,best_row,best_col,best_mean,above_half,correct,on_object,true_probability" $((3 * 21))
+shape "$G/table2.csv" "criterion,graspable_correct,graspable_total,non_graspable_correct,non_graspable_total,graspable_on_object" 3
+grep -q "^ei,[0-9]*,18,[0-9]*,3,0$" "$G/table2.csv" || fail "grasp-active table2: $(cat "$G/table2.csv")"
 [ "$(ls "$G/maps" | wc -l)" -eq $((3 * 21)) ] || fail "grasp-active: $(ls "$G/maps" | wc -l) maps, expected 63"
 [ "$(ls "$G/panels" | wc -l)" -eq 21 ] || fail "grasp-active: $(ls "$G/panels" | wc -l) panels, expected 21"
 # --- grasp-single and grasp-transfer on synthetic view sets ----------------------------------------
@@ -92,10 +92,25 @@ shape "$WORK/gs/accumulated_mean.csv" "criterion,trial,successes,successes_sd" $
 shape "$WORK/gs/map_error.csv" "criterion,run,high_error,low_error" $((2 * 2))
 for f in reference ei random; do [ -s "$WORK/gs/maps/$f.npy" ] || fail "grasp-single: no maps/$f.npy"; done
 [ "$(head -c 4 "$WORK/gs/fig10.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-single: fig10.png is not a PNG"
-expect_ok "grasp-transfer" experiment grasp-transfer --train "$WORK/views" --test "$WORK/views1,$WORK/views" \
-  --trials 60 --out "$WORK/gt"
+expect_ok "grasp-transfer" experiment grasp-transfer --train "$WORK/views,$WORK/views1" \
+  --test "$WORK/views1,$WORK/views" --trials 60 --out "$WORK/gt"
+shape "$WORK/gt/trials.csv" "trial,object,view,row,col,outcome" 60
+"$PY" - "$WORK/gt/trials.csv" "$WORK/views/views.json" <<'PYEOF' || fail "grasp-transfer: the batch trials do not follow the schedule, or disagree with the labels"
+import csv, json, os, sys
+import numpy as np
+rows = list(csv.DictReader(open(sys.argv[1])))
+folder = os.path.dirname(sys.argv[2])
+views = json.load(open(sys.argv[2]))["views"]
+for r in rows:
+    t = int(r["trial"])
+    assert r["object"] == ("synthetic0", "synthetic1")[t % 2], r  # in turn over the objects
+    assert int(r["view"]) == (t // 2) % 21, r                     # and over each one's views
+    if t % 2 == 0:  # a pixel the labels make impossible (p = 0) must not have succeeded
+        p = np.load(os.path.join(folder, views[int(r["view"])]["probability"]))
+        assert p[int(r["row"]), int(r["col"])] > 0 or r["outcome"] == "0", r
+PYEOF
 shape "$WORK/gt/starts.csv" "start,loss,active,features" 5
-shape "$WORK/gt/table3.csv" "object,view,point,row,col,predicted,expected,variance,successes,trials" 4
+shape "$WORK/gt/table3.csv" "object,view,point,row,col,predicted,expected,variance,successes,trials,true" 4
 grep -q "^synthetic1,0,robust," "$WORK/gt/table3.csv" || fail "grasp-transfer: table3 lacks the robust point of synthetic1"
 [ "$(head -c 4 "$WORK/gt/fig12.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-transfer: fig12.png is not a PNG"
 expect_error "grasp-transfer without --test" "$WORK/none" "--test" experiment grasp-transfer --train "$WORK/views" --out "$WORK/none"

@@ -126,7 +126,7 @@ TEST(GraspActive, TablesAreDeterministicAndComplete) {
     ASSERT_EQ(table2.size(), 4u);
     EXPECT_EQ(table2[0],
               "criterion,graspable_correct,graspable_total,non_graspable_correct,"
-              "non_graspable_total");
+              "non_graspable_total,graspable_on_object");
     EXPECT_EQ(table2[1].substr(0, 3), "ei,");
     EXPECT_NE(table2[3].find(",18,"), std::string::npos) << table2[3];
     EXPECT_EQ(lines_of(options.out_dir + "/views.csv").size(), 1u + 3 * 21);

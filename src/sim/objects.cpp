@@ -35,6 +35,7 @@ const std::vector<std::pair<std::string, Recipe>>& recipes() {
       {"ball", make_ball},
       {"tea_cup", make_tea_cup},
       {"eraser", make_eraser},
+      {"plain_bowl", make_plain_bowl},  // not in the paper: the cereal bowl's control
   };
   return table;
 }

@@ -143,6 +143,7 @@ ObjectSpec make_martini_glass(const ObjectOptions& o);
 ObjectSpec make_mug(const ObjectOptions& o);
 ObjectSpec make_tea_cup(const ObjectOptions& o);
 ObjectSpec make_cereal_bowl(const ObjectOptions& o);
+ObjectSpec make_plain_bowl(const ObjectOptions& o);
 ObjectSpec make_plastic_cup(const ObjectOptions& o);
 ObjectSpec make_can(const ObjectOptions& o);
 ObjectSpec make_salt_shaker(const ObjectOptions& o);

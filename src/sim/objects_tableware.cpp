@@ -78,6 +78,27 @@ ObjectSpec make_tea_cup(const ObjectOptions& o) {
   return b.finish(0.16, {0.1, 0.3}, {0.55});
 }
 
+namespace {
+
+// The cereal bowl's shape, in one material over every part: the spiral (the bowl) or one plain
+// colour (its control).
+ObjectSpec bowl(ObjectBuilder& b, const std::string& material) {
+  b.mesh("bottom", revolve({{0, 0}, {0.036, 0}, {0.038, 0.012}, {0, 0.012}}, 64), material);
+  // The wall as 16 sectors of 22.5 degrees: their hulls stay within 1.5 mm of the curved wall,
+  // so a finger can go inside the bowl and pinch the 5-6 mm rim.
+  const Profile wall{{0.036, 0.004}, {0.060, 0.030}, {0.078, 0.062}, {0.080, 0.066},
+                     {0.075, 0.066}, {0.055, 0.035}, {0.032, 0.012}};
+  constexpr int kSectors = 16;
+  for (int k = 0; k < kSectors; ++k) {
+    const std::string part = "wall_" + std::to_string(k);
+    b.mesh(part, revolve(wall, 4, 2 * kPi * k / kSectors, 2 * kPi / kSectors), material);
+    b.graspable(part);
+  }
+  return b.finish(0.35, {0.2, 0.6}, {0.6});
+}
+
+}  // namespace
+
 ObjectSpec make_cereal_bowl(const ObjectOptions& o) {
   ObjectBuilder b("cereal_bowl", "a cereal bowl with a spiral pattern from the centre out", o);
   // The paper's failure case (Sec. 6.3.1): the spiral makes the saturation edges look alike all
@@ -87,21 +108,20 @@ ObjectSpec make_cereal_bowl(const ObjectOptions& o) {
   const double phase = o.seed == 0 ? 0.0 : static_cast<double>(o.seed % 1000) / 1000.0;
   const std::string spiral = b.textured_material(
       "spiral", spiral_png(orange, {0.96, 0.92, 0.80}, 9, phase), "2d", kGlossy);
-  b.mesh("bottom", revolve({{0, 0}, {0.036, 0}, {0.038, 0.012}, {0, 0.012}}, 64), spiral);
-  // The wall as 16 sectors of 22.5 degrees: their hulls stay within 1.5 mm of the curved wall,
-  // so a finger can go inside the bowl and pinch the 5-6 mm rim.
-  const Profile wall{{0.036, 0.004}, {0.060, 0.030}, {0.078, 0.062}, {0.080, 0.066},
-                     {0.075, 0.066}, {0.055, 0.035}, {0.032, 0.012}};
-  constexpr int kSectors = 16;
-  for (int k = 0; k < kSectors; ++k) {
-    const std::string part = "wall_" + std::to_string(k);
-    b.mesh(part, revolve(wall, 4, 2 * kPi * k / kSectors, 2 * kPi / kSectors), spiral);
-    b.graspable(part);
-  }
   b.note(
       "16 cm across: only the rim (a wall sector) can be pinched; the spiral texture is the "
       "paper's failure case for the descriptors");
-  return b.finish(0.35, {0.2, 0.6}, {0.6});
+  return bowl(b, spiral);
+}
+
+ObjectSpec make_plain_bowl(const ObjectOptions& o) {
+  ObjectBuilder b("plain_bowl", "the cereal bowl in the plain orange of its spiral, no pattern", o);
+  // Not in the paper: the control that tells whether the spiral (rather than the bowl's shape
+  // or its thin graspable rim) is what defeats the descriptors on the cereal bowl.
+  const std::string plain =
+      b.material("glaze", o.color ? *o.color : b.jitter({0.95, 0.50, 0.08}), kGlossy);
+  b.note("the cereal bowl's shape and physics without the spiral: a control for its texture");
+  return bowl(b, plain);
 }
 
 ObjectSpec make_plastic_cup(const ObjectOptions& o) {

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Table 2 over several seeds: `smoothbeta experiment grasp-active --object OBJ --seed S` for
+# each object and seed, at the experiment's defaults (640 x 480, stride 2, 24 epochs, EI,
+# variance and random; the views are the same for every seed, the seed changes the outcomes of
+# the trials, the random baseline's picks and the tie-breaks), then one CSV of every run and
+# one of the spread per object and criterion.
+#   usage: experiments/table2_seeds.sh [path to smoothbeta] [seeds] [out dir]
+#          (defaults: build/bin/smoothbeta, 5, out/table2_seeds)
+# Environment: OBJECTS="martini_glass mug ..." (default: the paper's five and plain_bowl).
+# Writes OUT/runs.csv (object,seed,criterion and table2.csv's counts) and OUT/summary.csv
+# (object,criterion,runs, and the mean, sd, min and max of each count). A finished run
+# (OUT/OBJ/seedS/table2.csv present) is not run again.
+set -euo pipefail
+BIN=${1:-build/bin/smoothbeta}
+SEEDS=${2:-5}
+OUT=${3:-out/table2_seeds}
+OBJECTS=${OBJECTS:-martini_glass mug thick_pencil stapler cereal_bowl plain_bowl}
+mkdir -p "$OUT"
+for object in $OBJECTS; do
+  for seed in $(seq 1 "$SEEDS"); do
+    run=$OUT/$object/seed$seed
+    [ -s "$run/table2.csv" ] && continue
+    echo "table2_seeds: $object, seed $seed" >&2
+    "$BIN" experiment grasp-active --object "$object" --seed "$seed" --no-plots --out "$run" \
+      >/dev/null 2>"$OUT/$object.seed$seed.log"
+  done
+done
+/usr/bin/python3 - "$OUT" $OBJECTS <<'PY'
+import csv, os, statistics, sys
+out, objects = sys.argv[1], sys.argv[2:]
+counts = ["graspable_correct", "graspable_total", "non_graspable_correct",
+          "non_graspable_total", "graspable_on_object"]
+runs = []
+for obj in objects:
+    for seed_dir in sorted(os.listdir(os.path.join(out, obj))):
+        for r in csv.DictReader(open(os.path.join(out, obj, seed_dir, "table2.csv"))):
+            runs.append(dict(object=obj, seed=seed_dir[len("seed"):], **r))
+with open(os.path.join(out, "runs.csv"), "w", newline="") as f:
+    w = csv.DictWriter(f, ["object", "seed", "criterion"] + counts)
+    w.writeheader()
+    w.writerows(runs)
+with open(os.path.join(out, "summary.csv"), "w", newline="") as f:
+    w = csv.writer(f)
+    w.writerow(["object", "criterion", "runs"] +
+                [c + "_" + s for c in counts for s in ("mean", "sd", "min", "max")])
+    for obj in objects:
+        for crit in dict.fromkeys(r["criterion"] for r in runs if r["object"] == obj):
+            rs = [r for r in runs if r["object"] == obj and r["criterion"] == crit]
+            row = [obj, crit, len(rs)]
+            for c in counts:
+                v = [int(r[c]) for r in rs]
+                row += ["%.2f" % statistics.mean(v), "%.2f" % (statistics.stdev(v) if len(v) > 1 else 0.0),
+                        min(v), max(v)]
+            w.writerow(row)
+print("table2_seeds: %d runs; %s/summary.csv" % (len(runs), out))
+PY
