@@ -146,8 +146,34 @@ for v in j["views"]:
     assert (np.isfinite(depth) == (seg >= 0)).all()
     assert ((p >= 0) & (p <= 1)).all()
     assert len(v["camera"]["intrinsics"]) == 9 and v["camera"]["object"] == "ball"
+    assert isinstance(v["camera"]["object_body"], int) and v["camera"]["object_body"] > 0
 PYEOF
   [ "$(ls "$WORK/cache" | wc -l)" -eq 1 ] || fail "render: the ground truth was not cached"
+  # grasp-active on the rendered views: the simulated hand decides, and the per-view checks
+  # (on the object, true probability at the best point) are read back from the arrays.
+  expect_ok "grasp-active, simulated hand" experiment grasp-active --views "$WORK/ball" --epochs 2 \
+    --seed 1 --no-plots --out "$WORK/gab"
+  grep -q "^oracle,\"\?simulated hand" "$WORK/gab/settings.csv" || fail "grasp-active: the rendered views were not tried by the simulated hand"
+  shape "$WORK/gab/trials.csv" "criterion,epoch,view,row,col,outcome,score" $((3 * (5 + 3 * 2)))
+  "$PY" - "$WORK/ball" "$WORK/gab" <<'PYEOF' || fail "grasp-active: on_object or true_probability disagree with the view's arrays"
+import csv, json, os, sys
+import numpy as np
+d, out = sys.argv[1], sys.argv[2]
+views = {v["index"]: v for v in json.load(open(os.path.join(d, "views.json")))["views"]}
+assert [i for i, v in views.items() if not v["graspable"]] == [1], "view 1 is the hidden one"
+rows = list(csv.DictReader(open(os.path.join(out, "views.csv"))))
+assert len(rows) == 9
+for r in rows:
+    v = views[int(r["view"])]
+    y, x = int(r["best_row"]), int(r["best_col"])
+    seg = np.load(os.path.join(d, v["segmentation"]))
+    p = np.load(os.path.join(d, v["probability"]))
+    assert int(r["on_object"]) == int(round(seg[y, x]) == v["camera"]["object_body"]), r
+    assert abs(float(r["true_probability"]) - p[y, x]) < 1e-6, r
+for r in csv.DictReader(open(os.path.join(out, "table2.csv"))):
+    mine = [x for x in rows if x["criterion"] == r["criterion"] and x["graspable"] == "1"]
+    assert int(r["graspable_on_object"]) == sum(x["correct"] == "1" and x["on_object"] == "1" for x in mine), r
+PYEOF
   expect_error "render unknown object" "$WORK/none" "unknown" render --object teapot --out "$WORK/none"
   expect_error "render --hidden" "$WORK/none" "hidden" render --object ball --views 2 --hidden 2 --out "$WORK/none"
 fi
