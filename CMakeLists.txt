@@ -111,7 +111,16 @@ endif()
 # An exported CMake package, so that downstream builds can find_package(smoothbeta).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS smoothbeta_core smoothbeta_vision EXPORT smoothbetaTargets
+set(SMOOTHBETA_INSTALLED_TARGETS smoothbeta_core smoothbeta_vision)
+# The simulated world too, when it is built; the package config then finds MuJoCo and OSMesa.
+set(SMOOTHBETA_PACKAGE_HAS_SIM OFF)
+if(TARGET smoothbeta_sim)
+  set_target_properties(smoothbeta_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME smoothbeta_sim)
+  target_include_directories(smoothbeta_sim PUBLIC $<INSTALL_INTERFACE:include>)
+  list(APPEND SMOOTHBETA_INSTALLED_TARGETS smoothbeta_sim)
+  set(SMOOTHBETA_PACKAGE_HAS_SIM ON)
+endif()
+install(TARGETS ${SMOOTHBETA_INSTALLED_TARGETS} EXPORT smoothbetaTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/smoothbeta DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

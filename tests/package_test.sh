@@ -12,4 +12,11 @@ trap 'rm -rf "$work"' EXIT
   { cat "$work/configure.log"; exit 1; }
 "$cmake" --build "$work/build" -j 2 >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 "$work/build/downstream" >/dev/null
-echo "package_test: installed, found, built and ran the downstream project"
+# The simulated world is in the package when it was built; then the downstream project has it.
+if grep -rqs "smoothbeta::sim" "$work/prefix"/lib*/cmake/smoothbeta/; then
+  [ -x "$work/build/downstream_sim" ] || { echo "package_test: smoothbeta::sim installed but not found"; exit 1; }
+  "$work/build/downstream_sim" >/dev/null
+  echo "package_test: installed, found, built and ran the downstream project, with the simulated world"
+else
+  echo "package_test: installed, found, built and ran the downstream project"
+fi

@@ -6,3 +6,9 @@ set(CMAKE_CXX_STANDARD 17)
 find_package(smoothbeta 0.1 REQUIRED)
 add_executable(downstream ../library_example.cpp)
 target_link_libraries(downstream PRIVATE smoothbeta::core)
+
+# The simulated world, when the installation has it.
+if(TARGET smoothbeta::sim)
+  add_executable(downstream_sim sim_check.cpp)
+  target_link_libraries(downstream_sim PRIVATE smoothbeta::sim)
+endif()

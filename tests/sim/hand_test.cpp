@@ -70,7 +70,7 @@ TEST(Hand, BadOptionsNameTheField) {
   expect_bad<HandOptions>([](HandOptions& o) { o.grip_force = 0; }, "grip_force");
   expect_bad<HandOptions>([](HandOptions& o) { o.friction = NAN; }, "friction");
   expect_bad<HandOptions>([](HandOptions& o) { o.home.z() = INFINITY; }, "home");
-  expect_bad<HandOptions>([](HandOptions& o) { o.rgba.x() = 3; }, "rgba");
+  expect_bad<HandOptions>([](HandOptions& o) { o.rgba[0] = 3; }, "rgba");
   expect_bad<GraspOptions>([](GraspOptions& o) { o.position_sigma = -1; }, "position_sigma");
   expect_bad<GraspOptions>([](GraspOptions& o) { o.lift_height = 0; }, "lift_height");
   expect_bad<GraspOptions>([](GraspOptions& o) { o.min_lift_fraction = 1.5; }, "min_lift_fraction");

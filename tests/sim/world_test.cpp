@@ -45,7 +45,7 @@ TEST(WorldOptions, BadValuesNameTheField) {
   bad([](WorldOptions& o) { o.cone = "round"; }, "cone");
   bad([](WorldOptions& o) { o.impratio = 0.5; }, "impratio");
   bad([](WorldOptions& o) { o.table_half_size.x() = -1; }, "table_half_size");
-  bad([](WorldOptions& o) { o.table_rgba.w() = 2; }, "table_rgba");
+  bad([](WorldOptions& o) { o.table_rgba[3] = 2; }, "table_rgba");
   bad([](WorldOptions& o) { o.lights[0].direction.setZero(); }, "lights[0].direction");
   bad([](WorldOptions& o) { o.lights.resize(9); }, "at most 8 lights");
   bad([](WorldOptions& o) { o.znear = 20; }, "znear");

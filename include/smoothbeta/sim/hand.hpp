@@ -33,6 +33,7 @@
 //      GraspOptions::stop_when_released.)
 #pragma once
 
+#include <array>
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
@@ -68,7 +69,9 @@ struct HandOptions {
   double arm_stiffness = 5000.0;
   double arm_damping = 150.0;
   double arm_force_limit = 100.0;
-  Eigen::Vector4d rgba{0.25, 0.35, 0.75, 1.0};
+  // std::array rather than Eigen::Vector4d, whose alignment depends on -march: the options
+  // must have one layout in the library and in a program built with other flags.
+  std::array<double, 4> rgba{0.25, 0.35, 0.75, 1.0};
 
   void validate() const;  // std::invalid_argument naming the bad field
 };

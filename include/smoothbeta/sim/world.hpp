@@ -12,6 +12,7 @@
 // settings (znear, zfar, shadowclip) are in metres whatever the objects.
 #pragma once
 
+#include <array>
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Core>
@@ -59,7 +60,9 @@ struct WorldOptions {
   // The table: a box whose top is z = 0, centred on x = y = 0. Low saturation by default,
   // since the features read the saturation channel (Sec. 5.2): this grey has S = 0.08.
   Eigen::Vector3d table_half_size{0.5, 0.5, 0.02};
-  Eigen::Vector4d table_rgba{0.62, 0.60, 0.57, 1.0};
+  // std::array rather than Eigen::Vector4d, whose alignment depends on -march: the options
+  // must have one layout in the library and in a program built with other flags.
+  std::array<double, 4> table_rgba{0.62, 0.60, 0.57, 1.0};
   double table_friction = 0.8;
 
   // Lighting: the scene's lights, and the light that moves with the camera (MuJoCo's
