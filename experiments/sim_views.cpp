@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -16,7 +17,7 @@ namespace smoothbeta::experiments {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 
 nlohmann::json matrix_json(const Eigen::Matrix3d& m) {
   nlohmann::json a = nlohmann::json::array();

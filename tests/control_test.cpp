@@ -2,6 +2,7 @@
 // candidate sets, and the control-error-aware point (Fig. 12) against a plain 2-D blur.
 #include "smoothbeta/control.hpp"
 
+#include <boost/math/constants/constants.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,7 +19,7 @@
 namespace smoothbeta {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 

@@ -2,6 +2,7 @@
 // number and order of trials, Table 2's totals, determinism, and the dataset layout's errors.
 #include "grasp_active.hpp"
 
+#include <boost/math/constants/constants.hpp>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -31,7 +32,7 @@ ViewSet make_views(const std::string& dir, int width, int height) {
     const cv::Point centre(width / 2, height / 2);
     cv::circle(image, centre, height / 5, cv::Scalar(30, 30, 220), cv::FILLED);
     if (i < 18) {
-      const double angle = i * 2 * M_PI / 18;
+      const double angle = i * 2 * boost::math::double_constants::pi / 18;
       const cv::Point tip(centre.x + static_cast<int>(height / 2.8 * std::cos(angle)),
                           centre.y + static_cast<int>(height / 2.8 * std::sin(angle)));
       cv::line(image, centre, tip, cv::Scalar(220, 60, 20), 3);

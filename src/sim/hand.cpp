@@ -1,6 +1,7 @@
 #include "smoothbeta/sim/hand.hpp"
 
 #include <algorithm>
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -18,7 +19,7 @@ using internal::require;
 using internal::require_positive;
 
 constexpr double kStandardGravity = 9.81;
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 constexpr int kHandGroup = 3;
 
 // A slide joint of the palm with its servo: force = kp (ctrl - q) + bias, at most the limit.

@@ -3,6 +3,7 @@
 // not: the conventions of mjcf.hpp, and file references that must be carried in memory.
 #include <algorithm>
 #include <array>
+#include <boost/math/constants/constants.hpp>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -38,7 +39,7 @@ bool starts_with(const std::string& s, const std::string& prefix) {
   return s.compare(0, prefix.size(), prefix) == 0;
 }
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 
 std::string quat_text(const Quat& q) {
   return num(q[0]) + ' ' + num(q[1]) + ' ' + num(q[2]) + ' ' + num(q[3]);

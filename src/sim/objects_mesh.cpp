@@ -1,5 +1,6 @@
 // Generated meshes and textures of the object library (objects_build.hpp).
 #include <algorithm>
+#include <boost/math/constants/constants.hpp>
 #include <charconv>
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -13,7 +14,7 @@
 namespace smoothbeta::sim::internal {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 
 Vec3 rotate(const Mat3& r, const Vec3& v) {
   return {r[0] * v[0] + r[1] * v[1] + r[2] * v[2], r[3] * v[0] + r[4] * v[1] + r[5] * v[2],

@@ -5,6 +5,7 @@
 //
 // Lengths in metres at scale 1, masses in kg. Colours are saturated against the grey table:
 // the descriptors read the saturation channel (paper Sec. 5.2).
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <string>
 
@@ -13,7 +14,7 @@
 namespace smoothbeta::sim::internal {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 using Profile = std::vector<std::pair<double, double>>;
 
 // A cup-like handle: three capsules in the plane y = 0 on the +x side, from the body at height

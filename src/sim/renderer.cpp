@@ -3,6 +3,7 @@
 #include <GL/osmesa.h>
 
 #include <Eigen/Geometry>
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -17,7 +18,7 @@ namespace {
 using internal::require;
 using internal::show;
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 constexpr double kDegree = kPi / 180.0;
 
 // The camera's optical centre and axes (world frame) for a Camera, in OpenCV's camera frame:

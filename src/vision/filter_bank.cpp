@@ -5,6 +5,7 @@
 #include "smoothbeta/vision/filter_bank.hpp"
 
 #include <algorithm>
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -20,7 +21,7 @@ using detail::Feature;
 using detail::Kernel1D;
 using detail::Term;
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 
 int radius_for(double sigma, double truncation) {
   return std::max(1, static_cast<int>(std::ceil(truncation * sigma)));

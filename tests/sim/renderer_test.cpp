@@ -2,6 +2,7 @@
 // renderer (camera pose and intrinsics from the conventions written in renderer.hpp).
 #include "smoothbeta/sim/renderer.hpp"
 
+#include <boost/math/constants/constants.hpp>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -13,7 +14,7 @@
 namespace smoothbeta::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 constexpr double kRadius = 0.05;
 constexpr int kWidth = 160;
 constexpr int kHeight = 120;

@@ -2,6 +2,7 @@
 // from their formulas, responses against direct 2-D filtering, symmetries and orientations.
 #include "smoothbeta/vision/filter_bank.hpp"
 
+#include <boost/math/constants/constants.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,7 +17,7 @@
 namespace smoothbeta::vision {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = boost::math::double_constants::pi;
 
 cv::Mat random_saturation(int rows, int cols, unsigned seed) {
   cv::Mat s(rows, cols, CV_32F);
