@@ -1,6 +1,7 @@
 add_executable(smoothbeta_bench bench_main.cpp posterior_bench.cpp bandwidth_bench.cpp
   exp_bench.cpp filter_bank_bench.cpp active_bench.cpp)
-# src/ for the private header of the kernel's exponential (exp_bench.cpp).
+# src/ for private headers: the kernel's exponential (exp_bench.cpp), the seed streams
+# (seed_mix.hpp, grasp_epoch_bench.cpp).
 target_include_directories(smoothbeta_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(smoothbeta_bench PRIVATE smoothbeta::core smoothbeta::vision benchmark::benchmark
   smoothbeta_flags)
@@ -8,4 +9,9 @@ target_link_libraries(smoothbeta_bench PRIVATE smoothbeta::core smoothbeta::visi
 if(TARGET smoothbeta::sim)
   target_sources(smoothbeta_bench PRIVATE sim_bench.cpp)
   target_link_libraries(smoothbeta_bench PRIVATE smoothbeta::sim)
+  # One epoch of grasp-active, phase by phase (the experiments are built with the apps).
+  if(TARGET smoothbeta_experiments)
+    target_sources(smoothbeta_bench PRIVATE grasp_epoch_bench.cpp)
+    target_link_libraries(smoothbeta_bench PRIVATE smoothbeta_experiments)
+  endif()
 endif()
