@@ -79,22 +79,42 @@ void PoolCache::rebuild(const SmoothedBeta& model) {
   if (precision_.size() != model.precision().size() || precision_ != model.precision()) {
     // Project the pool onto the features the new precisions use. Values are checked first, so a
     // bad pool leaves the cache as it was.
+    // Both passes run in parallel over rows (blocks): on a 1.9 GB pool set they were most of
+    // the cost of a rebuild (bench/grasp_epoch_bench.cpp). The first bad row is found by a
+    // min-reduction, so the error names the same row whatever the thread count.
     const std::vector<Index> active = active_features(model.precision());
+    Index bad = m_;
+#pragma omp parallel for schedule(static) reduction(min : bad)
     for (Index r = 0; r < m_; ++r)
       for (const Index k : active)
-        if (!std::isfinite(pool(r, k)))
-          throw std::invalid_argument(row_text(r) + ": feature " + std::to_string(k) +
-                                      " is NaN or infinite, and the model uses it");
+        if (!std::isfinite(pool(r, k))) {
+          bad = std::min(bad, r);
+          break;
+        }
+    if (bad < m_) {
+      const Index k = *std::find_if(active.begin(), active.end(),
+                                    [&](Index f) { return !std::isfinite(pool(bad, f)); });
+      throw std::invalid_argument(row_text(bad) + ": feature " + std::to_string(k) +
+                                  " is NaN or infinite, and the model uses it");
+    }
     active_ = active;
     precision_ = model.precision();
     const Index a = static_cast<Index>(active_.size());
     scale_.resize(a);
     for (Index j = 0; j < a; ++j) scale_(j) = std::sqrt(precision_(active_[j]));
-    zt_.assign(static_cast<std::size_t>(block_count(m_) * a * kBlock), 0.0);
-    for (Index r = 0; r < m_; ++r)
+    const Index blocks = block_count(m_);
+    zt_.resize(static_cast<std::size_t>(blocks * a * kBlock));
+#pragma omp parallel for schedule(static)
+    for (Index b = 0; b < blocks; ++b) {
+      double* block = zt_.data() + static_cast<std::size_t>(b * a * kBlock);
+      const Index rows = std::min(kBlock, m_ - b * kBlock);
+      // Row by row, so that each pool row is read from memory once.
+      for (Index i = 0; i < rows; ++i)
+        for (Index j = 0; j < a; ++j)
+          block[j * kBlock + i] = scale_(j) * pool(b * kBlock + i, active_[static_cast<std::size_t>(j)]);
       for (Index j = 0; j < a; ++j)
-        zt_[static_cast<std::size_t>((r / kBlock * a + j) * kBlock + r % kBlock)] =
-            scale_(j) * pool(r, active_[j]);
+        for (Index i = rows; i < kBlock; ++i) block[j * kBlock + i] = 0.0;  // the last block's tail
+    }
   }
   // All trials at once through the tiled posterior sums (kernel.cpp), which beat n passes of
   // the incremental update.

@@ -116,6 +116,20 @@ TEST(PoolCache, RefusesNonFiniteValuesOnlyInFeaturesTheModelUses) {
   }
   const RowMatrix narrow = random_matrix(5, 3, 1);
   EXPECT_THROW(PoolCache(model, narrow), std::invalid_argument);
+  // The check runs in parallel; the error still names the first bad row, on any thread count.
+  RowMatrix large = random_matrix(30011, 4, 12);
+  large(20000, 0) = std::nan("");
+  large(9000, 3) = -INFINITY;
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    try {
+      PoolCache cache(model, large);
+      FAIL() << "no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("pool row 9000: feature 3"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(PoolCache, DoesNotDependOnTheThreadCount) {
