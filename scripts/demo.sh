@@ -56,7 +56,7 @@ if ! "$BIN" --help | grep -q "^  render "; then
 fi
 MAIN=$ROOT/out/demo
 say "The main job: active learning of grasping points on a martini glass (paper Sec. 6.3.1)."
-echo "   21 simulated views (3 with the glass outside the frame), 5 bootstrap trials, then 24"
+echo "   21 simulated views (3 of them with no grasp point in the frame), 5 bootstrap trials, then 24"
 echo "   epochs of one grasp per view chosen by EI, variance or random around the centre, each"
 echo "   decided by the simulated hand. The ground truth (simulated grasps on a grid around the"
 echo "   glass) takes about half a minute the first time and is cached afterwards."

@@ -77,20 +77,29 @@ RowMatrix PoolCache::project(const Eigen::Ref<const RowMatrix>& rows) const {
 void PoolCache::rebuild(const SmoothedBeta& model) {
   const RowMatrix& pool = *pool_;
   if (precision_.size() != model.precision().size() || precision_ != model.precision()) {
-    // Project the pool onto the features the new precisions use. Values are checked first, so a
-    // bad pool leaves the cache as it was.
-    // Both passes run in parallel over rows (blocks): on a 1.9 GB pool set they were most of
-    // the cost of a rebuild (bench/grasp_epoch_bench.cpp). The first bad row is found by a
-    // min-reduction, so the error names the same row whatever the thread count.
+    // Project the pool onto the features the new precisions use: one parallel pass over the
+    // pool's rows, block by block, into a new buffer, checking the values on the way; the cache takes the buffer only if every value is finite, so a bad
+    // pool leaves it as it was. The first bad row is found by a min-reduction, so the error
+    // names the same row whatever the thread count.
     const std::vector<Index> active = active_features(model.precision());
+    const Index a = static_cast<Index>(active.size());
+    VectorXd scale(a);
+    for (Index j = 0; j < a; ++j) scale(j) = std::sqrt(model.precision()(active[static_cast<std::size_t>(j)]));
+    const Index blocks = block_count(m_);
+    std::vector<double> zt(static_cast<std::size_t>(blocks * a * kBlock));
     Index bad = m_;
 #pragma omp parallel for schedule(static) reduction(min : bad)
-    for (Index r = 0; r < m_; ++r)
-      for (const Index k : active)
-        if (!std::isfinite(pool(r, k))) {
-          bad = std::min(bad, r);
-          break;
+    for (Index b = 0; b < blocks; ++b) {
+      double* block = zt.data() + static_cast<std::size_t>(b * a * kBlock);
+      const Index rows = std::min(kBlock, m_ - b * kBlock);
+      for (Index i = 0; i < rows; ++i)  // row by row: each pool row is read from memory once
+        for (Index j = 0; j < a; ++j) {
+          const double x = pool(b * kBlock + i, active[static_cast<std::size_t>(j)]);
+          if (!std::isfinite(x)) bad = std::min(bad, b * kBlock + i);
+          block[j * kBlock + i] = scale(j) * x;
         }
+      // The last block's tail stays 0 (the vector is zero-initialised).
+    }
     if (bad < m_) {
       const Index k = *std::find_if(active.begin(), active.end(),
                                     [&](Index f) { return !std::isfinite(pool(bad, f)); });
@@ -99,22 +108,8 @@ void PoolCache::rebuild(const SmoothedBeta& model) {
     }
     active_ = active;
     precision_ = model.precision();
-    const Index a = static_cast<Index>(active_.size());
-    scale_.resize(a);
-    for (Index j = 0; j < a; ++j) scale_(j) = std::sqrt(precision_(active_[j]));
-    const Index blocks = block_count(m_);
-    zt_.resize(static_cast<std::size_t>(blocks * a * kBlock));
-#pragma omp parallel for schedule(static)
-    for (Index b = 0; b < blocks; ++b) {
-      double* block = zt_.data() + static_cast<std::size_t>(b * a * kBlock);
-      const Index rows = std::min(kBlock, m_ - b * kBlock);
-      // Row by row, so that each pool row is read from memory once.
-      for (Index i = 0; i < rows; ++i)
-        for (Index j = 0; j < a; ++j)
-          block[j * kBlock + i] = scale_(j) * pool(b * kBlock + i, active_[static_cast<std::size_t>(j)]);
-      for (Index j = 0; j < a; ++j)
-        for (Index i = rows; i < kBlock; ++i) block[j * kBlock + i] = 0.0;  // the last block's tail
-    }
+    scale_ = scale;
+    zt_ = std::move(zt);
   }
   // All trials at once through the tiled posterior sums (kernel.cpp), which beat n passes of
   // the incremental update.
