@@ -1,7 +1,7 @@
 """Fig. 8-style panels of `smoothbeta experiment grasp-active` (paper Sec. 6.3.1): for every view,
 the image, its true grasp points, and for each criterion the predicted success probability
 with the points above 0.5 outlined and the best point marked (+, green if it is a true grasp
-point, red if not). Writes panels/view<i>.png in the experiment's folder."""
+point, red if not; the title says when a true grasp point is on the table beside the object). Writes panels/view<i>.png in the experiment's folder."""
 import json
 import os
 
@@ -43,7 +43,12 @@ def main():
             ok = bool(r["correct"][0])
             ax.plot(r["best_col"][0], r["best_row"][0], "+", color="tab:green" if ok else "tab:red",
                     markersize=14, markeredgewidth=2)
-            ax.set_title("%s: best %.2f %s" % (name, r["best_mean"][0], "correct" if ok else "wrong"), fontsize=9)
+            verdict = "correct" if ok else "wrong"
+            # Correct, but on the table beside the object (views.csv's on_object is 0; -1 where
+            # the folder does not say).
+            if ok and "on_object" in r and r["on_object"][0] == 0:
+                verdict = "correct, off the object"
+            ax.set_title("%s: best %.2f %s" % (name, r["best_mean"][0], verdict), fontsize=9)
         for ax in axes:
             ax.set_xticks([])
             ax.set_yticks([])
