@@ -7,8 +7,9 @@
 #   usage: experiments/table2_seeds.sh [path to smoothbeta] [seeds] [out dir]
 #          (defaults: build/bin/smoothbeta, 5, out/table2_seeds)
 # Environment: OBJECTS="martini_glass mug ..." (default: the paper's five and plain_bowl).
-# Writes OUT/runs.csv (object,seed,criterion and table2.csv's counts) and OUT/summary.csv
-# (object,criterion,runs, and the mean, sd, min and max of each count). A finished run
+# Writes OUT/runs.csv (object,seed,criterion, table2.csv's counts, the successes among the
+# chosen grasps, and the mean true probability at the best point of the graspable views) and
+# OUT/summary.csv (object,criterion,runs, and the mean, sd, min and max of each). A finished run
 # (OUT/OBJ/seedS/table2.csv present) is not run again.
 set -euo pipefail
 BIN=${1:-build/bin/smoothbeta}
@@ -30,10 +31,22 @@ import csv, os, statistics, sys
 out, objects = sys.argv[1], sys.argv[2:]
 counts = ["graspable_correct", "graspable_total", "non_graspable_correct",
           "non_graspable_total", "graspable_on_object"]
+# Besides table2.csv's counts: the successes among the 504 chosen grasps (trials.csv, epochs
+# >= 1) and the mean true probability at the best point of the graspable views (views.csv).
+counts += ["successes", "true_at_best"]
 runs = []
 for obj in objects:
     for seed_dir in sorted(os.listdir(os.path.join(out, obj))):
-        for r in csv.DictReader(open(os.path.join(out, obj, seed_dir, "table2.csv"))):
+        run = os.path.join(out, obj, seed_dir)
+        trials = list(csv.DictReader(open(os.path.join(run, "trials.csv"))))
+        views = list(csv.DictReader(open(os.path.join(run, "views.csv"))))
+        for r in csv.DictReader(open(os.path.join(run, "table2.csv"))):
+            c = r["criterion"]
+            r["successes"] = sum(float(t["outcome"]) for t in trials
+                                 if t["criterion"] == c and int(t["epoch"]) >= 1)
+            best = [float(v["true_probability"]) for v in views
+                    if v["criterion"] == c and v["graspable"] == "1"]
+            r["true_at_best"] = "%.3f" % statistics.mean(best)
             runs.append(dict(object=obj, seed=seed_dir[len("seed"):], **r))
 with open(os.path.join(out, "runs.csv"), "w", newline="") as f:
     w = csv.DictWriter(f, ["object", "seed", "criterion"] + counts)
@@ -48,9 +61,9 @@ with open(os.path.join(out, "summary.csv"), "w", newline="") as f:
             rs = [r for r in runs if r["object"] == obj and r["criterion"] == crit]
             row = [obj, crit, len(rs)]
             for c in counts:
-                v = [int(r[c]) for r in rs]
-                row += ["%.2f" % statistics.mean(v), "%.2f" % (statistics.stdev(v) if len(v) > 1 else 0.0),
-                        min(v), max(v)]
+                v = [float(r[c]) for r in rs]
+                row += ["%.3g" % statistics.mean(v), "%.2g" % (statistics.stdev(v) if len(v) > 1 else 0.0),
+                        "%g" % min(v), "%g" % max(v)]
             w.writerow(row)
 print("table2_seeds: %d runs; %s/summary.csv" % (len(runs), out))
 PY
