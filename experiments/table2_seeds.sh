@@ -9,7 +9,8 @@
 # Environment: OBJECTS="martini_glass mug ..." (default: the paper's five and plain_bowl).
 # Writes OUT/runs.csv (object,seed,criterion, table2.csv's counts, the successes among the
 # chosen grasps, and the mean true probability at the best point of the graspable views) and
-# OUT/summary.csv (object,criterion,runs, and the mean, sd, min and max of each). A finished run
+# OUT/summary.csv (object,criterion,runs, and the mean, sd, min and max of each), and
+# OUT/table2.md, the same as a Markdown table. A finished run
 # (OUT/OBJ/seedS/table2.csv present) is not run again.
 set -euo pipefail
 BIN=${1:-build/bin/smoothbeta}
@@ -65,5 +66,23 @@ with open(os.path.join(out, "summary.csv"), "w", newline="") as f:
                 row += ["%.3g" % statistics.mean(v), "%.2g" % (statistics.stdev(v) if len(v) > 1 else 0.0),
                         "%g" % min(v), "%g" % max(v)]
             w.writerow(row)
-print("table2_seeds: %d runs; %s/summary.csv" % (len(runs), out))
+# The same as a Markdown table, for docs/RESULTS.md: mean +- sd [min-max] over the seeds.
+def cell(obj, crit, c, total=None):
+    rs = [float(r[c]) for r in runs if r["object"] == obj and r["criterion"] == crit]
+    m, sd = statistics.mean(rs), statistics.stdev(rs) if len(rs) > 1 else 0.0
+    text = "%.1f ± %.1f [%g-%g]" % (m, sd, min(rs), max(rs))
+    return text + (" / %d" % total if total is not None else "")
+with open(os.path.join(out, "table2.md"), "w") as f:
+    f.write("| object | criterion | graspable | non-graspable | graspable, on the object | "
+            "successes in 504 grasps | true p at the best point |\n|---|---|---|---|---|---|---|\n")
+    for obj in objects:
+        for crit in dict.fromkeys(r["criterion"] for r in runs if r["object"] == obj):
+            first = next(r for r in runs if r["object"] == obj and r["criterion"] == crit)
+            g, n = int(first["graspable_total"]), int(first["non_graspable_total"])
+            f.write("| %s | %s | %s | %s | %s | %s | %s |\n" % (
+                obj.replace("_", " "), crit, cell(obj, crit, "graspable_correct", g),
+                cell(obj, crit, "non_graspable_correct", n), cell(obj, crit, "graspable_on_object", g),
+                cell(obj, crit, "successes"), "%.2f" % statistics.mean(
+                    float(r["true_at_best"]) for r in runs if r["object"] == obj and r["criterion"] == crit)))
+print("table2_seeds: %d runs; %s/summary.csv, table2.md" % (len(runs), out))
 PY
