@@ -189,7 +189,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   settings.write(dir + "/settings.csv");
   if (options.plots) {
     draw_figures("grasp_transfer.py", dir);
-    report(options, "grasp-transfer: figure fig12.png in " + dir);
+    report(options, "grasp-transfer: figures fig9.png and fig12.png in " + dir);
   }
 }
 

@@ -39,8 +39,9 @@ struct GraspTransferOptions {
 //                  "true" is the view's true probability at the point (nan without a map)
 //   maps/<object>.npy  predicted mean on the test view's candidate grid
 //   settings.csv
-// and fig12.png if options.plots. The model is fitted on the training objects (features
-// standardised with the first training view's statistics, applied to every object).
+// and, if options.plots, fig9.png (the training objects) and fig12.png. The model is fitted on
+// the training objects (features standardised with the first training view's statistics,
+// applied to every object).
 void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<ViewSet>& test,
                         GraspOracle& oracle, const ExperimentOptions& options,
                         const GraspTransferOptions& transfer = {});

@@ -113,6 +113,7 @@ shape "$WORK/gt/starts.csv" "start,loss,active,features" 5
 shape "$WORK/gt/table3.csv" "object,view,point,row,col,predicted,expected,variance,successes,trials,true" 4
 grep -q "^synthetic1,0,robust," "$WORK/gt/table3.csv" || fail "grasp-transfer: table3 lacks the robust point of synthetic1"
 [ "$(head -c 4 "$WORK/gt/fig12.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-transfer: fig12.png is not a PNG"
+[ "$(head -c 4 "$WORK/gt/fig9.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-transfer: fig9.png is not a PNG"
 expect_error "grasp-transfer without --test" "$WORK/none" "--test" experiment grasp-transfer --train "$WORK/views" --out "$WORK/none"
 expect_error "grasp-single with --train" "$WORK/none" "grasp-transfer" \
   experiment grasp-single --views "$WORK/views" --train "$WORK/views" --out "$WORK/none"

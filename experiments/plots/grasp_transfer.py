@@ -1,5 +1,6 @@
-"""Figs. 11-12 of the paper (Sec. 6.3.2) from the files of `smoothbeta experiment
-grasp-transfer`: fig12.png, one row per novel object: its image, and the predicted success
+"""Figs. 9, 11 and 12 of the paper (Sec. 6.3.2) from the files of `smoothbeta experiment
+grasp-transfer`: fig9.png, the first view of each training object; fig12.png, one row per novel
+object (the left column is Fig. 11's objects): its image, and the predicted success
 probability with the point of largest mean (triangle) and the point best under the robot's
 positioning error (asterisk), each labelled with predicted and observed success."""
 import json
@@ -41,6 +42,20 @@ def main():
             ax.set_xticks([])
             ax.set_yticks([])
     save(fig, folder, "fig12.png")
+    training_objects(folder, value["training"].split(";"))
+
+
+def training_objects(folder, train_dirs):
+    """Fig. 9: the first view of every training object."""
+    fig, axes = plt.subplots(1, len(train_dirs), figsize=(2.6 * len(train_dirs), 2.3), squeeze=False)
+    for ax, views_dir in zip(axes[0], train_dirs):
+        with open(os.path.join(views_dir, "views.json")) as f:
+            views = json.load(f)
+        ax.imshow(mpimg.imread(os.path.join(views_dir, views["views"][0]["image"])))
+        ax.set_title(views.get("object", os.path.basename(views_dir)), fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    save(fig, folder, "fig9.png")
 
 
 if __name__ == "__main__":
