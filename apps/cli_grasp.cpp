@@ -117,8 +117,8 @@ void print_table2(const std::string& object,
   const bool on_object = std::all_of(scores.begin(), scores.end(),
                                      [](const auto& s) { return s.on_object_known; });
   std::cout << "Table 2 (" << object << "): correct / total\n"
-            << "criterion  graspable  non-graspable" << (on_object ? "  graspable, on the object" : "")
-            << "\n";
+            << "criterion  graspable  non-graspable"
+            << (on_object ? "  graspable, on the object" : "") << "\n";
   const auto cell = [](int correct, int total, std::size_t width) {
     std::string c = std::to_string(correct) + "/" + std::to_string(total);
     return c + std::string(c.size() < width ? width - c.size() : 1, ' ');

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <stdexcept>
 
-
 #include "seed_mix.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
@@ -143,7 +142,8 @@ Index random_candidate(const PreparedView& v, double sigma, std::uint64_t seed,
   const double u1 = 1.0 - uniform01(seed, stream, 2 * i);
   const double u2 = uniform01(seed, stream, 2 * i + 1);
   const double radius = std::sqrt(-2.0 * std::log(u1));
-  const double dy = radius * std::cos(2 * boost::math::double_constants::pi * u2), dx = radius * std::sin(2 * boost::math::double_constants::pi * u2);
+  const double angle = 2 * boost::math::double_constants::pi * u2;
+  const double dy = radius * std::cos(angle), dx = radius * std::sin(angle);
   const int h = v.data.image.rows, w = v.data.image.cols;
   return candidate_at(v, (h - 1) / 2.0 + dy * sigma * h, (w - 1) / 2.0 + dx * sigma * w);
 }

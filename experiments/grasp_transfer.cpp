@@ -76,11 +76,12 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
       if (visits.empty()) continue;
       const PreparedView v = prepare_view(training[o], i, g.stride, scaler);
       for (const int t : visits) {
-        const Index k = random_candidate(v, g.random_sigma, seed, kPick, static_cast<std::uint64_t>(t));
+        const std::uint64_t draw = static_cast<std::uint64_t>(t);
+        const Index k = random_candidate(v, g.random_sigma, seed, kPick, draw);
         const Pixel p = pixel_of(v, k);
         outcomes[static_cast<std::size_t>(t)] = oracle.try_grasp(
             *v.record, v.data, p.row, p.col,
-            internal::stream_seed(internal::stream_seed(seed, kOutcome), static_cast<std::uint64_t>(t)));
+            internal::stream_seed(internal::stream_seed(seed, kOutcome), draw));
         rows.row(t) = v.pool.row(k);
         tried[static_cast<std::size_t>(t)] = {v.record->index, p.row, p.col};
       }
@@ -137,7 +138,8 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   int trial_index = 0;
   for (std::size_t o = 0; o < test.size(); ++o) {
     vision::FeatureScaler same = scaler;  // the training statistics
-    if (test[o].views.empty()) throw std::invalid_argument("grasp-transfer: a test object has no views");
+    if (test[o].views.empty())
+      throw std::invalid_argument("grasp-transfer: a test object has no views");
     const PreparedView v = prepare_view(test[o], 0, g.stride, same);
     const BetaPosterior post = model.posterior(v.pool);
     const VectorXd mean = post.mean(), var = post.variance();

@@ -45,7 +45,8 @@ sim::SceneSpec scene_of(const std::string& object, const RenderViewsOptions& opt
 // Renders every view of `object` into `dir` (created): view<i>.png, view<i>_depth.npy,
 // view<i>_segmentation.npy, view<i>_probability.npy, view<i>_mask.png and views.json, whose
 // "camera" entries hold what the oracle needs (intrinsics, rotation, position), the object's
-// name, its body id in the segmentation images ("object_body") and the ground truth's key. `progress` (may be empty) gets lines.
+// name, its body id in the segmentation images ("object_body") and the ground truth's key.
+// `progress` (may be empty) gets lines.
 ViewSet render_view_set(const std::string& object, const std::string& dir,
                         const RenderViewsOptions& options,
                         const std::function<void(const std::string&)>& progress = {});

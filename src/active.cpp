@@ -78,13 +78,15 @@ void PoolCache::rebuild(const SmoothedBeta& model) {
   const RowMatrix& pool = *pool_;
   if (precision_.size() != model.precision().size() || precision_ != model.precision()) {
     // Project the pool onto the features the new precisions use: one parallel pass over the
-    // pool's rows, block by block, into a new buffer, checking the values on the way; the cache takes the buffer only if every value is finite, so a bad
-    // pool leaves it as it was. The first bad row is found by a min-reduction, so the error
-    // names the same row whatever the thread count.
+    // pool's rows, block by block, into a new buffer, checking the values on the way. The cache
+    // takes the buffer only if every value is finite, so a bad pool leaves it as it was. The
+    // first bad row is found by a min-reduction, so the error names the same row whatever the
+    // thread count.
     const std::vector<Index> active = active_features(model.precision());
     const Index a = static_cast<Index>(active.size());
     VectorXd scale(a);
-    for (Index j = 0; j < a; ++j) scale(j) = std::sqrt(model.precision()(active[static_cast<std::size_t>(j)]));
+    for (Index j = 0; j < a; ++j)
+      scale(j) = std::sqrt(model.precision()(active[static_cast<std::size_t>(j)]));
     const Index blocks = block_count(m_);
     std::vector<double> zt(static_cast<std::size_t>(blocks * a * kBlock));
     Index bad = m_;

@@ -1,7 +1,8 @@
 """Fig. 8-style panels of `smoothbeta experiment grasp-active` (paper Sec. 6.3.1): for every view,
 the image, its true grasp points, and for each criterion the predicted success probability
 with the points above 0.5 outlined and the best point marked (+, green if it is a true grasp
-point, red if not; the title says when a true grasp point is on the table beside the object). Writes panels/view<i>.png in the experiment's folder."""
+point, red if not; the title says when a true grasp point is on the table beside the object).
+Writes panels/view<i>.png in the experiment's folder."""
 import json
 import os
 

@@ -43,7 +43,7 @@ std::string finger_xml(const std::string& side, double sign, const HandOptions& 
          "\" damping=\"" + num(o.grip_force / 0.5) + "\"/>\n    <geom name=\"" + body +
          "_pad\" type=\"box\" size=\"" + nums(half) + "\" mass=\"" + num(o.finger_mass) +
          "\" group=\"" + std::to_string(kHandGroup) + "\" condim=\"4\" friction=\"" +
-         num(o.friction) + " " + num(o.torsional_friction) + " 0.0001\" rgba=\"" + nums(Eigen::Map<const Eigen::Vector4d>(o.rgba.data())) +
+         num(o.friction) + " " + num(o.torsional_friction) + " 0.0001\" rgba=\"" + nums(o.rgba) +
          "\"/>\n  </body>\n";
 }
 
@@ -67,9 +67,7 @@ void HandOptions::validate() const {
   require(opening > 0.004, internal::show("hand opening", opening) + " must exceed 0.004 m");
   internal::require_non_negative(friction, "hand friction");
   internal::require_non_negative(torsional_friction, "hand torsional_friction");
-  const Eigen::Map<const Eigen::Vector4d> colour(rgba.data());
-  require(colour.allFinite() && colour.minCoeff() >= 0 && colour.maxCoeff() <= 1,
-          "hand rgba = (" + nums(colour) + ") must lie in [0, 1]");
+  internal::require_colour(rgba, "hand rgba");
 }
 
 MjcfParts hand_mjcf(const HandOptions& o) {
@@ -87,7 +85,7 @@ MjcfParts hand_mjcf(const HandOptions& o) {
   }
   parts.worldbody += "  <geom name=\"hand_palm\" type=\"box\" size=\"" + nums(palm_half) +
                      "\" pos=\"0 0 " + num(o.finger_length + 0.5 * o.palm_height) + "\" mass=\"" +
-                     num(o.palm_mass) + "\" group=\"" + group + "\" rgba=\"" + nums(Eigen::Map<const Eigen::Vector4d>(o.rgba.data())) +
+                     num(o.palm_mass) + "\" group=\"" + group + "\" rgba=\"" + nums(o.rgba) +
                      "\"/>\n";
   parts.worldbody += finger_xml("left", -1.0, o) + finger_xml("right", 1.0, o) + "</body>\n";
   // Both fingers are driven (each presses with grip_force) and coupled, as a parallel gripper's

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -28,6 +29,12 @@ std::string nums(const Eigen::MatrixBase<Derived>& values) {
   return text;
 }
 
+// A colour (std::array in the public options, see docs/ARCHITECTURE.md "ABI"), as the above.
+template <std::size_t N>
+std::string nums(const std::array<double, N>& values) {
+  return nums(Eigen::Map<const Eigen::Matrix<double, static_cast<int>(N), 1>>(values.data()));
+}
+
 // `name = value` for error messages.
 inline std::string show(const std::string& name, double value) { return name + " = " + num(value); }
 
@@ -47,6 +54,14 @@ inline void require_non_negative(double value, const std::string& name) {
 template <typename Derived>
 void require_finite(const Eigen::MatrixBase<Derived>& values, const std::string& name) {
   require(values.allFinite(), name + " = (" + nums(values) + ") must be finite");
+}
+
+// A colour's components, each finite and in [0, 1].
+template <std::size_t N>
+void require_colour(const std::array<double, N>& rgba, const std::string& name) {
+  for (const double c : rgba)
+    require(std::isfinite(c) && c >= 0 && c <= 1,
+            name + " = (" + nums(rgba) + ") must lie in [0, 1]");
 }
 
 }  // namespace smoothbeta::sim::internal

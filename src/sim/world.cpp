@@ -18,6 +18,7 @@ namespace {
 using internal::num;
 using internal::nums;
 using internal::require;
+using internal::require_colour;
 using internal::require_finite;
 using internal::require_non_negative;
 using internal::require_positive;
@@ -107,9 +108,7 @@ void WorldOptions::validate() const {
   require(settle_time / timestep <= 1e7, "settle_time is more than 1e7 steps");
   require(table_half_size.allFinite() && table_half_size.minCoeff() > 0,
           "table_half_size = (" + nums(table_half_size) + ") must be finite and positive");
-  const Eigen::Map<const Eigen::Vector4d> colour(table_rgba.data());
-  require(colour.allFinite() && colour.minCoeff() >= 0 && colour.maxCoeff() <= 1,
-          "table_rgba = (" + nums(colour) + ") must lie in [0, 1]");
+  require_colour(table_rgba, "table_rgba");
   require_non_negative(table_friction, "table_friction");
   for (std::size_t i = 0; i < lights.size(); ++i) validate_light(lights[i], i);
   require(lights.size() <= 8,
@@ -142,7 +141,7 @@ MjcfParts world_mjcf(const WorldOptions& options) {
   const Eigen::Vector3d& half = options.table_half_size;
   parts.worldbody += "<body name=\"world_table\" pos=\"0 0 " + num(-half.z()) +
                      "\">\n  <geom name=\"world_table_top\" type=\"box\" size=\"" + nums(half) +
-                     "\" rgba=\"" + nums(Eigen::Map<const Eigen::Vector4d>(options.table_rgba.data())) + "\" friction=\"" +
+                     "\" rgba=\"" + nums(options.table_rgba) + "\" friction=\"" +
                      num(options.table_friction) + " 0.005 0.0001\"/>\n</body>\n";
   return parts;
 }
