@@ -84,12 +84,16 @@ experiments::ViewSet view_set_of(const std::string& item, const ExperimentArgs& 
   if (std::filesystem::is_directory(item)) return experiments::read_view_set(item);
 #ifdef SMOOTHBETA_HAVE_SIM
   const std::vector<std::string> names = sim::object_names();
-  if (std::find(names.begin(), names.end(), item) != names.end())
+  const bool file = experiments::is_object_file(item);
+  if (file || std::find(names.begin(), names.end(), item) != names.end()) {
+    // A user's MJCF file renders into a folder named after its stem.
+    const std::string folder = file ? std::filesystem::path(item).stem().string() : item;
     return experiments::render_view_set(
-        item, options.out_dir + "/views/" + item, render_options_of(args),
+        item, options.out_dir + "/views/" + folder, render_options_of(args),
         [&](const std::string& line) { experiments::report(options, line); });
-  throw std::invalid_argument("'" + item + "' is neither a view folder nor an object (" +
-                              join(names) + ")");
+  }
+  throw std::invalid_argument("'" + item + "' is neither a view folder, an object (" +
+                              join(names) + ") nor an MJCF file (.xml)");
 #else
   (void)args;
   (void)options;
@@ -144,11 +148,13 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
                   "are drawn from its labels")
       ->type_name("DIR");
   cmd->add_option("--object", args.object,
-                  "grasp-active, grasp-single: an object of the simulated world, rendered into "
-                  "<out>/views and tried by the simulated hand (see 'smoothbeta render --list')")
+                  "grasp-active, grasp-single: an object of the simulated world (a name from "
+                  "'smoothbeta render --list', or an MJCF file .xml), rendered into <out>/views "
+                  "and tried by the simulated hand")
       ->type_name("NAME");
   cmd->add_option("--train", args.train,
-                  "grasp-transfer: training objects, comma-separated view folders or object names")
+                  "grasp-transfer: training objects, comma-separated view folders, object names "
+                  "or MJCF files")
       ->type_name("LIST");
   cmd->add_option("--test", args.test, "grasp-transfer: novel objects, as --train")
       ->type_name("LIST");

@@ -35,7 +35,9 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
       "comes from simulated grasps on a grid around the object, cached in --cache. --list "
       "prints the objects.");
   cmd->add_flag("--list", args.list, "list the objects and exit");
-  cmd->add_option("--object", args.object, "object name (see --list)")->type_name("NAME");
+  cmd->add_option("--object", args.object,
+                  "object name (see --list), or an MJCF file of your own (.xml, docs/SIM_OBJECTS.md)")
+      ->type_name("NAME|FILE");
   cmd->add_option("--out", args.out, "output folder")->type_name("DIR");
   cmd->add_option("--views", args.views, "number of views")->capture_default_str()->type_name("N");
   cmd->add_option("--hidden", args.hidden, "of them, views with the object outside the frame")
@@ -81,7 +83,8 @@ void run_render(const RenderArgs& args) {
   o.seed = parse_unsigned_option("--seed", args.seed);
   o.truth.trials = static_cast<int>(parse_integer_option("--trials", args.trials, 1, 100000));
   o.truth.spacing = parse_positive_option("--spacing", args.spacing);
-  sim::make_object(args.object);  // an unknown name is reported before any work
+  // An unknown name or a bad file is reported before any work.
+  if (!experiments::is_object_file(args.object)) sim::make_object(args.object);
   experiments::render_view_set(args.object, args.out, o,
                                [](const std::string& line) { std::cerr << line << std::endl; });
   std::cout << "wrote " << o.views << " views of " << args.object << " to " << args.out << "\n";

@@ -88,8 +88,16 @@ std::vector<sim::Camera> view_cameras(const RenderViewsOptions& o, double object
   return cameras;
 }
 
+bool is_object_file(const std::string& object) {
+  return object.size() > 4 && object.compare(object.size() - 4, 4, ".xml") == 0;
+}
+
 sim::SceneSpec scene_of(const std::string& object, const RenderViewsOptions& o) {
-  sim::SceneSpec scene = sim::make_scene(object);  // the object in its scene pose
+  sim::SceneSpec scene;
+  if (is_object_file(object))
+    scene.object = sim::load_object_file(object);  // as the file has it: no scene pose
+  else
+    scene = sim::make_scene(object);  // the library object in its scene pose
   scene.hand = o.hand;
   scene.grasp = o.grasp;
   scene.world = o.world;
@@ -100,16 +108,23 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
                         const RenderViewsOptions& o,
                         const std::function<void(const std::string&)>& progress) {
   o.validate();
+  // A user's file is named by its absolute path in views.json, so that the oracle finds it
+  // from any working directory; the view set is named after the object. It is read before the
+  // folder is made, so that a bad file leaves nothing behind.
+  const std::string source =
+      is_object_file(object) ? std::filesystem::absolute(object).lexically_normal().string()
+                             : object;
+  const sim::SceneSpec scene = scene_of(source, o);
+  const std::string name = scene.object.name;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir)) throw FileError(dir, "cannot create the folder");
-  const sim::SceneSpec scene = scene_of(object, o);
   const sim::GroundTruth truth = sim::ground_truth(scene, o.truth, [&](int done, int total) {
     if (progress && (done == total || done % 50 == 0))
-      progress("render: " + object + ": ground truth " + std::to_string(done) + "/" +
+      progress("render: " + name + ": ground truth " + std::to_string(done) + "/" +
                std::to_string(total) + " grid points");
   });
-  if (progress && truth.from_cache) progress("render: " + object + ": ground truth from the cache");
+  if (progress && truth.from_cache) progress("render: " + name + ": ground truth from the cache");
   sim::World world = sim::make_world(scene);
   sim::RendererOptions ro;
   ro.width = o.width;
@@ -117,7 +132,7 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
   sim::Renderer renderer(ro);
   ViewSet set;
   set.dir = dir;
-  set.object = object;
+  set.object = name;
   const std::vector<sim::Camera> cameras = view_cameras(o, sim::placed_object(scene).size[2]);
   const std::vector<int> hidden = hidden_views(o);
   for (int i = 0; i < o.views; ++i) {
@@ -163,7 +178,7 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
                 {"intrinsics", matrix_json(view.intrinsics)},
                 {"rotation", matrix_json(view.rotation)},
                 {"position", {view.position.x(), view.position.y(), view.position.z()}},
-                {"object", object},
+                {"object", source},
                 {"object_body", world.object_body()},
                 {"ground_truth", truth.key}};
     set.views.push_back(v);
@@ -172,7 +187,7 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
   if (progress) {
     int graspable = 0;
     for (const ViewRecord& v : set.views) graspable += v.graspable;
-    progress("render: " + object + ": " + std::to_string(o.views) + " views in " + dir + ", " +
+    progress("render: " + name + ": " + std::to_string(o.views) + " views in " + dir + ", " +
              std::to_string(graspable) + " with a grasp point");
   }
   return set;

@@ -39,14 +39,20 @@ struct RenderViewsOptions {
 std::vector<sim::Camera> view_cameras(const RenderViewsOptions& options, double object_height);
 std::vector<int> hidden_views(const RenderViewsOptions& options);
 
-// The scene of `object` (a library name) with the options' hand, protocol and world.
+// Whether `object` names a user's MJCF file (it ends in ".xml") rather than a library object.
+bool is_object_file(const std::string& object);
+
+// The scene of `object` with the options' hand, protocol and world: a library name in its scene
+// pose (sim::make_scene), or an MJCF file as sim::load_object_file reads it (no pose; FileError
+// for a bad file, std::invalid_argument for an unknown name).
 sim::SceneSpec scene_of(const std::string& object, const RenderViewsOptions& options);
 
-// Renders every view of `object` into `dir` (created): view<i>.png, view<i>_depth.npy,
-// view<i>_segmentation.npy, view<i>_probability.npy, view<i>_mask.png and views.json, whose
-// "camera" entries hold what the oracle needs (intrinsics, rotation, position), the object's
-// name, its body id in the segmentation images ("object_body") and the ground truth's key.
-// `progress` (may be empty) gets lines.
+// Renders every view of `object` (a library name or an MJCF file, as scene_of) into `dir`
+// (created): view<i>.png, view<i>_depth.npy, view<i>_segmentation.npy, view<i>_probability.npy,
+// view<i>_mask.png and views.json. Each view's "camera" entry holds what the oracle needs
+// (intrinsics, rotation, position), the object (its library name, or its file's absolute
+// path), its body id in the segmentation images ("object_body") and the ground truth's key.
+// The set is named after the object (a file's stem). `progress` (may be empty) gets lines.
 ViewSet render_view_set(const std::string& object, const std::string& dir,
                         const RenderViewsOptions& options,
                         const std::function<void(const std::string&)>& progress = {});

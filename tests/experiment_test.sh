@@ -175,6 +175,31 @@ for r in csv.DictReader(open(os.path.join(out, "table2.csv"))):
     mine = [x for x in rows if x["criterion"] == r["criterion"] and x["graspable"] == "1"]
     assert int(r["graspable_on_object"]) == sum(x["correct"] == "1" and x["on_object"] == "1" for x in mine), r
 PYEOF
+  # A user's object as an MJCF file: rendered, named after the file, and tried by the hand from
+  # the file's absolute path.
+  cat >"$WORK/my_box.xml" <<'XML'
+<mujoco>
+  <worldbody>
+    <body name="object">
+      <geom name="object_body" type="box" size="0.03 0.04 0.045" rgba="0.2 0.5 0.9 1" mass="0.1"/>
+    </body>
+  </worldbody>
+</mujoco>
+XML
+  (cd "$WORK" && "$BIN" render --object my_box.xml --views 3 --hidden 1 --width 64 --height 48 \
+    --trials 1 --spacing 0.04 --cache "$WORK/cache" --out "$WORK/my_box" >/dev/null 2>&1) ||
+    fail "render of an MJCF file failed"
+  "$PY" - "$WORK/my_box/views.json" "$WORK/my_box.xml" <<'PYEOF' || fail "render of an MJCF file: views.json does not name the object and its file"
+import json, os, sys
+j = json.load(open(sys.argv[1]))
+assert j["object"] == "my_box", j["object"]
+assert all(v["camera"]["object"] == os.path.realpath(sys.argv[2]) for v in j["views"])
+PYEOF
+  expect_ok "grasp-active on an MJCF file's views" experiment grasp-active --views "$WORK/my_box" \
+    --epochs 1 --no-plots --out "$WORK/gamb"
+  shape "$WORK/gamb/trials.csv" "criterion,epoch,view,row,col,outcome,score" $((3 * (5 + 3)))
+  expect_error "render a missing MJCF file" "$WORK/none" "$WORK/missing.xml" \
+    render --object "$WORK/missing.xml" --out "$WORK/none"
   expect_error "render unknown object" "$WORK/none" "unknown" render --object teapot --out "$WORK/none"
   expect_error "render --hidden" "$WORK/none" "hidden" render --object ball --views 2 --hidden 2 --out "$WORK/none"
 fi
