@@ -1,6 +1,5 @@
 // smoothbeta render: an object of the simulated world rendered from many cameras into a view
 // folder (docs/DATASET.md), with its true grasp probability per pixel from the ground truth.
-#include <cstdlib>
 #include <iostream>
 #include <stdexcept>
 
@@ -12,13 +11,6 @@
 #endif
 
 namespace smoothbeta::cli {
-
-std::string default_cache_dir() {
-  const char* xdg = std::getenv("XDG_CACHE_HOME");
-  if (xdg && *xdg) return std::string(xdg) + "/smoothbeta";
-  const char* home = std::getenv("HOME");
-  return (home && *home ? std::string(home) : std::string(".")) + "/.cache/smoothbeta";
-}
 
 #ifndef SMOOTHBETA_HAVE_SIM
 
@@ -53,7 +45,7 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
       ->capture_default_str()
       ->type_name("M");
   cmd->add_option("--cache", args.cache, "ground-truth cache folder (default " +
-                                             default_cache_dir() + ")")
+                                             experiments::default_cache_dir() + ")")
       ->type_name("DIR");
   return cmd;
 }
@@ -65,7 +57,7 @@ experiments::RenderViewsOptions render_options(const std::string& width,
   if (!width.empty()) o.width = static_cast<int>(parse_integer_option("--width", width, 8, 8192));
   if (!height.empty())
     o.height = static_cast<int>(parse_integer_option("--height", height, 8, 8192));
-  o.truth.cache_dir = cache.empty() ? default_cache_dir() : cache;
+  o.truth.cache_dir = cache.empty() ? experiments::default_cache_dir() : cache;
   return o;
 }
 

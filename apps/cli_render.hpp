@@ -10,9 +10,6 @@
 
 namespace smoothbeta::cli {
 
-// $XDG_CACHE_HOME/smoothbeta, else ~/.cache/smoothbeta: where ground truths are cached.
-std::string default_cache_dir();
-
 #ifdef SMOOTHBETA_HAVE_SIM
 // Rendering options from the command line's --width, --height (empty: defaults) and --cache.
 experiments::RenderViewsOptions render_options(const std::string& width,

@@ -29,13 +29,13 @@
 
 #include <chrono>
 #include <cstdint>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "grasp_active.hpp"
 #include "grasp_common.hpp"
 #include "seed_mix.hpp"
 #include "sim_views.hpp"
@@ -53,16 +53,8 @@ constexpr int kRelearnEvery = 2;    // GraspActiveOptions::relearn_every
 constexpr int kMaxEvaluations = 150;  // GraspActiveOptions::max_evaluations
 constexpr int kEpochsBefore = 9;    // the benchmarks start at epoch 10
 constexpr std::uint64_t kSeed = 1;  // ExperimentOptions::seed
-// The seed streams of grasp_active.cpp.
-enum Stream : std::uint64_t { kSelect = 1, kOutcome };
-
-// Where the command line caches ground truths (apps/cli_render.cpp: default_cache_dir).
-std::string default_cache_dir() {
-  const char* xdg = std::getenv("XDG_CACHE_HOME");
-  if (xdg && *xdg) return std::string(xdg) + "/smoothbeta";
-  const char* home = std::getenv("HOME");
-  return (home && *home ? std::string(home) : std::string(".")) + "/.cache/smoothbeta";
-}
+using experiments::kOutcomeStream;
+using experiments::kSelectStream;
 
 // A folder removed when this goes, also when the fixture's construction fails later on.
 struct TempDir {
@@ -153,7 +145,7 @@ class Fixture {
       PoolCache& cache = s.caches[v];
       cache.sync(s.model);
       SelectOptions o;
-      o.seed = internal::stream_seed(internal::stream_seed(run_seed(), kSelect), t);
+      o.seed = internal::stream_seed(internal::stream_seed(run_seed(), kSelectStream), t);
       const Index k = select(cache, criterion_, o).indices[0];
       const bool success = try_grasp(v, k, t);
       s.model.add(view.pool.row(k).transpose(), success, !success);
@@ -166,7 +158,7 @@ class Fixture {
     const PreparedView& view = views_[v];
     const experiments::Pixel p = experiments::pixel_of(view, k);
     return oracle_.try_grasp(*view.record, view.data, p.row, p.col,
-                             internal::stream_seed(internal::stream_seed(run_seed(), kOutcome), t));
+                             internal::stream_seed(internal::stream_seed(run_seed(), kOutcomeStream), t));
   }
 
   const experiments::ViewSet& set() const { return set_; }
@@ -187,7 +179,7 @@ class Fixture {
  private:
   static experiments::RenderViewsOptions render_options() {
     experiments::RenderViewsOptions o;  // 21 views (3 hidden), 640 x 480, as the command line
-    o.truth.cache_dir = default_cache_dir();
+    o.truth.cache_dir = experiments::default_cache_dir();
     return o;
   }
 
@@ -230,7 +222,7 @@ void BM_GraspEpochSelect(benchmark::State& state) {
     for (std::size_t v = 0; v < s.caches.size(); ++v) {
       s.caches[v].sync(s.model);  // current: nothing to do
       SelectOptions o;
-      o.seed = internal::stream_seed(internal::stream_seed(run_seed(), kSelect), t0 + v);
+      o.seed = internal::stream_seed(internal::stream_seed(run_seed(), kSelectStream), t0 + v);
       Selection sel = select(s.caches[v], f.criterion(), o);
       benchmark::DoNotOptimize(sel.indices.data());
     }

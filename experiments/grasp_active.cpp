@@ -19,8 +19,6 @@ namespace smoothbeta::experiments {
 
 namespace {
 
-enum Stream : std::uint64_t { kSelect = 1, kOutcome, kRandomPick, kTie };
-
 // The bootstrap trials, added to the model and to the trials table (epoch 0).
 void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& views,
                         Table& trials, const std::string& criterion) {
@@ -109,10 +107,10 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
         Index k = 0;
         double score = NAN;
         if (random) {
-          k = random_candidate(view, g.random_sigma, run_seed, kRandomPick, t);
+          k = random_candidate(view, g.random_sigma, run_seed, kRandomPickStream, t);
         } else {
           SelectOptions select_options;
-          select_options.seed = internal::stream_seed(internal::stream_seed(run_seed, kSelect), t);
+          select_options.seed = internal::stream_seed(internal::stream_seed(run_seed, kSelectStream), t);
           const Selection s = select(cache_of(v), criterion, select_options);
           k = s.indices[0];
           score = s.scores[0];
@@ -120,7 +118,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
         const Pixel p = pixel_of(view, k);
         const bool success = oracle.try_grasp(
             *view.record, view.data, p.row, p.col,
-            internal::stream_seed(internal::stream_seed(run_seed, kOutcome), t));
+            internal::stream_seed(internal::stream_seed(run_seed, kOutcomeStream), t));
         model.add(view.pool.row(k).transpose(), success, !success);
         trials.text(name).integer(epoch).integer(view.record->index).integer(p.row).integer(p.col);
         trials.number(success).number(score).end_row();
@@ -151,7 +149,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
     for (std::size_t v = 0; v < views.size(); ++v) {
       const PreparedView& view = views[v];
       const VectorXd mean = cache_of(v).posterior().mean();
-      const Index best = seeded_argmax(mean, internal::stream_seed(run_seed, kTie));
+      const Index best = seeded_argmax(mean, internal::stream_seed(run_seed, kTieStream));
       const Pixel p = pixel_of(view, best);
       const long above = (mean.array() > 0.5).count();
       const bool graspable = view.record->graspable;

@@ -16,6 +16,16 @@
 
 namespace smoothbeta::experiments {
 
+// The seed streams of run_grasp_active (under internal::stream_seed(seed, 1)): what the k-th
+// trial's selection, outcome and random pick draw from, and the final tie-break. Public so that
+// a benchmark can replay a run exactly (bench/grasp_epoch_bench.cpp).
+enum GraspActiveStream : std::uint64_t {
+  kSelectStream = 1,
+  kOutcomeStream,
+  kRandomPickStream,
+  kTieStream
+};
+
 struct GraspActiveOptions {
   std::vector<std::string> criteria{"ei", "variance", "random"};  // "random": see below
   int epochs = 24;  // each tries one pixel in every view (the paper: 24 x 21 = 504 trials)

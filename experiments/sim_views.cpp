@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <boost/math/constants/constants.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
@@ -86,6 +87,13 @@ std::vector<sim::Camera> view_cameras(const RenderViewsOptions& o, double object
     c.elevation = 60.0;
   }
   return cameras;
+}
+
+std::string default_cache_dir() {
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  if (xdg && *xdg) return std::string(xdg) + "/smoothbeta";
+  const char* home = std::getenv("HOME");
+  return (home && *home ? std::string(home) : std::string(".")) + "/.cache/smoothbeta";
 }
 
 bool is_object_file(const std::string& object) {

@@ -39,6 +39,10 @@ struct RenderViewsOptions {
 std::vector<sim::Camera> view_cameras(const RenderViewsOptions& options, double object_height);
 std::vector<int> hidden_views(const RenderViewsOptions& options);
 
+// Where ground truths are cached unless told otherwise: $XDG_CACHE_HOME/smoothbeta, else
+// ~/.cache/smoothbeta (the command line's default, shared with the benchmarks).
+std::string default_cache_dir();
+
 // Whether `object` names a user's MJCF file (it ends in ".xml") rather than a library object.
 bool is_object_file(const std::string& object);
 
