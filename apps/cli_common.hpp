@@ -94,7 +94,7 @@ struct ExperimentArgs {
   std::string out;  // empty: results/<name>
   bool no_plots = false;
   // grasp-active
-  std::string views;     // a folder in the dataset layout (experiments/views.hpp)
+  std::string views;     // a folder in the dataset layout (smoothbeta/vision/dataset.hpp)
   std::string epochs;    // empty: 24
   std::string stride;    // empty: 2
   std::string criteria;  // empty: ei,variance,random

@@ -9,6 +9,7 @@
 #include "grasp_active.hpp"
 #include "grasp_single.hpp"
 #include "grasp_transfer.hpp"
+#include "oracle.hpp"
 #include "smoothbeta/acquisition.hpp"
 #ifdef SMOOTHBETA_HAVE_SIM
 #include "smoothbeta/sim/objects.hpp"
@@ -41,54 +42,24 @@ std::vector<std::string> parse_criteria(const std::string& text) {
   return criteria;
 }
 
-// Trials by the simulated hand where a view was rendered from the simulated world, from the
-// labels elsewhere (a folder of real images with masks).
-class AutoOracle : public experiments::GraspOracle {
- public:
 #ifdef SMOOTHBETA_HAVE_SIM
-  explicit AutoOracle(experiments::RenderViewsOptions options) : sim_(std::move(options)) {}
-#endif
-  bool try_grasp(const experiments::ViewRecord& view, const experiments::LoadedView& data,
-                 int row, int col, std::uint64_t seed) override {
-#ifdef SMOOTHBETA_HAVE_SIM
-    if (experiments::SimOracle::can_try(view, data))
-      return sim_.try_grasp(view, data, row, col, seed);
-#endif
-    return labels_.try_grasp(view, data, row, col, seed);
-  }
-  std::string name() const override {
-#ifdef SMOOTHBETA_HAVE_SIM
-    return "simulated hand where the views are rendered, labels elsewhere";
-#else
-    return labels_.name();
-#endif
-  }
-
- private:
-#ifdef SMOOTHBETA_HAVE_SIM
-  experiments::SimOracle sim_;
-#endif
-  experiments::LabelOracle labels_;
-};
-
-#ifdef SMOOTHBETA_HAVE_SIM
-experiments::RenderViewsOptions render_options_of(const ExperimentArgs& args) {
+sim::RenderViewsOptions render_options_of(const ExperimentArgs& args) {
   return render_options(args.width, args.height, args.cache);
 }
 #endif
 
 // A view folder, or (with the simulated world) an object name whose views are rendered into
 // <out>/views/<name> first.
-experiments::ViewSet view_set_of(const std::string& item, const ExperimentArgs& args,
+vision::ViewSet view_set_of(const std::string& item, const ExperimentArgs& args,
                                  const experiments::ExperimentOptions& options) {
-  if (std::filesystem::is_directory(item)) return experiments::read_view_set(item);
+  if (std::filesystem::is_directory(item)) return vision::read_view_set(item);
 #ifdef SMOOTHBETA_HAVE_SIM
   const std::vector<std::string> names = sim::object_names();
-  const bool file = experiments::is_object_file(item);
+  const bool file = sim::is_object_file(item);
   if (file || std::find(names.begin(), names.end(), item) != names.end()) {
     // A user's MJCF file renders into a folder named after its stem.
     const std::string folder = file ? std::filesystem::path(item).stem().string() : item;
-    return experiments::render_view_set(
+    return sim::render_view_set(
         item, options.out_dir + "/views/" + folder, render_options_of(args),
         [&](const std::string& line) { experiments::report(options, line); });
   }
@@ -101,13 +72,13 @@ experiments::ViewSet view_set_of(const std::string& item, const ExperimentArgs& 
 #endif
 }
 
-std::vector<experiments::ViewSet> read_view_sets(const std::string& option,
+std::vector<vision::ViewSet> read_view_sets(const std::string& option,
                                                  const std::string& text,
                                                  const ExperimentArgs& args,
                                                  const experiments::ExperimentOptions& options) {
   if (text.empty())
     throw std::invalid_argument(option + ": give one or more view folders or object names");
-  std::vector<experiments::ViewSet> sets;
+  std::vector<vision::ViewSet> sets;
   for (const std::string& item : split_list(text)) sets.push_back(view_set_of(item, args, options));
   return sets;
 }
@@ -180,9 +151,9 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
 void run_grasp_experiment(const ExperimentArgs& args,
                           const experiments::ExperimentOptions& options) {
 #ifdef SMOOTHBETA_HAVE_SIM
-  AutoOracle oracle(render_options_of(args));
+  experiments::AutoOracle oracle(render_options_of(args));
 #else
-  AutoOracle oracle;
+  experiments::AutoOracle oracle;
 #endif
   const int stride = args.stride.empty() ? 2 : integer("--stride", args.stride, 1, 4096);
   if (args.name == "grasp-active" || args.name == "grasp-single") {
@@ -201,7 +172,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
     if (!args.epochs.empty()) g.epochs = integer("--epochs", args.epochs, 1, 100000);
     if (!args.relearn.empty()) g.relearn_every = integer("--relearn", args.relearn, 0, 100000);
     if (!args.criteria.empty()) g.criteria = parse_criteria(args.criteria);
-    const experiments::ViewSet views = view_set_of(source, args, options);
+    const vision::ViewSet views = view_set_of(source, args, options);
     print_table2(views.object.empty() ? args.views : views.object,
                  experiments::run_grasp_active(views, oracle, options, g));
   } else if (args.name == "grasp-single") {

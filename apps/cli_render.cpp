@@ -6,7 +6,7 @@
 #include "cli_common.hpp"
 #include "cli_render.hpp"
 #ifdef SMOOTHBETA_HAVE_SIM
-#include "sim_views.hpp"
+#include "smoothbeta/sim/view_set.hpp"
 #include "smoothbeta/sim/objects.hpp"
 #endif
 
@@ -45,19 +45,19 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
       ->capture_default_str()
       ->type_name("M");
   cmd->add_option("--cache", args.cache, "ground-truth cache folder (default " +
-                                             experiments::default_cache_dir() + ")")
+                                             sim::default_cache_dir() + ")")
       ->type_name("DIR");
   return cmd;
 }
 
-experiments::RenderViewsOptions render_options(const std::string& width,
+sim::RenderViewsOptions render_options(const std::string& width,
                                                const std::string& height,
                                                const std::string& cache) {
-  experiments::RenderViewsOptions o;
+  sim::RenderViewsOptions o;
   if (!width.empty()) o.width = static_cast<int>(parse_integer_option("--width", width, 8, 8192));
   if (!height.empty())
     o.height = static_cast<int>(parse_integer_option("--height", height, 8, 8192));
-  o.truth.cache_dir = cache.empty() ? experiments::default_cache_dir() : cache;
+  o.truth.cache_dir = cache.empty() ? sim::default_cache_dir() : cache;
   return o;
 }
 
@@ -69,15 +69,15 @@ void run_render(const RenderArgs& args) {
   }
   if (args.object.empty()) throw std::invalid_argument("render needs --object NAME (or --list)");
   if (args.out.empty()) throw std::invalid_argument("render needs --out DIR");
-  experiments::RenderViewsOptions o = render_options(args.width, args.height, args.cache);
+  sim::RenderViewsOptions o = render_options(args.width, args.height, args.cache);
   o.views = static_cast<int>(parse_integer_option("--views", args.views, 1, 10000));
   o.hidden = static_cast<int>(parse_integer_option("--hidden", args.hidden, 0, 10000));
   o.seed = parse_unsigned_option("--seed", args.seed);
   o.truth.trials = static_cast<int>(parse_integer_option("--trials", args.trials, 1, 100000));
   o.truth.spacing = parse_positive_option("--spacing", args.spacing);
   // An unknown name or a bad file is reported before any work.
-  if (!experiments::is_object_file(args.object)) sim::make_object(args.object);
-  experiments::render_view_set(args.object, args.out, o,
+  if (!sim::is_object_file(args.object)) sim::make_object(args.object);
+  sim::render_view_set(args.object, args.out, o,
                                [](const std::string& line) { std::cerr << line << std::endl; });
   std::cout << "wrote " << o.views << " views of " << args.object << " to " << args.out << "\n";
 }

@@ -37,11 +37,12 @@
 
 #include "grasp_active.hpp"
 #include "grasp_common.hpp"
+#include "oracle.hpp"
 #include "seed_mix.hpp"
-#include "sim_views.hpp"
 #include "smoothbeta/acquisition.hpp"
 #include "smoothbeta/active.hpp"
 #include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/sim/view_set.hpp"
 
 namespace smoothbeta::bench {
 namespace {
@@ -100,7 +101,7 @@ class Fixture {
     const auto say = [](const std::string& line) {
       std::cerr << "grasp-epoch bench: " << line << std::endl;
     };
-    set_ = experiments::render_view_set("martini_glass", dir_.path.string(), render_options(), say);
+    set_ = sim::render_view_set("martini_glass", dir_.path.string(), render_options(), say);
     views_ = experiments::prepare_views(set_, kStride, scaler_);
     // The run up to the start of epoch kEpochsBefore + 1 (grasp_active.cpp, criterion "ei").
     const std::vector<std::string> names = experiments::bank_feature_names();
@@ -161,7 +162,7 @@ class Fixture {
                              internal::stream_seed(internal::stream_seed(run_seed(), kOutcomeStream), t));
   }
 
-  const experiments::ViewSet& set() const { return set_; }
+  const vision::ViewSet& set() const { return set_; }
   const std::vector<PreparedView>& views() const { return views_; }
   const Criterion& criterion() const { return criterion_; }
   const RunState& lagging() const { return *lagging_; }  // as the run leaves epoch 9
@@ -177,16 +178,16 @@ class Fixture {
   }
 
  private:
-  static experiments::RenderViewsOptions render_options() {
-    experiments::RenderViewsOptions o;  // 21 views (3 hidden), 640 x 480, as the command line
-    o.truth.cache_dir = experiments::default_cache_dir();
+  static sim::RenderViewsOptions render_options() {
+    sim::RenderViewsOptions o;  // 21 views (3 hidden), 640 x 480, as the command line
+    o.truth.cache_dir = sim::default_cache_dir();
     return o;
   }
 
   TempDir dir_;  // first: removed last, and also if the construction throws
   experiments::SimOracle oracle_;
   Criterion criterion_;
-  experiments::ViewSet set_;  // views_ point into it
+  vision::ViewSet set_;  // views_ point into it
   vision::FeatureScaler scaler_;
   std::vector<PreparedView> views_;
   std::unique_ptr<RunState> lagging_, current_;

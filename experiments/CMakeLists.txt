@@ -1,18 +1,32 @@
 # The paper's experiments (Sec. 6), linked into the command-line tool (`smoothbeta experiment`).
-# Not installed: they are the project's own, not part of the library's API.
-add_library(smoothbeta_experiments STATIC experiment.cpp sine.cpp controller.cpp views.cpp
-  grasp_common.cpp grasp_active.cpp grasp_single.cpp
-  grasp_transfer.cpp)
+# The library is not installed (the protocols are the project's own, not part of the API); their
+# plotting scripts are, with the smoothbeta binary.
+add_library(smoothbeta_experiments STATIC experiment.cpp sine.cpp controller.cpp
+  grasp_common.cpp oracle.cpp grasp_active.cpp grasp_single.cpp grasp_transfer.cpp)
 target_include_directories(smoothbeta_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${PROJECT_SOURCE_DIR}/src)  # src/ for the seed streams (seed_mix.hpp)
 target_link_libraries(smoothbeta_experiments PUBLIC smoothbeta::core smoothbeta::vision
   nlohmann_json::nlohmann_json PRIVATE smoothbeta_flags)
-# Where the plotting scripts are, unless SMOOTHBETA_PLOT_DIR says otherwise at run time.
+# The plotting scripts are installed in <prefix>/share/smoothbeta/plots and found at run time
+# relative to the running program (experiment.cpp: plot_script), unless SMOOTHBETA_PLOT_DIR
+# says otherwise. The build tree gets a copy at the same place relative to build/bin, so one
+# rule serves both.
+include(GNUInstallDirs)
+set(SMOOTHBETA_PLOT_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/smoothbeta/plots)
+file(RELATIVE_PATH SMOOTHBETA_PLOT_RELDIR ${CMAKE_INSTALL_FULL_BINDIR}
+  ${CMAKE_INSTALL_FULL_DATADIR}/smoothbeta/plots)
 target_compile_definitions(smoothbeta_experiments PRIVATE
-  SMOOTHBETA_PLOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")
-# With the simulated world: views rendered from it and trials by its hand (sim_views.cpp).
+  SMOOTHBETA_PLOT_RELDIR="${SMOOTHBETA_PLOT_RELDIR}")
+file(GLOB SMOOTHBETA_PLOT_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plots/*.py)
+foreach(script IN LISTS SMOOTHBETA_PLOT_SCRIPTS)
+  get_filename_component(name ${script} NAME)
+  # Copied again whenever the script changes (configure_file re-runs CMake then).
+  configure_file(${script} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/${SMOOTHBETA_PLOT_RELDIR}/${name}
+    COPYONLY)
+endforeach()
+install(FILES ${SMOOTHBETA_PLOT_SCRIPTS} DESTINATION ${SMOOTHBETA_PLOT_INSTALL_DIR})
+# With the simulated world: trials by its hand where a view was rendered (oracle.hpp).
 if(TARGET smoothbeta::sim)
-  target_sources(smoothbeta_experiments PRIVATE sim_views.cpp)
   target_link_libraries(smoothbeta_experiments PUBLIC smoothbeta::sim)
   target_compile_definitions(smoothbeta_experiments PUBLIC SMOOTHBETA_HAVE_SIM=1)
 endif()

@@ -84,13 +84,28 @@ void make_output_dir(const std::string& dir) {
     throw FileError(dir, "cannot create the output folder" + (ec ? ": " + ec.message() : ""));
 }
 
+namespace {
+
+// <folder of the running program>/SMOOTHBETA_PLOT_RELDIR: <prefix>/bin/smoothbeta finds
+// <prefix>/share/smoothbeta/plots, and a program of the build tree (build/bin) the copy CMake
+// puts in build/share/smoothbeta/plots. Empty if the program's path cannot be read.
+std::filesystem::path plot_dir_beside_program() {
+  std::error_code ec;
+  const std::filesystem::path program = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec || program.empty()) return {};
+  return (program.parent_path() / SMOOTHBETA_PLOT_RELDIR).lexically_normal();
+}
+
+}  // namespace
+
 std::string plot_script(const std::string& script) {
   const char* env = std::getenv("SMOOTHBETA_PLOT_DIR");
-  const std::filesystem::path plots = env && *env ? env : SMOOTHBETA_PLOT_DIR;
+  const std::filesystem::path plots = env && *env ? env : plot_dir_beside_program();
   const std::filesystem::path path = plots / script;
-  if (!std::filesystem::is_regular_file(path))
+  if (plots.empty() || !std::filesystem::is_regular_file(path))
     throw std::runtime_error("plotting script " + path.string() +
-                             " not found (set SMOOTHBETA_PLOT_DIR to the folder of the "
+                             " not found (it is installed in share/smoothbeta/plots beside "
+                             "bin/smoothbeta; set SMOOTHBETA_PLOT_DIR to a folder of the "
                              "experiments/plots scripts, or use --no-plots)");
   return path.string();
 }

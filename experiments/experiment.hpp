@@ -51,9 +51,11 @@ double sd_of(const std::vector<double>& values);
 // Creates `dir` (and its parents) if needed; FileError if it cannot.
 void make_output_dir(const std::string& dir);
 
-// The path of a plotting script: in SMOOTHBETA_PLOT_DIR from the environment, else in the source
-// tree's experiments/plots. std::runtime_error if it is not there, so that an experiment can
-// fail before its work rather than after.
+// The path of a plotting script: in SMOOTHBETA_PLOT_DIR from the environment, else in the
+// folder installed beside the running program (<prefix>/share/smoothbeta/plots for
+// <prefix>/bin/smoothbeta; in the build tree, build/share/smoothbeta/plots for build/bin), so
+// an installed smoothbeta draws without its checkout. std::runtime_error if it is not there,
+// so that an experiment can fail before its work rather than after.
 std::string plot_script(const std::string& script);
 // Runs `/usr/bin/python3 <plot_script(script)> <dir>`. std::runtime_error with the script's last
 // output lines if it fails; the CSV files are left in place.

@@ -35,11 +35,9 @@ void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& vi
 // `smoothbeta render` writes as the camera's "object_body"), 0 if not, -1 if the folder does not
 // say.
 int on_object_at(const PreparedView& view, const Pixel& p) {
-  const nlohmann::json& camera = view.record->camera;
-  if (view.data.segmentation.empty() || !camera.is_object() || !camera.contains("object_body") ||
-      !camera["object_body"].is_number_integer())
-    return -1;
-  const int body = camera["object_body"].get<int>();
+  const auto& camera = view.record->camera;
+  if (view.data.segmentation.empty() || !camera || !camera->object_body) return -1;
+  const int body = *camera->object_body;
   return static_cast<int>(std::lround(view.data.segmentation.at<float>(p.row, p.col))) == body;
 }
 

@@ -12,7 +12,6 @@
 
 #include "experiment.hpp"
 #include "grasp_common.hpp"
-#include "views.hpp"
 
 namespace smoothbeta::experiments {
 

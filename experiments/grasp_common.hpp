@@ -9,10 +9,17 @@
 
 #include "experiment.hpp"
 #include "smoothbeta/kernel.hpp"
+#include "smoothbeta/vision/dataset.hpp"
 #include "smoothbeta/vision/feature_scaler.hpp"
-#include "views.hpp"
 
 namespace smoothbeta::experiments {
+
+// The view folders the protocols read (docs/DATASET.md).
+using vision::LoadedView;
+using vision::load_view;
+using vision::read_view_set;
+using vision::ViewRecord;
+using vision::ViewSet;
 
 // Decides the outcome of trying to grasp at a pixel: the simulated hand, or labels.
 class GraspOracle {

@@ -16,7 +16,6 @@ namespace smoothbeta::sim {
 namespace {
 
 using internal::require;
-using internal::show;
 
 constexpr double kPi = boost::math::double_constants::pi;
 constexpr double kDegree = kPi / 180.0;
@@ -51,16 +50,6 @@ Eigen::Matrix3d intrinsics_for(const Camera& camera, int width, int height) {
 }
 
 }  // namespace
-
-void Camera::validate() const {
-  require(std::isfinite(azimuth), show("camera azimuth", azimuth) + " must be finite");
-  require(std::isfinite(elevation) && elevation >= -90 && elevation <= 90,
-          show("camera elevation", elevation) + " must lie in [-90, 90] degrees");
-  internal::require_positive(distance, "camera distance");
-  internal::require_finite(lookat, "camera lookat");
-  require(std::isfinite(fovy) && fovy > 0 && fovy <= 170,
-          show("camera fovy", fovy) + " must lie in (0, 170] degrees");
-}
 
 void RendererOptions::validate() const {
   require(width >= 1 && height >= 1 && width <= 8192 && height <= 8192,

@@ -1,4 +1,4 @@
-"""A small synthetic view set in the dataset layout of grasp-active (experiments/views.hpp):
+"""A small synthetic view set in the dataset layout of grasp-active (smoothbeta/vision/dataset.hpp):
 21 views of a red disc with a blue handle (the grasp points, true probability 0.9) at 18
 angles, and 3 views with the handle hidden. Usage: make_views.py DIR [VARIANT] (Debian's python3
 with numpy and matplotlib); VARIANT 1, 2, ... changes the colours and sizes: another object."""

@@ -37,24 +37,18 @@
 #include <opencv2/core.hpp>
 
 #include "smoothbeta/sim/world.hpp"
+#include "smoothbeta/vision/camera.hpp"
 
 namespace smoothbeta::sim {
 
-// A viewpoint on a sphere around a point: the camera sits at
+// A viewpoint on a sphere around a point (vision/camera.hpp: OrbitCamera, the type a view
+// folder records): the camera sits at
 //   lookat + distance * (cos(el) cos(az), cos(el) sin(az), sin(el))
 // (az = azimuth, el = elevation, in degrees; elevation > 0 is above the look-at point) and looks
 // at `lookat`. The image's up direction is the world's +z projected into the image (for
 // elevation = +-90, where that is undefined, the image top points to -(cos az, sin az, 0)).
 // This is MuJoCo's free camera with azimuth + 180 and elevation negated.
-struct Camera {
-  double azimuth = 0.0;     // degrees
-  double elevation = 30.0;  // degrees, in [-90, 90]
-  double distance = 0.6;    // metres from lookat, > 0
-  Eigen::Vector3d lookat{0.0, 0.0, 0.05};
-  double fovy = 45.0;  // vertical field of view, degrees, in (0, 170]
-
-  void validate() const;  // std::invalid_argument naming the bad field
-};
+using Camera = vision::OrbitCamera;
 
 struct RendererOptions {
   int width = 640;
@@ -88,6 +82,8 @@ struct View {
   // The world point seen at pixel (row, col): unproject with the depth image's value. All NaN
   // for a background pixel. Throws std::out_of_range outside the image.
   Eigen::Vector3d point(int row, int col) const;
+  // The camera as a view folder records it (intrinsics and pose).
+  vision::PinholeCamera pinhole() const { return {intrinsics, rotation, position}; }
   // Where a world point appears: (row, col, depth), continuous image coordinates (round to get
   // the pixel) and its depth along the optical axis (<= 0: behind the camera).
   Eigen::Vector3d project(const Eigen::Vector3d& point) const;

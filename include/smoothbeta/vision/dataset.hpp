@@ -1,10 +1,12 @@
-// The dataset layout of the grasping experiments (paper Sec. 6.3): a folder of views of one
-// object, each an image with the grasp points marked, as `smoothbeta render` writes it and as a
-// user can write it for real images (docs/DATASET.md):
+// The view folder (docs/DATASET.md): the views of one object, each an image with its grasp
+// points marked, as `smoothbeta render` writes it and as a user writes it for real images. The
+// grasping experiments (paper Sec. 6.3) read their data in this form; the reader and writer
+// here hold no experiment policy.
 //
 //   DIR/views.json             {"object": NAME, "views": [{"index": i, "image": FILE,
 //                               "mask": FILE, "graspable": bool, optional "probability",
-//                               "depth", "segmentation" files and "camera": {...}}, ...]}
+//                               "depth", "segmentation" files and "camera": {...}
+//                               (vision/camera.hpp)}, ...]}
 //   DIR/<image>                8-bit colour image (PNG, JPEG, ...)
 //   DIR/<mask>                 8-bit single-channel image, non-zero = a grasp point
 //   DIR/<probability>          optional .npy float H x W: the true success probability
@@ -14,18 +16,20 @@
 // may say so explicitly, and then it must agree with the mask.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
-namespace smoothbeta::experiments {
+#include "smoothbeta/vision/camera.hpp"
+
+namespace smoothbeta::vision {
 
 struct ViewRecord {
   int index = 0;
   std::string image, mask, probability, depth, segmentation;  // file names in the folder
   bool graspable = false;
-  nlohmann::json camera;  // as written by the renderer (object pose, camera); may be null
+  std::optional<ViewCamera> camera;  // the entry's "camera", if it has one
 };
 
 struct ViewSet {
@@ -35,7 +39,8 @@ struct ViewSet {
 };
 
 // Reads DIR/views.json. FileError naming the file and the entry for anything malformed
-// (missing keys, wrong types, files that do not exist).
+// (missing keys, wrong types, a malformed camera, files that do not exist, a mask that
+// disagrees with "graspable").
 ViewSet read_view_set(const std::string& dir);
 // Writes DIR/views.json (atomically) for the views, whose files must already be in DIR.
 void write_view_set(const ViewSet& set);
@@ -51,4 +56,4 @@ struct LoadedView {
 // FileError naming the file if an image cannot be read, or sizes differ between the files.
 LoadedView load_view(const ViewSet& set, const ViewRecord& view);
 
-}  // namespace smoothbeta::experiments
+}  // namespace smoothbeta::vision

@@ -1,13 +1,15 @@
-#include "views.hpp"
+#include "smoothbeta/vision/dataset.hpp"
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/npy.hpp"
+#include "camera_json.hpp"
 
-namespace smoothbeta::experiments {
+namespace smoothbeta::vision {
 
 namespace {
 
@@ -77,7 +79,13 @@ ViewSet read_view_set(const std::string& dir) {
       throw FileError(path, where + ": \"graspable\" must be true or false and agree with the "
                                     "mask " + v.mask + " (which has " +
                                     (v.graspable ? "grasp points" : "none") + ")");
-    if (entry.contains("camera")) v.camera = entry["camera"];
+    if (entry.contains("camera")) {
+      try {
+        v.camera = internal::camera_from_json(entry["camera"]);
+      } catch (const std::invalid_argument& e) {
+        throw FileError(path, where + ": " + e.what());
+      }
+    }
     set.views.push_back(std::move(v));
   }
   if (set.views.empty()) throw FileError(path, "no views");
@@ -94,7 +102,7 @@ void write_view_set(const ViewSet& set) {
     if (!v.probability.empty()) entry["probability"] = v.probability;
     if (!v.depth.empty()) entry["depth"] = v.depth;
     if (!v.segmentation.empty()) entry["segmentation"] = v.segmentation;
-    if (!v.camera.is_null()) entry["camera"] = v.camera;
+    if (v.camera) entry["camera"] = internal::camera_to_json(*v.camera);
     root["views"].push_back(entry);
   }
   write_file_atomic(file_in(set.dir, "views.json"), root.dump(2) + "\n");
@@ -120,4 +128,4 @@ LoadedView load_view(const ViewSet& set, const ViewRecord& view) {
   return out;
 }
 
-}  // namespace smoothbeta::experiments
+}  // namespace smoothbeta::vision

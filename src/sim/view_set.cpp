@@ -1,6 +1,5 @@
-#include "sim_views.hpp"
+#include "smoothbeta/sim/view_set.hpp"
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <boost/math/constants/constants.hpp>
 #include <cmath>
@@ -14,26 +13,11 @@
 #include "smoothbeta/npy.hpp"
 #include "smoothbeta/sim/objects.hpp"
 
-namespace smoothbeta::experiments {
+namespace smoothbeta::sim {
 
 namespace {
 
 constexpr double kPi = boost::math::double_constants::pi;
-
-nlohmann::json matrix_json(const Eigen::Matrix3d& m) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) a.push_back(m(r, c));
-  return a;
-}
-
-Eigen::Matrix3d matrix_from(const nlohmann::json& a, const std::string& what) {
-  if (!a.is_array() || a.size() != 9) throw std::invalid_argument(what + ": expected 9 numbers");
-  Eigen::Matrix3d m;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m(r, c) = a[static_cast<std::size_t>(3 * r + c)].get<double>();
-  return m;
-}
 
 void write_map(const std::string& path, const cv::Mat& m) {
   cv::Mat f;
@@ -64,14 +48,14 @@ void RenderViewsOptions::validate() const {
   world.validate();
 }
 
-std::vector<sim::Camera> view_cameras(const RenderViewsOptions& o, double object_height) {
-  std::vector<sim::Camera> cameras;
+std::vector<Camera> view_cameras(const RenderViewsOptions& o, double object_height) {
+  std::vector<Camera> cameras;
   const auto u = [&](int view, int k) {
     return static_cast<double>(internal::stream_seed(internal::stream_seed(o.seed, view), k) >> 11) *
            0x1.0p-53;
   };
   for (int i = 0; i < o.views; ++i) {
-    sim::Camera c;
+    Camera c;
     c.azimuth = 360.0 * (i + 0.5 * u(i, 0)) / o.views;
     c.elevation = 35.0 + 30.0 * u(i, 1);
     c.distance = 0.45 + 0.15 * u(i, 2);
@@ -81,7 +65,7 @@ std::vector<sim::Camera> view_cameras(const RenderViewsOptions& o, double object
   // The hidden views, spread evenly among the others: the camera turned to the table beside the
   // object, far enough that the object (and the hand's reach) is out of the frame.
   for (const int h : hidden_views(o)) {
-    sim::Camera& c = cameras[static_cast<std::size_t>(h)];
+    Camera& c = cameras[static_cast<std::size_t>(h)];
     const double a = c.azimuth * kPi / 180.0 + kPi / 2;
     c.lookat = Eigen::Vector3d(0.5 * std::cos(a), 0.5 * std::sin(a), 0.0);
     c.elevation = 60.0;
@@ -100,19 +84,19 @@ bool is_object_file(const std::string& object) {
   return object.size() > 4 && object.compare(object.size() - 4, 4, ".xml") == 0;
 }
 
-sim::SceneSpec scene_of(const std::string& object, const RenderViewsOptions& o) {
-  sim::SceneSpec scene;
+SceneSpec scene_of(const std::string& object, const RenderViewsOptions& o) {
+  SceneSpec scene;
   if (is_object_file(object))
-    scene.object = sim::load_object_file(object);  // as the file has it: no scene pose
+    scene.object = load_object_file(object);  // as the file has it: no scene pose
   else
-    scene = sim::make_scene(object);  // the library object in its scene pose
+    scene = make_scene(object);  // the library object in its scene pose
   scene.hand = o.hand;
   scene.grasp = o.grasp;
   scene.world = o.world;
   return scene;
 }
 
-ViewSet render_view_set(const std::string& object, const std::string& dir,
+vision::ViewSet render_view_set(const std::string& object, const std::string& dir,
                         const RenderViewsOptions& o,
                         const std::function<void(const std::string&)>& progress) {
   o.validate();
@@ -122,41 +106,41 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
   const std::string source =
       is_object_file(object) ? std::filesystem::absolute(object).lexically_normal().string()
                              : object;
-  const sim::SceneSpec scene = scene_of(source, o);
+  const SceneSpec scene = scene_of(source, o);
   const std::string name = scene.object.name;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir)) throw FileError(dir, "cannot create the folder");
-  const sim::GroundTruth truth = sim::ground_truth(scene, o.truth, [&](int done, int total) {
+  const GroundTruth truth = ground_truth(scene, o.truth, [&](int done, int total) {
     if (progress && (done == total || done % 50 == 0))
       progress("render: " + name + ": ground truth " + std::to_string(done) + "/" +
                std::to_string(total) + " grid points");
   });
   if (progress && truth.from_cache) progress("render: " + name + ": ground truth from the cache");
-  sim::World world = sim::make_world(scene);
-  sim::RendererOptions ro;
+  World world = make_world(scene);
+  RendererOptions ro;
   ro.width = o.width;
   ro.height = o.height;
-  sim::Renderer renderer(ro);
-  ViewSet set;
+  Renderer renderer(ro);
+  vision::ViewSet set;
   set.dir = dir;
   set.object = name;
-  const std::vector<sim::Camera> cameras = view_cameras(o, sim::placed_object(scene).size[2]);
+  const std::vector<Camera> cameras = view_cameras(o, placed_object(scene).size[2]);
   const std::vector<int> hidden = hidden_views(o);
   for (int i = 0; i < o.views; ++i) {
-    sim::Camera camera = cameras[static_cast<std::size_t>(i)];
-    sim::View view = renderer.render(world, camera);
-    cv::Mat probability = sim::probability_map(truth, view);
+    Camera camera = cameras[static_cast<std::size_t>(i)];
+    View view = renderer.render(world, camera);
+    cv::Mat probability = probability_map(truth, view);
     if (std::find(hidden.begin(), hidden.end(), i) != hidden.end()) {
       // A hidden view turns from the table far away back towards the object, and stops at the
       // last step whose frame still holds no grasp point: the object may then show at the
       // frame's edge, but none of its graspable parts (nor the table beside them) does.
       const Eigen::Vector3d far = camera.lookat;
       for (int step = 1; step < kHiddenSteps; ++step) {
-        sim::Camera nearer = camera;
+        Camera nearer = camera;
         nearer.lookat = far * (1.0 - static_cast<double>(step) / kHiddenSteps);
-        sim::View v = renderer.render(world, nearer);
-        cv::Mat p = sim::probability_map(truth, v);
+        View v = renderer.render(world, nearer);
+        cv::Mat p = probability_map(truth, v);
         if (cv::countNonZero(p > 0.5) > 0) break;
         view = std::move(v);
         probability = std::move(p);
@@ -164,7 +148,7 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
     }
     const cv::Mat mask = probability > 0.5;
     const std::string stem = "view" + std::to_string(i);
-    ViewRecord v;
+    vision::ViewRecord v;
     v.index = i;
     v.image = stem + ".png";
     v.mask = stem + "_mask.png";
@@ -177,62 +161,23 @@ ViewSet render_view_set(const std::string& object, const std::string& dir,
     write_map(dir + "/" + v.probability, probability);
     write_map(dir + "/" + v.depth, view.depth);
     write_map(dir + "/" + v.segmentation, view.segmentation);
-    const sim::Camera& c = view.camera;
-    v.camera = {{"azimuth", c.azimuth},
-                {"elevation", c.elevation},
-                {"distance", c.distance},
-                {"lookat", {c.lookat.x(), c.lookat.y(), c.lookat.z()}},
-                {"fovy", c.fovy},
-                {"intrinsics", matrix_json(view.intrinsics)},
-                {"rotation", matrix_json(view.rotation)},
-                {"position", {view.position.x(), view.position.y(), view.position.z()}},
-                {"object", source},
-                {"object_body", world.object_body()},
-                {"ground_truth", truth.key}};
+    vision::ViewCamera camera_entry;
+    camera_entry.pinhole = view.pinhole();
+    camera_entry.orbit = view.camera;
+    camera_entry.object = source;
+    camera_entry.object_body = world.object_body();
+    camera_entry.ground_truth = truth.key;
+    v.camera = camera_entry;
     set.views.push_back(v);
   }
-  write_view_set(set);
+  vision::write_view_set(set);
   if (progress) {
     int graspable = 0;
-    for (const ViewRecord& v : set.views) graspable += v.graspable;
+    for (const vision::ViewRecord& v : set.views) graspable += v.graspable;
     progress("render: " + name + ": " + std::to_string(o.views) + " views in " + dir + ", " +
              std::to_string(graspable) + " with a grasp point");
   }
   return set;
 }
 
-SimOracle::SimOracle(RenderViewsOptions options) : options_(std::move(options)) {
-  options_.validate();
-}
-
-SimOracle::~SimOracle() = default;
-
-bool SimOracle::can_try(const ViewRecord& view, const LoadedView& data) {
-  return view.camera.is_object() && view.camera.contains("object") &&
-         view.camera["object"].is_string() && view.camera.contains("intrinsics") &&
-         view.camera.contains("rotation") && view.camera.contains("position") &&
-         !data.depth.empty();
-}
-
-bool SimOracle::try_grasp(const ViewRecord& view, const LoadedView& data, int row, int col,
-                          std::uint64_t seed) {
-  if (!can_try(view, data))
-    throw std::invalid_argument("view " + std::to_string(view.index) +
-                                ": the simulated hand needs the view's object, camera and depth "
-                                "(render the views with `smoothbeta render`)");
-  const std::string object = view.camera["object"].get<std::string>();
-  auto& world = worlds_[object];
-  if (!world) world = std::make_unique<sim::World>(sim::make_world(scene_of(object, options_)));
-  const float depth = data.depth.at<float>(row, col);
-  if (!std::isfinite(depth)) return false;  // nothing there to grasp
-  const Eigen::Matrix3d k = matrix_from(view.camera["intrinsics"], "camera intrinsics");
-  const Eigen::Matrix3d r = matrix_from(view.camera["rotation"], "camera rotation");
-  const auto& p = view.camera["position"];
-  const Eigen::Vector3d position(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
-  // The pixel's ray in the camera frame (x right, y down, z forward), scaled to its depth.
-  const Eigen::Vector3d ray = k.inverse() * Eigen::Vector3d(col, row, 1.0);
-  const Eigen::Vector3d target = position + r * (ray * depth);
-  return sim::try_grasp(*world, target, options_.grasp, seed).success;
-}
-
-}  // namespace smoothbeta::experiments
+}  // namespace smoothbeta::sim
