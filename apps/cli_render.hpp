@@ -1,18 +1,31 @@
 // What the render subcommand shares with the grasping experiments, which render the views of a
-// named object themselves.
+// named object themselves, and its sibling `try`: one simulated grasp at a pixel of a view.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <string>
 
 #ifdef SMOOTHBETA_HAVE_SIM
-#include "sim_views.hpp"
+#include "smoothbeta/sim/view_set.hpp"
 #endif
 
 namespace smoothbeta::cli {
 
+struct TryArgs {
+  std::string views;   // the view folder
+  std::string object;  // empty: the object the view's camera names
+  std::string view;    // position in views.json's "views"
+  std::string pixel;   // "row,col", full resolution
+  std::string seed = "1";
+};
+
+// `smoothbeta try`; null without the simulated world.
+CLI::App* add_try_command(CLI::App& app, TryArgs& args);
+void run_try(const TryArgs& args);
+
 #ifdef SMOOTHBETA_HAVE_SIM
 // Rendering options from the command line's --width, --height (empty: defaults) and --cache.
-experiments::RenderViewsOptions render_options(const std::string& width,
+sim::RenderViewsOptions render_options(const std::string& width,
                                                const std::string& height,
                                                const std::string& cache);
 #endif

@@ -150,6 +150,43 @@ for v in j["views"]:
     assert isinstance(v["camera"]["object_body"], int) and v["camera"]["object_body"] > 0
 PYEOF
   [ "$(ls "$WORK/cache" | wc -l)" -eq 1 ] || fail "render: the ground truth was not cached"
+  # try: one simulated grasp at a pixel of a rendered view. Where the ground truth is certain
+  # (the box's map is 1 at the pixel: both trials at each of the four grid points around its
+  # point succeeded; or 0 there and at the pixels around it, on the table), the trial agrees
+  # with it, and the same seed gives the same answer.
+  expect_ok "render for try" render --object box --views 1 --hidden 0 --width 64 --height 48 \
+    --trials 2 --spacing 0.02 --cache "$WORK/cache_try" --out "$WORK/box"
+  "$PY" - "$WORK/box" >"$WORK/try_pixels" <<'PYEOF' || fail "try: no certain pixels to test"
+import json, os, sys
+import numpy as np
+d = sys.argv[1]
+v = json.load(open(os.path.join(d, "views.json")))["views"][0]
+p = np.load(os.path.join(d, v["probability"]))
+depth = np.load(os.path.join(d, v["depth"]))
+ones = [(r, c) for r, c in zip(*np.nonzero(p == 1.0))]
+zeros = [(r, c) for r in range(1, p.shape[0] - 1, 4) for c in range(1, p.shape[1] - 1, 4)
+         if (p[r - 1:r + 2, c - 1:c + 2] == 0).all() and np.isfinite(depth[r, c])]
+assert len(ones) >= 4 and len(zeros) >= 3, (len(ones), len(zeros))
+for r, c in ones[::len(ones) // 4][:4]:
+    print(0, r, c, "true")
+for r, c in zeros[::len(zeros) // 3][:3]:
+    print(0, r, c, "false")
+PYEOF
+  while read -r view row col want <&3; do
+    expect_ok "try view $view ($row,$col)" try --views "$WORK/box" --view "$view" --pixel "$row,$col" --seed 7
+    "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["success"] == (sys.argv[2] == "true"), j; assert (j["view"], j["row"], j["col"], j["seed"], j["object"]) == (int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5]), 7, "box"), j' \
+      "$OUT" "$want" "$view" "$row" "$col" || fail "try at view $view ($row,$col): $(cat "$OUT"), the ground truth says $want"
+    cp "$OUT" "$WORK/try_first"
+    expect_ok "try again" try --views "$WORK/box" --view "$view" --pixel "$row,$col" --seed 7 --object box
+    cmp -s "$OUT" "$WORK/try_first" || fail "try: the same seed gave $(cat "$OUT") after $(cat "$WORK/try_first")"
+  done 3<"$WORK/try_pixels"
+  expect_ok "try at the background" try --views "$WORK/ball" --view 0 --pixel 0,0 --seed 1
+  grep -q '"success":false' "$OUT" || fail "try at the background: $(cat "$OUT")"
+  expect_error "try outside the image" "$WORK/none" "outside" try --views "$WORK/ball" --view 0 --pixel 48,0
+  expect_error "try, no such view" "$WORK/none" "--view" try --views "$WORK/ball" --view 3 --pixel 0,0
+  expect_error "try, bad pixel" "$WORK/none" "--pixel" try --views "$WORK/ball" --view 0 --pixel 5
+  expect_error "try, unknown object" "$WORK/none" "teapot" try --views "$WORK/ball" --view 0 --pixel 5,5 --object teapot
+  expect_error "try on views without cameras" "$WORK/none" "camera" try --views "$WORK/views" --view 0 --pixel 5,5
   # grasp-active on the rendered views: the simulated hand decides, and the per-view checks
   # (on the object, true probability at the best point) are read back from the arrays.
   expect_ok "grasp-active, simulated hand" experiment grasp-active --views "$WORK/ball" --epochs 2 \

@@ -32,7 +32,7 @@ ViewCamera full_camera() {
   c.object = "martini_glass";
   c.object_body = 7;
   c.ground_truth = "abc123";
-  c.other["lens"] = R"({"model":"x","k":[1,2]})";
+  c.other["lens"] = R"({"k":[1,2],"model":"x"})";  // compact, keys sorted, as parsing gives it
   return c;
 }
 

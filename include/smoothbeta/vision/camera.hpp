@@ -56,8 +56,8 @@ struct ViewCamera {
   std::string object;
   std::optional<int> object_body;
   std::string ground_truth;
-  // Any other keys, each with its value as JSON text: carried along unread, written back as
-  // they were.
+  // Any other keys, each with its value as JSON text (compact, object keys sorted): carried
+  // along unread and written back with the same content.
   std::map<std::string, std::string> other;
 };
 
