@@ -43,6 +43,8 @@ add_library(smoothbeta_core
   src/acquisition.cpp
   src/active.cpp
   src/control.cpp
+  src/store.cpp
+  src/learner.cpp
 )
 add_library(smoothbeta::core ALIAS smoothbeta_core)
 set_target_properties(smoothbeta_core PROPERTIES EXPORT_NAME core OUTPUT_NAME smoothbeta)

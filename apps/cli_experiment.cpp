@@ -1,7 +1,10 @@
 // smoothbeta experiment NAME: the paper's experiments (experiments/), seeded, writing CSV files
 // and PNG figures into one folder, with a progress line per step on stderr.
+#include <cmath>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "cli_common.hpp"
 #include "controller.hpp"
@@ -10,12 +13,32 @@
 
 namespace smoothbeta::cli {
 
+namespace {
+
+// A default as the help shows it: the shortest form that reads back as the same number.
+std::string shown(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
 CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
+  using experiments::ControllerOptions;
+  using experiments::SineOptions;
+  const SineOptions sine;
+  const ControllerOptions controller;
   CLI::App* cmd = app.add_subcommand("experiment", "Run one of the paper's experiments");
   cmd->footer(
-      "Experiments: sine (Sec. 6.1, Figs. 1, 2, 5, 6: default 20 runs of 200 queries), "
-      "controller (Sec. 6.2, Fig. 7: default 10 runs of 200 trials in epochs of 10), "
-      "grasp-active (Sec. 6.3.1, Table 2, Fig. 8), grasp-single (Sec. 6.3.2, Fig. 10) and "
+      "Experiments: sine (Sec. 6.1, Figs. 1, 2, 5, 6: default " +
+      std::to_string(SineOptions::kDefaultRuns) + " runs of " +
+      std::to_string(SineOptions::kDefaultQueries) +
+      " queries), controller (Sec. 6.2, Fig. 7: default " +
+      std::to_string(ControllerOptions::kDefaultRuns) + " runs of " +
+      std::to_string(ControllerOptions::kDefaultQueries) + " trials in epochs of " +
+      std::to_string(controller.epoch) +
+      "), grasp-active (Sec. 6.3.1, Table 2, Fig. 8), grasp-single (Sec. 6.3.2, Fig. 10) and "
       "grasp-transfer (Table 3, Figs. 11-12) on folders of views (docs/DATASET.md). The "
       "numbers go to CSV files in the --out folder, the figures to PNG files drawn from them "
       "by experiments/plots/<name>.py (Debian's python3-matplotlib); docs/RESULTS.md "
@@ -35,15 +58,19 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
   cmd->add_option("--out", args.out, "output folder (default: results/<name>)")->type_name("DIR");
   cmd->add_flag("--no-plots", args.no_plots, "write the CSV files only");
   add_grasp_options(cmd, args);
-  cmd->add_option("--c", args.c, "sine: the frequency c of p(x) = (1 + sin(c x)) / 2 (2 pi)")
+  cmd->add_option("--c", args.c,
+                  "sine: the frequency c of p(x) = (1 + sin(c x)) / 2 (" + shown(sine.c) + ")")
       ->type_name("C");
   cmd->add_option("--precision", args.precision,
-                  "the kernel precision of every feature before (or without) learning: sine "
-                  "400 (bandwidth 0.05), controller 25")
+                  "the kernel precision of every feature before (or without) learning: sine " +
+                      shown(sine.precision) + " (bandwidth " + shown(1.0 / std::sqrt(sine.precision)) +
+                      "), controller " + shown(controller.precision))
       ->type_name("W");
   cmd->add_option("--relearn", args.relearn,
                   "learn the precisions by leave-one-out (Eq. 10) every K trials; 0 keeps "
-                  "--precision throughout (sine default 0, controller 10)")
+                  "--precision throughout (sine default " +
+                      std::to_string(sine.relearn_every) + ", controller " +
+                      std::to_string(controller.relearn_every) + ")")
       ->type_name("K");
   return cmd;
 }

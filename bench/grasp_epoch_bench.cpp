@@ -4,20 +4,25 @@
 // model update per view and epoch, the precisions relearned by leave-one-out every 2nd epoch.
 //
 // The state is the one a real `smoothbeta experiment grasp-active --object martini_glass`
-// (seed 1, EI) reaches at the start of its epoch 10: the set-up replays the run's epochs 1-9 with
-// the same seed streams (5 bootstrap + 189 trials, the precisions of epoch 8's relearning, each
-// view's cache last synced at that view's turn in epoch 9). Each benchmark restores that state
-// before each iteration (not timed), so every iteration does the same work:
+// (seed 1, EI) reaches at the start of its epoch 10: the set-up replays the run's epochs 1-9 on
+// the experiment's ActiveLearner, with its options (grasp_active_learner_options) and seed
+// streams (5 bootstrap + 189 trials, the precisions of epoch 8's relearning, each view's cache
+// last synced at that view's turn in epoch 9). The one difference: the learner here relearns at
+// the start of the next ask (LearnerOptions::relearn_in_tell false), not at the end of the tell
+// that makes it due, so that epoch 10 can be timed without the relearning that follows it; the
+// search is the same, on the same trials, before the same selection. Each benchmark restores
+// that state before each iteration (not timed: a copy of the learner over a copy of its store),
+// so every iteration does the same work:
 //
 //   Features  the descriptor bank on the 21 views (prepare_views); once per run, not per epoch
-//   Select    21 x (sync + EI selection) with every cache already current
+//   Select    21 asks (sync, EI selection, reservation) with every cache already current
 //   Trial     21 simulated grasps (SimOracle::try_grasp) at the pixels epoch 10 picks
-//   Update    21 model.add, then every view's cache synced (21 x 21 incremental trial additions,
+//   Update    21 tells, then every view's cache synced (21 x 21 incremental trial additions,
 //             what one epoch without a precision change costs in the run's syncs)
 //   Rebuild   21 caches rebuilt after a precision change (what the epoch after relearning does);
 //             RebuildPosterior: of it, the kernel sums alone (model.posterior on the 21 pools)
-//   Relearn   learn_precision at 194 trials, max_evaluations = 150 (GraspActiveOptions)
-//   Whole     epoch 10 end to end (sync, select, trial, add for each view), without relearning
+//   Relearn   the learner's search at 194 trials (GraspActiveOptions::max_evaluations)
+//   Whole     epoch 10 end to end (ask, trial, tell for each view), without relearning
 //   Cycle     epochs 10 and 11 as the run does them: epoch 10, relearning, epoch 11 (rebuilds)
 //
 // The views are rendered once into a temporary folder (removed at exit) with the ground truth
@@ -37,24 +42,21 @@
 
 #include "grasp_active.hpp"
 #include "grasp_common.hpp"
-#include "seed_mix.hpp"
 #include "sim_views.hpp"
 #include "smoothbeta/acquisition.hpp"
 #include "smoothbeta/active.hpp"
-#include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/learner.hpp"
+#include "smoothbeta/seeds.hpp"
 
 namespace smoothbeta::bench {
 namespace {
 
 using experiments::PreparedView;
 
-constexpr int kStride = 2;          // GraspActiveOptions::stride
-constexpr int kRelearnEvery = 2;    // GraspActiveOptions::relearn_every
-constexpr int kMaxEvaluations = 150;  // GraspActiveOptions::max_evaluations
-constexpr int kEpochsBefore = 9;    // the benchmarks start at epoch 10
-constexpr std::uint64_t kSeed = 1;  // ExperimentOptions::seed
+const experiments::GraspActiveOptions kGrasp;  // the experiment's defaults
+const experiments::ExperimentOptions kRun;     // seed 1, as the command line's default
+constexpr int kEpochsBefore = 9;               // the benchmarks start at epoch 10
 using experiments::kOutcomeStream;
-using experiments::kSelectStream;
 
 // A folder removed when this goes, also when the fixture's construction fails later on.
 struct TempDir {
@@ -79,19 +81,27 @@ struct Trial {
   }
 };
 
-// What the experiment's loop carries from one epoch to the next.
+std::uint64_t run_seed() { return stream_seed(kRun.seed, 1); }
+
+// The run's learner over its own store; copies are independent (a copied store under a copied
+// learner), so a benchmark can restore a state.
 struct RunState {
-  SmoothedBeta model;
-  std::vector<PoolCache> caches;  // built at a view's first visit, as grasp_active.cpp does
+  std::shared_ptr<MemoryTrialStore> store;
+  std::unique_ptr<ActiveLearner> learner;
+
+  RunState(SmoothedBeta model, const Criterion& criterion, const LearnerOptions& options)
+      : store(std::make_shared<MemoryTrialStore>(model.dims())),
+        learner(std::make_unique<ActiveLearner>(std::move(model), criterion, options, store)) {}
+  RunState(const RunState& o)
+      : store(std::make_shared<MemoryTrialStore>(*o.store)),
+        learner(std::make_unique<ActiveLearner>(*o.learner, store)) {}
+  RunState& operator=(const RunState& o) {
+    RunState copy(o);
+    store = std::move(copy.store);
+    learner = std::move(copy.learner);
+    return *this;
+  }
 };
-
-std::uint64_t run_seed() { return internal::stream_seed(kSeed, 1); }
-
-void relearn(SmoothedBeta& model) {
-  BandwidthOptions b;
-  b.max_evaluations = kMaxEvaluations;
-  learn_precision(model, b);
-}
 
 class Fixture {
  public:
@@ -101,32 +111,30 @@ class Fixture {
       std::cerr << "grasp-epoch bench: " << line << std::endl;
     };
     set_ = experiments::render_view_set("martini_glass", dir_.path.string(), render_options(), say);
-    views_ = experiments::prepare_views(set_, kStride, scaler_);
+    views_ = experiments::prepare_views(set_, kGrasp.stride, scaler_);
     // The run up to the start of epoch kEpochsBefore + 1 (grasp_active.cpp, criterion "ei").
     const std::vector<std::string> names = experiments::bank_feature_names();
-    const Index dims = static_cast<Index>(names.size());
-    lagging_ = std::make_unique<RunState>(
-        RunState{SmoothedBeta(VectorXd::Constant(dims, 3.0 / static_cast<double>(dims))), {}});
-    SmoothedBeta& model = lagging_->model;
+    SmoothedBeta model(default_precision(static_cast<Index>(names.size())));
     model.set_feature_names(names);
     for (const experiments::BootstrapTrial& b : experiments::bootstrap_trials(views_))
       model.add(views_[b.view].pool.row(b.candidate).transpose(), b.outcome, 1.0 - b.outcome);
-    for (int epoch = 1; epoch <= kEpochsBefore; ++epoch) {
-      run_epoch(*lagging_, nullptr);
-      if (epoch % kRelearnEvery == 0) relearn(model);
-    }
-    // The same model with every cache current; the trials epoch 10 makes; new precisions.
+    LearnerOptions options = experiments::grasp_active_learner_options(kGrasp, views_.size(), run_seed());
+    options.relearn_in_tell = false;  // see the top of the file
+    lagging_ = std::make_unique<RunState>(std::move(model), criterion_, options);
+    for (int epoch = 1; epoch <= kEpochsBefore; ++epoch) run_epoch(*lagging_, nullptr);
+    // The same state with every cache current; the trials epoch 10 makes; new precisions.
     current_ = std::make_unique<RunState>(*lagging_);
-    for (PoolCache& c : current_->caches) c.sync(current_->model);
+    for (const PreparedView& view : views_) current_->learner->pool_cache(view.pool);
     RunState scratch = *lagging_;
     run_epoch(scratch, &next_);
-    relearned_ = std::make_unique<SmoothedBeta>(model);
-    relearn(*relearned_);
+    relearned_ = std::make_unique<SmoothedBeta>(lagging_->learner->model());
+    relearned_->set_precision(RunState(*current_).learner->relearn().precision);
+    const SmoothedBeta& at = lagging_->learner->model();
     std::string active;
-    for (const Index a : active_features(model.precision())) active += " " + names[a];
+    for (const Index a : active_features(at.precision())) active += " " + names[a];
     say(std::to_string(views_.size()) + " views of " + std::to_string(views_[0].pool.rows()) +
-        " candidates, " + std::to_string(model.size()) + " trials, " +
-        std::to_string(active_features(model.precision()).size()) + " active features (" +
+        " candidates, " + std::to_string(at.size()) + " trials, " +
+        std::to_string(active_features(at.precision()).size()) + " active features (" +
         active.substr(1) + "), " +
         std::to_string(active_features(relearned_->precision()).size()) +
         " after relearning; set-up " +
@@ -135,21 +143,15 @@ class Fixture {
         " s");
   }
 
-  // One epoch of grasp-active's loop: for every view, sync its cache, select by EI, try the
-  // pixel, add the outcome. The trials are appended to `out` if given.
+  // One epoch of grasp-active's loop: for every view, ask (EI), try the pixel, tell the
+  // outcome. The trials are appended to `out` if given.
   void run_epoch(RunState& s, std::vector<Trial>* out) {
     for (std::size_t v = 0; v < views_.size(); ++v) {
-      const PreparedView& view = views_[v];
-      const std::uint64_t t = static_cast<std::uint64_t>(s.model.size());
-      if (s.caches.size() == v) s.caches.emplace_back(s.model, view.pool);
-      PoolCache& cache = s.caches[v];
-      cache.sync(s.model);
-      SelectOptions o;
-      o.seed = internal::stream_seed(internal::stream_seed(run_seed(), kSelectStream), t);
-      const Index k = select(cache, criterion_, o).indices[0];
-      const bool success = try_grasp(v, k, t);
-      s.model.add(view.pool.row(k).transpose(), success, !success);
-      if (out) out->push_back({v, k, success});
+      const std::uint64_t t = static_cast<std::uint64_t>(s.learner->model().size());
+      const Choice choice = s.learner->ask(views_[v].pool)[0];
+      const bool success = try_grasp(v, choice.index, t);
+      s.learner->tell(choice.trial, success, !success);
+      if (out) out->push_back({v, choice.index, success});
     }
   }
 
@@ -158,22 +160,21 @@ class Fixture {
     const PreparedView& view = views_[v];
     const experiments::Pixel p = experiments::pixel_of(view, k);
     return oracle_.try_grasp(*view.record, view.data, p.row, p.col,
-                             internal::stream_seed(internal::stream_seed(run_seed(), kOutcomeStream), t));
+                             stream_seed(stream_seed(run_seed(), kOutcomeStream), t));
   }
 
   const experiments::ViewSet& set() const { return set_; }
   const std::vector<PreparedView>& views() const { return views_; }
-  const Criterion& criterion() const { return criterion_; }
   const RunState& lagging() const { return *lagging_; }  // as the run leaves epoch 9
-  RunState& current() { return *current_; }             // the same, every cache synced
+  const RunState& current() const { return *current_; }  // the same, every cache synced
   const std::vector<Trial>& next() const { return next_; }  // the trials of epoch 10
   const SmoothedBeta& relearned() const { return *relearned_; }
 
   void add_counters(benchmark::State& state) const {
+    const SmoothedBeta& model = current_->learner->model();
     state.counters["views"] = static_cast<double>(views_.size());
-    state.counters["trials"] = static_cast<double>(current_->model.size());
-    state.counters["active"] =
-        static_cast<double>(active_features(current_->model.precision()).size());
+    state.counters["trials"] = static_cast<double>(model.size());
+    state.counters["active"] = static_cast<double>(active_features(model.precision()).size());
   }
 
  private:
@@ -204,7 +205,7 @@ void BM_GraspEpochFeatures(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state) {
     vision::FeatureScaler scaler;  // fitted on the first view, as a run does
-    std::vector<PreparedView> views = experiments::prepare_views(f.set(), kStride, scaler);
+    std::vector<PreparedView> views = experiments::prepare_views(f.set(), kGrasp.stride, scaler);
     benchmark::DoNotOptimize(views.data());
     state.PauseTiming();
     views = {};  // 1.9 GB freed outside the timing
@@ -216,15 +217,14 @@ BENCHMARK(BM_GraspEpochFeatures)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_GraspEpochSelect(benchmark::State& state) {
   Fixture& f = fixture();
-  RunState& s = f.current();
-  const std::uint64_t t0 = static_cast<std::uint64_t>(s.model.size());
+  RunState s = f.current();
   for (auto _ : state) {
-    for (std::size_t v = 0; v < s.caches.size(); ++v) {
-      s.caches[v].sync(s.model);  // current: nothing to do
-      SelectOptions o;
-      o.seed = internal::stream_seed(internal::stream_seed(run_seed(), kSelectStream), t0 + v);
-      Selection sel = select(s.caches[v], f.criterion(), o);
-      benchmark::DoNotOptimize(sel.indices.data());
+    state.PauseTiming();
+    s = f.current();
+    state.ResumeTiming();
+    for (const PreparedView& view : f.views()) {
+      std::vector<Choice> choice = s.learner->ask(view.pool);  // current: the sync is a no-op
+      benchmark::DoNotOptimize(choice.data());
     }
   }
   f.add_counters(state);
@@ -233,7 +233,7 @@ BENCHMARK(BM_GraspEpochSelect)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_GraspEpochTrial(benchmark::State& state) {
   Fixture& f = fixture();
-  const std::uint64_t t0 = static_cast<std::uint64_t>(f.current().model.size());
+  const std::uint64_t t0 = static_cast<std::uint64_t>(f.current().learner->model().size());
   int successes = 0;
   for (auto _ : state) {
     successes = 0;
@@ -257,21 +257,30 @@ void BM_GraspEpochUpdate(benchmark::State& state) {
     state.ResumeTiming();
     for (const Trial& trial : f.next()) {
       const bool ok = trial.success;
-      s.model.add(f.views()[trial.view].pool.row(trial.candidate).transpose(), ok, !ok);
+      s.learner->tell(f.views()[trial.view].pool.row(trial.candidate).transpose(), ok, !ok);
     }
-    for (PoolCache& c : s.caches) c.sync(s.model);
-    benchmark::DoNotOptimize(s.caches.back().alpha().data());
+    for (const PreparedView& view : f.views())
+      benchmark::DoNotOptimize(s.learner->pool_cache(view.pool).alpha().data());
   }
   f.add_counters(state);
 }
 BENCHMARK(BM_GraspEpochUpdate)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The caches of the current state, copied out of its learner.
+std::vector<PoolCache> current_caches(Fixture& f) {
+  RunState s = f.current();
+  std::vector<PoolCache> caches;
+  for (const PreparedView& view : f.views()) caches.push_back(s.learner->pool_cache(view.pool));
+  return caches;
+}
+
 void BM_GraspEpochRebuild(benchmark::State& state) {
   Fixture& f = fixture();
-  std::vector<PoolCache> caches = f.current().caches;
+  const std::vector<PoolCache> current = current_caches(f);
+  std::vector<PoolCache> caches = current;
   for (auto _ : state) {
     state.PauseTiming();
-    caches = f.current().caches;
+    caches = current;
     state.ResumeTiming();
     for (PoolCache& c : caches) c.sync(f.relearned());  // new precisions: a rebuild
     benchmark::DoNotOptimize(caches.back().alpha().data());
@@ -300,21 +309,18 @@ BENCHMARK(BM_GraspEpochRebuildPosterior)->Unit(benchmark::kMillisecond)->UseReal
 
 void BM_GraspEpochRelearn(benchmark::State& state) {
   Fixture& f = fixture();
-  SmoothedBeta model = f.current().model;
-  BandwidthOptions b;
-  b.max_evaluations = kMaxEvaluations;
-  int evaluations = 0;
+  RunState s = f.current();
+  BandwidthSummary summary;
   for (auto _ : state) {
     state.PauseTiming();
-    model = f.current().model;
+    s = f.current();
     state.ResumeTiming();
-    const BandwidthSummary summary = learn_precision(model, b);
-    evaluations = summary.evaluations;
-    benchmark::DoNotOptimize(model.precision().data());
+    summary = s.learner->relearn();
+    benchmark::DoNotOptimize(summary.precision.data());
   }
   f.add_counters(state);
-  state.counters["evaluations"] = evaluations;
-  state.counters["active_after"] = static_cast<double>(active_features(model.precision()).size());
+  state.counters["evaluations"] = summary.evaluations;
+  state.counters["active_after"] = static_cast<double>(summary.active.size());
 }
 BENCHMARK(BM_GraspEpochRelearn)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -343,10 +349,9 @@ void BM_GraspEpochCycle(benchmark::State& state) {
     state.PauseTiming();
     s = f.lagging();
     state.ResumeTiming();
-    f.run_epoch(s, nullptr);  // epoch 10, then its relearning (10 % 2 == 0)
-    relearn(s.model);
-    f.run_epoch(s, nullptr);  // epoch 11: each view's sync rebuilds its cache
-    benchmark::DoNotOptimize(s.model.precision().data());
+    f.run_epoch(s, nullptr);  // epoch 10 (10 % 2 == 0: the relearning is due after it)
+    f.run_epoch(s, nullptr);  // epoch 11: its first ask relearns, and each view's rebuilds
+    benchmark::DoNotOptimize(s.learner->model().precision().data());
   }
   f.add_counters(state);
   state.counters["epochs"] = 2;

@@ -3,8 +3,7 @@
 add_library(smoothbeta_experiments STATIC experiment.cpp sine.cpp controller.cpp views.cpp
   grasp_common.cpp grasp_active.cpp grasp_single.cpp
   grasp_transfer.cpp)
-target_include_directories(smoothbeta_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  PRIVATE ${PROJECT_SOURCE_DIR}/src)  # src/ for the seed streams (seed_mix.hpp)
+target_include_directories(smoothbeta_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(smoothbeta_experiments PUBLIC smoothbeta::core smoothbeta::vision
   nlohmann_json::nlohmann_json PRIVATE smoothbeta_flags)
 # Where the plotting scripts are, unless SMOOTHBETA_PLOT_DIR says otherwise at run time.

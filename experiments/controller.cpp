@@ -5,17 +5,14 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
-#include "smoothbeta/active.hpp"
-#include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/control.hpp"
+#include "smoothbeta/learner.hpp"
 
 namespace smoothbeta::experiments {
 
 namespace {
 
-constexpr int kDefaultRuns = 10;
-constexpr int kDefaultQueries = 200;
 constexpr double kHalfPi = 1.5707963267948966;
 constexpr Index kDims = 4;    // x1, x2, x3, rho
 constexpr Index kAction = 3;  // the column of rho
@@ -29,7 +26,7 @@ struct Streams {
   std::uint64_t run_seed;
   double uniform(Stream stream, std::uint64_t i) const {
     return static_cast<double>(
-               internal::stream_seed(internal::stream_seed(run_seed, stream), i) >> 11) *
+               stream_seed(stream_seed(run_seed, stream), i) >> 11) *
            0x1.0p-53;
   }
 };
@@ -86,11 +83,12 @@ EpochResult evaluate(const SmoothedBeta& model, const ControllerOptions& c, cons
   return e;
 }
 
-void add_outcome(SmoothedBeta& model, const ControllerOptions& c, const Streams& s,
-                 const Eigen::Ref<const VectorXd>& point) {
+// The outcome of trying `point` as the model's next trial: a Bernoulli draw of the true
+// probability, from the trial's number.
+double outcome_of(const ControllerOptions& c, const Streams& s, const SmoothedBeta& model,
+                  const Eigen::Ref<const VectorXd>& point) {
   const double p = true_probability(c, point(0), point(1), point(3));
-  const double y = s.uniform(kOutcome, static_cast<std::uint64_t>(model.size())) < p;
-  model.add(point, y, 1.0 - y);
+  return s.uniform(kOutcome, static_cast<std::uint64_t>(model.size())) < p ? 1.0 : 0.0;
 }
 
 std::vector<EpochResult> run_once(const ControllerOptions& c, const Criterion& criterion,
@@ -101,29 +99,29 @@ std::vector<EpochResult> run_once(const ControllerOptions& c, const Criterion& c
   SmoothedBeta model(VectorXd::Constant(kDims, c.precision));
   model.set_feature_names({"x1", "x2", "x3", "rho"});
   const RowMatrix initial = random_points(s, kInitial, 0, c.initial);
-  for (Index i = 0; i < initial.rows(); ++i) add_outcome(model, c, s, initial.row(i).transpose());
-  if (c.relearn_every > 0) learn_precision(model);
-  int since_learn = 0;
+  for (Index i = 0; i < initial.rows(); ++i) {
+    const double y = outcome_of(c, s, model, initial.row(i).transpose());
+    model.add(initial.row(i).transpose(), y, 1.0 - y);
+  }
+  // The initial trials are the model's; the learner selects from stream kSelect of the run.
+  LearnerOptions learner_options;
+  learner_options.relearn_every = c.relearn_every;
+  learner_options.seed = stream_seed(run_seed, kSelect);
+  ActiveLearner learner(std::move(model), criterion, learner_options);
+  if (c.relearn_every > 0) learner.relearn();  // from the initial trials on
 
-  std::vector<EpochResult> results{evaluate(model, c, s, objects, error_points, 0)};
+  std::vector<EpochResult> results{evaluate(learner.model(), c, s, objects, error_points, 0)};
   for (int epoch = 1; epoch <= epochs; ++epoch) {
     const RowMatrix pool = random_points(
         s, kPool, static_cast<std::uint64_t>(epoch) * 4 * static_cast<std::uint64_t>(c.pool),
         c.pool);
-    PoolCache cache(model, pool);
     for (int t = 0; t < c.epoch; ++t) {
-      SelectOptions options;
-      options.seed = internal::stream_seed(internal::stream_seed(run_seed, kSelect),
-                                           static_cast<std::uint64_t>(model.size()));
-      const Index j = select(cache, criterion, options).indices[0];
-      add_outcome(model, c, s, pool.row(j).transpose());
-      if (c.relearn_every > 0 && ++since_learn >= c.relearn_every) {
-        learn_precision(model);
-        since_learn = 0;
-      }
-      cache.sync(model);
+      const Choice choice = learner.ask(pool)[0];
+      const double y = outcome_of(c, s, learner.model(), pool.row(choice.index).transpose());
+      learner.tell(choice.trial, y, 1.0 - y);
     }
-    results.push_back(evaluate(model, c, s, objects, error_points, epoch));
+    learner.forget_pool(pool);  // the next epoch's pool may take its place in memory
+    results.push_back(evaluate(learner.model(), c, s, objects, error_points, epoch));
   }
   return results;
 }
@@ -146,8 +144,8 @@ void ControllerOptions::validate() const {
 void run_controller(const ExperimentOptions& options, const ControllerOptions& c) {
   options.validate();
   c.validate();
-  const int runs = options.runs > 0 ? options.runs : kDefaultRuns;
-  const int queries = options.queries > 0 ? options.queries : kDefaultQueries;
+  const int runs = options.runs > 0 ? options.runs : ControllerOptions::kDefaultRuns;
+  const int queries = options.queries > 0 ? options.queries : ControllerOptions::kDefaultQueries;
   const int epochs = (queries + c.epoch - 1) / c.epoch;
   if (options.plots) plot_script("controller.py");
   const std::string& dir = options.out_dir;
@@ -165,7 +163,7 @@ void run_controller(const ExperimentOptions& options, const ControllerOptions& c
     std::vector<std::vector<EpochResult>> all;
     for (int run = 0; run < runs; ++run) {
       all.push_back(run_once(c, criterion, epochs,
-                             internal::stream_seed(options.seed, 1 + static_cast<std::uint64_t>(run))));
+                             stream_seed(options.seed, 1 + static_cast<std::uint64_t>(run))));
       for (int e = 0; e <= epochs; ++e) {
         const EpochResult& r = all.back()[static_cast<std::size_t>(e)];
         runs_table.text(name).integer(run).integer(e).integer(r.trials).number(r.successes);

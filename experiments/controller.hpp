@@ -10,6 +10,9 @@
 namespace smoothbeta::experiments {
 
 struct ControllerOptions {
+  // What ExperimentOptions::runs and queries mean when they are 0.
+  static constexpr int kDefaultRuns = 10;
+  static constexpr int kDefaultQueries = 200;
   int epoch = 10;             // trials per epoch (the paper: 10)
   int initial = 10;           // random trials every run starts from, the same for all criteria
   int pool = 1000;            // random (x, rho) candidates per epoch, a fixed pool for its trials
@@ -26,7 +29,8 @@ struct ControllerOptions {
   void validate() const;  // std::invalid_argument naming the bad option
 };
 
-// Default runs 10, queries 200 (20 epochs of 10). Files in options.out_dir:
+// Default runs and queries: ControllerOptions::kDefaultRuns, kDefaultQueries (20 epochs of 10).
+// Files in options.out_dir:
 //   fig7_runs.csv       criterion,run,epoch,trials,successes,expected_successes,mse,w_x1..w_rho
 //   fig7.csv            criterion,epoch,trials and the mean and standard deviation over runs of
 //                       successes, expected_successes and mse

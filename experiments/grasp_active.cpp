@@ -5,13 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <sstream>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
-#include "smoothbeta/active.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/learner.hpp"
 #include "smoothbeta/npy.hpp"
 
 
@@ -43,7 +42,22 @@ int on_object_at(const PreparedView& view, const Pixel& p) {
   return static_cast<int>(std::lround(view.data.segmentation.at<float>(p.row, p.col))) == body;
 }
 
+// Where a trial made without asking was made, for the store's log.
+std::string where_text(const PreparedView& view, const Pixel& p) {
+  return "{\"view\":" + std::to_string(view.record->index) + ",\"row\":" +
+         std::to_string(p.row) + ",\"col\":" + std::to_string(p.col) + "}";
+}
+
 }  // namespace
+
+LearnerOptions grasp_active_learner_options(const GraspActiveOptions& g, std::size_t views,
+                                            std::uint64_t run_seed) {
+  LearnerOptions o;
+  o.relearn_every = static_cast<Index>(g.relearn_every) * static_cast<Index>(views);
+  o.bandwidth.max_evaluations = g.max_evaluations;
+  o.seed = run_seed;  // selections from stream_seed(stream_seed(run_seed, kSelectStream), n)
+  return o;
+}
 
 void GraspActiveOptions::validate() const {
   if (criteria.empty()) throw std::invalid_argument("grasp-active: no criteria");
@@ -85,58 +99,53 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
   Table precision_table({"criterion", "epoch", "active", "features"});
   std::vector<CriterionScore> scores;
   // Every criterion meets the same outcome draws for its k-th trial.
-  const std::uint64_t run_seed = internal::stream_seed(options.seed, 1);
+  const std::uint64_t run_seed = stream_seed(options.seed, 1);
 
   for (const std::string& name : g.criteria) {
     const Criterion criterion = parse_criterion(name);
     const bool random = name == "random";
     const auto start = std::chrono::steady_clock::now();
-    SmoothedBeta model(VectorXd::Constant(dims, 3.0 / static_cast<double>(dims)));
+    SmoothedBeta model(default_precision(dims));
     model.set_feature_names(names);
     add_initial_trials(model, views, trials, name);
-    std::vector<std::unique_ptr<PoolCache>> caches(views.size());
-    const auto cache_of = [&](std::size_t v) -> PoolCache& {
-      if (!caches[v]) caches[v] = std::make_unique<PoolCache>(model, views[v].pool);
-      caches[v]->sync(model);
-      return *caches[v];
-    };
+    // The bootstrap trials are the model's at construction: the schedule counts from after
+    // them, so relearning every relearn_every epochs is every relearn_every * views trials.
+    ActiveLearner learner(std::move(model), criterion,
+                          grasp_active_learner_options(g, views.size(), run_seed));
     for (int epoch = 1; epoch <= g.epochs; ++epoch) {
-      for (std::size_t v = 0; v < views.size(); ++v) {
-        const PreparedView& view = views[v];
-        const std::uint64_t t = static_cast<std::uint64_t>(model.size());
-        Index k = 0;
-        double score = NAN;
-        if (random) {
-          k = random_candidate(view, g.random_sigma, run_seed, kRandomPickStream, t);
-        } else {
-          SelectOptions select_options;
-          select_options.seed = internal::stream_seed(internal::stream_seed(run_seed, kSelectStream), t);
-          const Selection s = select(cache_of(v), criterion, select_options);
-          k = s.indices[0];
-          score = s.scores[0];
-        }
-        const Pixel p = pixel_of(view, k);
+      for (const PreparedView& view : views) {
+        const std::uint64_t t = static_cast<std::uint64_t>(learner.model().size());
+        Choice choice;
+        choice.score = NAN;
+        if (random)
+          choice.index = random_candidate(view, g.random_sigma, run_seed, kRandomPickStream, t);
+        else
+          choice = learner.ask(view.pool)[0];
+        const Pixel p = pixel_of(view, choice.index);
         const bool success = oracle.try_grasp(
             *view.record, view.data, p.row, p.col,
-            internal::stream_seed(internal::stream_seed(run_seed, kOutcomeStream), t));
-        model.add(view.pool.row(k).transpose(), success, !success);
+            stream_seed(stream_seed(run_seed, kOutcomeStream), t));
+        // The random baseline's picks were never asked for: they are told as trials made
+        // without asking.
+        const TellResult told =
+            random ? learner.tell(view.pool.row(choice.index).transpose(), success, !success,
+                                  where_text(view, p))
+                   : learner.tell(choice.trial, success, !success);
         trials.text(name).integer(epoch).integer(view.record->index).integer(p.row).integer(p.col);
-        trials.number(success).number(score).end_row();
-      }
-      if (g.relearn_every > 0 && epoch % g.relearn_every == 0) {
-        BandwidthOptions b;
-        b.max_evaluations = g.max_evaluations;
-        const BandwidthSummary summary = learn_precision(model, b);
-        std::string active;
-        for (const Index a : summary.active) active += (active.empty() ? "" : ";") + names[a];
-        precision_table.text(name).integer(epoch).integer(static_cast<long long>(summary.active.size()));
-        precision_table.text(active.empty() ? "none" : active).end_row();
+        trials.number(success).number(choice.score).end_row();
+        if (told.search) {
+          std::string active;
+          for (const Index a : told.search->active) active += (active.empty() ? "" : ";") + names[a];
+          precision_table.text(name).integer(epoch);
+          precision_table.integer(static_cast<long long>(told.search->active.size()));
+          precision_table.text(active.empty() ? "none" : active).end_row();
+        }
       }
       std::ostringstream line;
       line.precision(3);
       line << "grasp-active: " << name << ": epoch " << epoch << "/" << g.epochs << ", "
-           << model.size() << " trials, "
-           << active_features(model.precision()).size() << " active features ("
+           << learner.model().size() << " trials, "
+           << active_features(learner.model().precision()).size() << " active features ("
            << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
            << " s)";
       report(options, line.str());
@@ -144,12 +153,12 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
 
     CriterionScore cs;
     cs.criterion = name;
-    cs.trials = static_cast<int>(model.size());
+    cs.trials = static_cast<int>(learner.model().size());
     cs.on_object_known = true;
     for (std::size_t v = 0; v < views.size(); ++v) {
       const PreparedView& view = views[v];
-      const VectorXd mean = cache_of(v).posterior().mean();
-      const Index best = seeded_argmax(mean, internal::stream_seed(run_seed, kTieStream));
+      const VectorXd mean = learner.pool_cache(view.pool).posterior().mean();
+      const Index best = seeded_argmax(mean, stream_seed(run_seed, kTieStream));
       const Pixel p = pixel_of(view, best);
       const long above = (mean.array() > 0.5).count();
       const bool graspable = view.record->graspable;

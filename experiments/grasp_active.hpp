@@ -11,16 +11,17 @@
 #include <vector>
 
 #include "experiment.hpp"
+#include "smoothbeta/learner.hpp"
 #include "grasp_common.hpp"
 #include "views.hpp"
 
 namespace smoothbeta::experiments {
 
-// The seed streams of run_grasp_active (under internal::stream_seed(seed, 1)): what the k-th
+// The seed streams of run_grasp_active (under stream_seed(seed, 1), seeds.hpp): what the k-th
 // trial's selection, outcome and random pick draw from, and the final tie-break. Public so that
 // a benchmark can replay a run exactly (bench/grasp_epoch_bench.cpp).
 enum GraspActiveStream : std::uint64_t {
-  kSelectStream = 1,
+  kSelectStream = kLearnerSelectStream,
   kOutcomeStream,
   kRandomPickStream,
   kTieStream
@@ -34,12 +35,18 @@ struct GraspActiveOptions {
   // of this standard deviation, as a fraction of the image's width (x) and height (y).
   double random_sigma = 0.15;
   // Learn the precisions by leave-one-out (Eq. 10) after every this many epochs; 0 keeps the
-  // initial precision 3 / 151 (standardised features) throughout.
+  // initial precision default_precision(151) = 3 / 151 (standardised features) throughout.
   int relearn_every = 2;
   int max_evaluations = 150;  // of the leave-one-out search, per learning
 
   void validate() const;  // std::invalid_argument naming the bad option
 };
+
+// The learner of one criterion's run (before its bootstrap trials are told): relearning every
+// g.relearn_every epochs of `views` trials each, the search limited to g.max_evaluations, the
+// selections seeded from `run_seed` (kSelectStream is the learner's kLearnerSelectStream).
+LearnerOptions grasp_active_learner_options(const GraspActiveOptions& g, std::size_t views,
+                                            std::uint64_t run_seed);
 
 struct CriterionScore {
   std::string criterion;

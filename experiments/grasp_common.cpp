@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -14,7 +14,7 @@
 namespace smoothbeta::experiments {
 
 double uniform01(std::uint64_t seed, std::uint64_t stream, std::uint64_t i) {
-  return static_cast<double>(internal::stream_seed(internal::stream_seed(seed, stream), i) >>
+  return static_cast<double>(stream_seed(stream_seed(seed, stream), i) >>
                              11) *
          0x1.0p-53;
 }

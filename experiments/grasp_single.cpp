@@ -1,24 +1,32 @@
 #include "grasp_single.hpp"
 
 #include <cmath>
-#include <memory>
 #include <sstream>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
-#include "smoothbeta/active.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/learner.hpp"
 #include "smoothbeta/npy.hpp"
 
 namespace smoothbeta::experiments {
 
 namespace {
 
-enum Stream : std::uint64_t { kSelect = 1, kOutcome, kRandomPick, kReference, kReferenceOutcome };
+// kSelect is the learner's (learner.hpp): run r selects from the learner seeded with run r's
+// seed.
+enum Stream : std::uint64_t {
+  kSelect = kLearnerSelectStream,
+  kOutcome,
+  kRandomPick,
+  kReference,
+  kReferenceOutcome
+};
+static_assert(kSelect == 1, "the streams of grasp-single are numbered from the learner's");
 
 SmoothedBeta bootstrapped_model(const std::vector<PreparedView>& views) {
   const Index d = views.front().pool.cols();
-  SmoothedBeta model(VectorXd::Constant(d, 3.0 / static_cast<double>(d)));
+  SmoothedBeta model(default_precision(d));
   model.set_feature_names(bank_feature_names());
   for (const BootstrapTrial& b : bootstrap_trials(views))
     model.add(views[b.view].pool.row(b.candidate).transpose(), b.outcome, 1.0 - b.outcome);
@@ -53,24 +61,25 @@ void run_grasp_single(const ViewSet& set, GraspOracle& oracle, const ExperimentO
   make_output_dir(dir + "/maps");
   vision::FeatureScaler scaler;
   const std::vector<PreparedView> views = prepare_views(set, g.stride, scaler);
-  const std::uint64_t seed = internal::stream_seed(options.seed, 1);
+  const std::uint64_t seed = stream_seed(options.seed, 1);
 
-  // The batch reference: random trials over the views, precisions learned.
-  SmoothedBeta reference = bootstrapped_model(views);
+  // The batch reference: random trials over the views, told without asking, then the
+  // precisions learned once.
+  LearnerOptions reference_options;
+  reference_options.bandwidth.max_evaluations = g.max_evaluations;
+  ActiveLearner reference(bootstrapped_model(views), Criterion::random(), reference_options);
   for (int t = 0; t < g.reference_trials; ++t) {
     const PreparedView& v = views[static_cast<std::size_t>(t) % views.size()];
     const Index k = random_candidate(v, g.random_sigma, seed, kReference, t);
     const Pixel p = pixel_of(v, k);
     const bool y = oracle.try_grasp(*v.record, v.data, p.row, p.col,
-                                    internal::stream_seed(internal::stream_seed(seed, kReferenceOutcome), t));
-    reference.add(v.pool.row(k).transpose(), y, !y);
+                                    stream_seed(stream_seed(seed, kReferenceOutcome), t));
+    reference.tell(v.pool.row(k).transpose(), y, !y);
   }
-  BandwidthOptions b;
-  b.max_evaluations = g.max_evaluations;
-  const BandwidthSummary learned = learn_precision(reference, b);
-  const VectorXd reference_map = reference.posterior(views[0].pool).mean();
+  const BandwidthSummary learned = reference.relearn();
+  const VectorXd reference_map = reference.model().posterior(views[0].pool).mean();
   write_map(dir + "/maps/reference.npy", views[0], reference_map);
-  report(options, "grasp-single: reference from " + std::to_string(reference.size()) +
+  report(options, "grasp-single: reference from " + std::to_string(reference.model().size()) +
                       " trials, " + std::to_string(learned.active.size()) + " active features");
 
   Table accumulated({"criterion", "run", "trial", "view", "row", "col", "outcome", "successes"});
@@ -80,33 +89,32 @@ void run_grasp_single(const ViewSet& set, GraspOracle& oracle, const ExperimentO
     const Criterion criterion = parse_criterion(name);
     std::vector<std::vector<double>> successes(static_cast<std::size_t>(g.trials));
     for (int run = 0; run < g.runs; ++run) {
-      const std::uint64_t run_seed = internal::stream_seed(seed, 100 + static_cast<std::uint64_t>(run));
-      SmoothedBeta model = bootstrapped_model(views);
-      std::vector<std::unique_ptr<PoolCache>> caches(views.size());
+      const std::uint64_t run_seed = stream_seed(seed, 100 + static_cast<std::uint64_t>(run));
+      LearnerOptions learner_options;  // the precisions stay at their start, as in the paper
+      learner_options.seed = run_seed;
+      ActiveLearner learner(bootstrapped_model(views), criterion, learner_options);
       int total = 0;
       for (int t = 0; t < g.trials; ++t) {
-        const std::size_t vi = static_cast<std::size_t>(t) % views.size();
-        const PreparedView& v = views[vi];
-        Index k = 0;
-        if (name == "random") {
-          k = random_candidate(v, g.random_sigma, run_seed, kRandomPick, t);
-        } else {
-          if (!caches[vi]) caches[vi] = std::make_unique<PoolCache>(model, v.pool);
-          caches[vi]->sync(model);
-          SelectOptions so;
-          so.seed = internal::stream_seed(internal::stream_seed(run_seed, kSelect), t);
-          k = select(*caches[vi], criterion, so).indices[0];
-        }
-        const Pixel p = pixel_of(v, k);
+        const PreparedView& v = views[static_cast<std::size_t>(t) % views.size()];
+        const bool random = name == "random";
+        Choice choice;
+        if (random)
+          choice.index = random_candidate(v, g.random_sigma, run_seed, kRandomPick, t);
+        else
+          choice = learner.ask(v.pool)[0];
+        const Pixel p = pixel_of(v, choice.index);
         const bool y = oracle.try_grasp(*v.record, v.data, p.row, p.col,
-                                        internal::stream_seed(internal::stream_seed(run_seed, kOutcome), t));
-        model.add(v.pool.row(k).transpose(), y, !y);
+                                        stream_seed(stream_seed(run_seed, kOutcome), t));
+        if (random)
+          learner.tell(v.pool.row(choice.index).transpose(), y, !y);
+        else
+          learner.tell(choice.trial, y, !y);
         total += y;
         successes[static_cast<std::size_t>(t)].push_back(total);
         accumulated.text(name).integer(run).integer(t + 1).integer(v.record->index);
         accumulated.integer(p.row).integer(p.col).integer(y).integer(total).end_row();
       }
-      const VectorXd map = model.posterior(views[0].pool).mean();
+      const VectorXd map = learner.model().posterior(views[0].pool).mean();
       if (run == 0) write_map(dir + "/maps/" + name + ".npy", views[0], map);
       std::vector<double> high, low;
       for (Index i = 0; i < map.size(); ++i)

@@ -7,9 +7,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/bandwidth.hpp"
 #include "smoothbeta/control.hpp"
+#include "smoothbeta/learner.hpp"
 #include "smoothbeta/npy.hpp"
 
 namespace smoothbeta::experiments {
@@ -53,7 +54,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   if (options.plots) plot_script("grasp_transfer.py");
   const std::string& dir = options.out_dir;
   make_output_dir(dir + "/maps");
-  const std::uint64_t seed = internal::stream_seed(options.seed, 1);
+  const std::uint64_t seed = stream_seed(options.seed, 1);
   const std::vector<std::string> names = bank_feature_names();
   const Index d = static_cast<Index>(names.size());
 
@@ -81,24 +82,30 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
         const Pixel p = pixel_of(v, k);
         outcomes[static_cast<std::size_t>(t)] = oracle.try_grasp(
             *v.record, v.data, p.row, p.col,
-            internal::stream_seed(internal::stream_seed(seed, kOutcome), draw));
+            stream_seed(stream_seed(seed, kOutcome), draw));
         rows.row(t) = v.pool.row(k);
         tried[static_cast<std::size_t>(t)] = {v.record->index, p.row, p.col};
       }
     }
   }
-  SmoothedBeta model(VectorXd::Constant(d, 3.0 / static_cast<double>(d)));
-  model.set_feature_names(names);
+  // The trials, in their order, told to a learner that never relearns on its own: the search
+  // below is the paper's, from random starts.
+  SmoothedBeta start(default_precision(d));
+  start.set_feature_names(names);
+  ActiveLearner learner(std::move(start), Criterion::random());
   Table trials({"trial", "object", "view", "row", "col", "outcome"});
   for (int t = 0; t < g.trials; ++t) {
     const std::size_t u = static_cast<std::size_t>(t);
-    model.add(rows.row(t).transpose(), outcomes[u], !outcomes[u]);
+    learner.tell(rows.row(t).transpose(), outcomes[u], !outcomes[u],
+                 "{\"view\":" + std::to_string(tried[u][0]) + ",\"row\":" +
+                     std::to_string(tried[u][1]) + ",\"col\":" + std::to_string(tried[u][2]) + "}");
     trials.integer(t).text(object_name(training[u % objects], u % objects));
     trials.integer(tried[u][0]).integer(tried[u][1]).integer(tried[u][2]);
     trials.integer(outcomes[u]).end_row();
   }
-  const double success_rate = model.successes().sum() / static_cast<double>(model.size());
-  report(options, "grasp-transfer: " + std::to_string(model.size()) + " training trials on " +
+  const SmoothedBeta& trained = learner.model();
+  const double success_rate = trained.successes().sum() / static_cast<double>(trained.size());
+  report(options, "grasp-transfer: " + std::to_string(trained.size()) + " training trials on " +
                       std::to_string(training.size()) + " objects, " +
                       std::to_string(static_cast<int>(std::lround(100 * success_rate))) +
                       "% successes");
@@ -107,15 +114,16 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   Table starts({"start", "loss", "active", "features"});
   std::vector<int> active_count(static_cast<std::size_t>(d), 0);
   BandwidthSummary best;
+  const VectorXd base = default_precision(d);  // the starts are spread around it
   for (int s = 0; s < g.starts; ++s) {
     BandwidthOptions b;
     b.max_evaluations = g.max_evaluations;
     b.initial_precision.resize(d);
     for (Index k = 0; k < d; ++k) {
       const double u = uniform01(seed, kStart, static_cast<std::uint64_t>(s * d + k));
-      b.initial_precision(k) = 3.0 / static_cast<double>(d) * std::pow(g.start_spread, 2 * u - 1);
+      b.initial_precision(k) = base(k) * std::pow(g.start_spread, 2 * u - 1);
     }
-    SmoothedBeta trial_model = model;
+    SmoothedBeta trial_model = trained;
     const BandwidthSummary summary = learn_precision(trial_model, b);
     for (const Index a : summary.active) ++active_count[static_cast<std::size_t>(a)];
     starts.integer(s).number(summary.loss).integer(static_cast<long long>(summary.active.size()));
@@ -125,6 +133,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
                         std::to_string(g.starts) + ": " + std::to_string(summary.active.size()) +
                         " active features, loss " + std::to_string(summary.loss));
   }
+  SmoothedBeta model = trained;
   model.set_precision(best.precision);
   Table features({"feature", "precision", "starts_active"});
   for (Index k = 0; k < d; ++k)
@@ -146,7 +155,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
     const RowMatrix map = Eigen::Map<const RowMatrix>(mean.data(), v.rows, v.cols);
     ControlErrorOptions control;
     control.sigma = g.control_sigma / g.stride;  // in candidate-grid cells
-    control.seed = internal::stream_seed(seed, kTie);
+    control.seed = stream_seed(seed, kTie);
     const ControlErrorPoint points = control_error_aware_point(map, control);
     const std::string object = object_name(test[o], o);
     for (const auto& [label, point] : {std::pair{"best", points.plain}, {"robust", points.robust}}) {
@@ -155,7 +164,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
       int successes = 0;
       for (int t = 0; t < g.test_trials; ++t, ++trial_index)
         successes += oracle.try_grasp(*v.record, v.data, p.row, p.col,
-                                      internal::stream_seed(internal::stream_seed(seed, kTestOutcome),
+                                      stream_seed(stream_seed(seed, kTestOutcome),
                                                             static_cast<std::uint64_t>(trial_index)));
       table3.text(object).integer(v.record->index).text(label).integer(p.row).integer(p.col);
       table3.number(mean(k)).number(point.expected).number(var(k)).integer(successes);

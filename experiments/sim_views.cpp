@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/npy.hpp"
 #include "smoothbeta/sim/objects.hpp"
@@ -67,7 +67,7 @@ void RenderViewsOptions::validate() const {
 std::vector<sim::Camera> view_cameras(const RenderViewsOptions& o, double object_height) {
   std::vector<sim::Camera> cameras;
   const auto u = [&](int view, int k) {
-    return static_cast<double>(internal::stream_seed(internal::stream_seed(o.seed, view), k) >> 11) *
+    return static_cast<double>(stream_seed(stream_seed(o.seed, view), k) >> 11) *
            0x1.0p-53;
   };
   for (int i = 0; i < o.views; ++i) {

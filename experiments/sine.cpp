@@ -6,18 +6,14 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
-#include "smoothbeta/active.hpp"
-#include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/seeds.hpp"
+#include "smoothbeta/learner.hpp"
 
 namespace smoothbeta::experiments {
 
 namespace {
 
-constexpr int kDefaultRuns = 20;
-constexpr int kDefaultQueries = 200;
 constexpr int kDensityLevels = 101;  // p = 0.005, 0.015, ..., 0.995 in the density grids
-constexpr int kMinTrialsToLearn = 10;
 // Grid points where p is within 0.1 of 0 or 1: the "peaks" (and troughs) of the sine, where
 // Eq. 13 concentrates its queries.
 constexpr double kPeakMargin = 0.4;
@@ -25,10 +21,6 @@ constexpr double kPeakMargin = 0.4;
 // The criteria of Fig. 6, and the four panels of Fig. 5 (the paper's Fig. 5 "EI" is Eq. 13).
 const std::vector<std::string> kCriteria = {"random", "variance", "entropy", "ei", "ei-extreme"};
 const std::vector<std::string> kFigure5 = {"entropy", "variance", "ei-extreme", "random"};
-
-double uniform01(std::uint64_t seed, std::uint64_t index) {
-  return static_cast<double>(internal::stream_seed(seed, index) >> 11) * 0x1.0p-53;
-}
 
 struct Problem {
   RowMatrix grid;  // grid x 1
@@ -90,28 +82,28 @@ RunResult run_once(const Problem& pr, const SineOptions& sine, const Criterion& 
                    int queries, int figure_queries, std::uint64_t run_seed) {
   SmoothedBeta model(VectorXd::Constant(1, sine.precision));
   model.set_feature_names({"x"});
-  PoolCache cache(model, pr.grid);
+  // Query q selects from stream_seed(stream_seed(run_seed, 1), q), the learner's stream.
+  LearnerOptions learner_options;
+  learner_options.relearn_every = sine.relearn_every;
+  learner_options.seed = run_seed;
+  ActiveLearner learner(std::move(model), criterion, learner_options);
   RunResult r;
   for (int q = 0; q < queries; ++q) {
-    SelectOptions select_options;
-    select_options.seed = internal::stream_seed(run_seed, 2 * static_cast<std::uint64_t>(q));
-    const Index j = select(cache, criterion, select_options).indices[0];
+    const Choice choice = learner.ask(pr.grid)[0];
+    const Index j = choice.index;
     // Outcome draws depend on the run and the query number only, so every criterion of a run
     // sees the same sequence of uniform numbers.
     const double y = uniform01(run_seed, 2 * static_cast<std::uint64_t>(q) + 1) < pr.p(j);
-    model.add(pr.grid.row(j).transpose(), y, 1.0 - y);
-    if (sine.relearn_every > 0 && model.size() >= kMinTrialsToLearn &&
-        (q + 1) % sine.relearn_every == 0)
-      learn_precision(model);
-    cache.sync(model);
+    learner.tell(choice.trial, y, 1.0 - y);
     r.queried.push_back(j);
     r.outcome.push_back(y);
     const bool at_peak = std::abs(pr.p(j) - 0.5) > kPeakMargin;
     r.peak_queries += at_peak;
     if (q < figure_queries) r.peak_queries_figure += at_peak;
-    r.after.push_back(errors(pr, cache.posterior()));
-    r.after.back().precision = model.precision()(0);
-    if (q + 1 == figure_queries) r.at_figure = cache.posterior();
+    const BetaPosterior post = learner.pool_cache(pr.grid).posterior();
+    r.after.push_back(errors(pr, post));
+    r.after.back().precision = learner.model().precision()(0);
+    if (q + 1 == figure_queries) r.at_figure = post;
   }
   return r;
 }
@@ -172,8 +164,8 @@ void SineOptions::validate() const {
 void run_sine(const ExperimentOptions& options, const SineOptions& sine) {
   options.validate();
   sine.validate();
-  const int runs = options.runs > 0 ? options.runs : kDefaultRuns;
-  const int queries = options.queries > 0 ? options.queries : kDefaultQueries;
+  const int runs = options.runs > 0 ? options.runs : SineOptions::kDefaultRuns;
+  const int queries = options.queries > 0 ? options.queries : SineOptions::kDefaultQueries;
   if (options.plots) plot_script("sine.py");
   const std::string& dir = options.out_dir;
   make_output_dir(dir);
@@ -181,7 +173,7 @@ void run_sine(const ExperimentOptions& options, const SineOptions& sine) {
   // Fig. 5 shows the posterior after figure_queries queries, or after all of a shorter run.
   const int figure_queries = std::min(sine.figure_queries, queries);
 
-  write_figure1(dir, pr, sine, internal::stream_seed(options.seed, 0xF161));
+  write_figure1(dir, pr, sine, stream_seed(options.seed, 0xF161));
   write_figure2(dir);
 
   Table runs_table({"criterion", "run", "queries", "sse_mean", "sse_mode", "precision"});
@@ -204,7 +196,7 @@ void run_sine(const ExperimentOptions& options, const SineOptions& sine) {
     const auto start = std::chrono::steady_clock::now();
     std::vector<RunResult> results;
     for (int run = 0; run < runs; ++run) {
-      const std::uint64_t run_seed = internal::stream_seed(options.seed, 1 + static_cast<std::uint64_t>(run));
+      const std::uint64_t run_seed = stream_seed(options.seed, 1 + static_cast<std::uint64_t>(run));
       results.push_back(run_once(pr, sine, criterion, queries, figure_queries, run_seed));
     }
     long peak = 0, peak_figure = 0;

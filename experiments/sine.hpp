@@ -11,6 +11,9 @@
 namespace smoothbeta::experiments {
 
 struct SineOptions {
+  // What ExperimentOptions::runs and queries mean when they are 0.
+  static constexpr int kDefaultRuns = 20;
+  static constexpr int kDefaultQueries = 200;
   // 2 pi: two whole periods on [-1, 1], so p has two peaks (p = 1 at x = -0.75 and 0.25) and
   // two troughs (p = 0 at -0.25 and 0.75). The paper does not give c.
   double c = 6.283185307179586;
@@ -18,8 +21,8 @@ struct SineOptions {
   // The kernel precision w of x (bandwidth 1 / sqrt(w) = 0.05 by default), used throughout
   // unless relearn_every > 0.
   double precision = 400.0;
-  // > 0: learn w by the leave-one-out search (Eq. 10) every this many queries, from the 10th
-  // query on (before that, `precision`).
+  // > 0: learn w by the leave-one-out search (Eq. 10) every this many queries (the learner's
+  // schedule, LearnerOptions::relearn_every; before the first search, `precision`).
   int relearn_every = 0;
   int figure_queries = 60;       // Fig. 5: the posterior after this many queries
   int figure_observations = 60;  // Fig. 1: random observations
@@ -27,7 +30,7 @@ struct SineOptions {
   void validate() const;  // std::invalid_argument naming the bad option
 };
 
-// Default runs 20, queries 200. Files in options.out_dir:
+// Default runs and queries: SineOptions::kDefaultRuns, kDefaultQueries. Files in options.out_dir:
 //   fig1_observations.csv  x,outcome                 random observations of Fig. 1
 //   fig1_posterior.csv     x,p_true,mean,mode,lower,upper    posterior from them (95% interval)
 //   fig1_density.csv       x,p,density               posterior density on an (x, p) grid

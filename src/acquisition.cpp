@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/beta.hpp"
 
 namespace smoothbeta {
@@ -80,7 +80,7 @@ double Criterion::operator()(double alpha, double beta, std::uint64_t seed,
     case CriterionKind::kExtremeImprovement:  // Eq. 13
       return std::abs(alpha / (alpha + beta) - 0.5) * beta_variance(alpha, beta);
     case CriterionKind::kThompson:
-      return BetaDist(alpha, beta).sample(1, internal::stream_seed(seed, index))[0];
+      return BetaDist(alpha, beta).sample(1, stream_seed(seed, index))[0];
     case CriterionKind::kUpperBound:
       return BetaDist(alpha, beta).quantile(level_);
     case CriterionKind::kCustom: {

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "fast_exp.hpp"
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 
 namespace smoothbeta {
 
@@ -226,7 +226,7 @@ namespace {
 constexpr std::uint64_t kTieSalt = 0x7469652d62726b21ull;  // "tie-brk!"
 
 std::uint64_t tie_key(std::uint64_t seed, Index i) {
-  return internal::stream_seed(seed ^ kTieSalt, static_cast<std::uint64_t>(i));
+  return stream_seed(seed ^ kTieSalt, static_cast<std::uint64_t>(i));
 }
 
 void check_scores(const Eigen::Ref<const VectorXd>& scores) {
@@ -268,23 +268,36 @@ Selection select(const PoolCache& cache, const Criterion& criterion,
                  const SelectOptions& options) {
   options.validate();
   const Index m = cache.size();
-  if (options.count > m)
+  // Excluded rows start as chosen, so neither mode below can pick them.
+  std::vector<char> chosen(static_cast<std::size_t>(m), 0);
+  Index left = m;
+  for (const Index e : options.exclude) {
+    if (e < 0 || e >= m)
+      throw std::invalid_argument("SelectOptions::exclude: " + row_text(e) +
+                                  " is outside the pool of " + std::to_string(m) + " points");
+    left -= chosen[static_cast<std::size_t>(e)] == 0;
+    chosen[static_cast<std::size_t>(e)] = 1;
+  }
+  if (options.count > left)
     throw std::invalid_argument("cannot choose " + std::to_string(options.count) +
-                                " points from a pool of " + std::to_string(m));
+                                " points from a pool of " + std::to_string(m) +
+                                (left < m ? " with " + std::to_string(m - left) + " excluded"
+                                          : std::string()));
   // The criterion's draws for the k-th choice of a batch come from stream k of the seed.
   const auto draw_seed = [&](Index k) {
-    return internal::stream_seed(options.seed, static_cast<std::uint64_t>(k));
+    return stream_seed(options.seed, static_cast<std::uint64_t>(k));
   };
   Selection result;
   VectorXd alpha = cache.alpha(), beta = cache.beta();
   VectorXd scores = criterion.score(alpha, beta, draw_seed(0));
   check_scores(scores);
   result.pool_scores = scores;
-  std::vector<char> chosen(static_cast<std::size_t>(m), 0);
 
   if (options.batch == BatchMode::kTop) {
-    std::vector<Index> order(static_cast<std::size_t>(m));
-    for (Index i = 0; i < m; ++i) order[static_cast<std::size_t>(i)] = i;
+    std::vector<Index> order;
+    order.reserve(static_cast<std::size_t>(left));
+    for (Index i = 0; i < m; ++i)
+      if (!chosen[static_cast<std::size_t>(i)]) order.push_back(i);
     const auto k = static_cast<std::ptrdiff_t>(options.count);
     std::partial_sort(order.begin(), order.begin() + k, order.end(), Ranking{scores, options.seed});
     for (std::ptrdiff_t i = 0; i < k; ++i) {

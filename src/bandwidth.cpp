@@ -273,6 +273,11 @@ std::string BandwidthSummary::full_report(const std::vector<std::string>& featur
   return brief_report() + "\n" + active_precision_report(precision, feature_names);
 }
 
+VectorXd default_precision(Index dims) {
+  if (dims < 1) throw std::invalid_argument("default_precision: dims must be >= 1");
+  return VectorXd::Constant(dims, kStartScale / static_cast<double>(dims));
+}
+
 std::string active_precision_report(const VectorXd& precision,
                                     const std::vector<std::string>& feature_names) {
   std::ostringstream out;

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/active.hpp"
 
 namespace smoothbeta {
@@ -139,7 +139,7 @@ RowMatrix action_candidates(const ActionSpaceOptions& space) {
   for (Index k = 0; k < space.samples; ++k)
     for (Index j = 0; j < r; ++j) {
       const double lo = space.lower(j), hi = space.upper(j);
-      const double u = unit_interval(internal::stream_seed(space.seed ^ kCandidateSalt,
+      const double u = unit_interval(stream_seed(space.seed ^ kCandidateSalt,
                                                            static_cast<std::uint64_t>(k * r + j)));
       // u < 1, but lo + u (hi - lo) can round up to hi: keep the draw inside [lo, hi).
       draws(k, j) = hi > lo ? std::min(lo + u * (hi - lo), std::nextafter(hi, lo)) : lo;
@@ -150,7 +150,7 @@ RowMatrix action_candidates(const ActionSpaceOptions& space) {
 std::uint64_t object_seed(std::uint64_t seed, Index object) {
   // Object 0 keeps the seed, so a batch of one is choose_action; the others get mixed streams
   // rather than seed + i, so that the batches of seeds s and s + 1 share no object's draws.
-  return object == 0 ? seed : internal::stream_seed(seed, static_cast<std::uint64_t>(object));
+  return object == 0 ? seed : stream_seed(seed, static_cast<std::uint64_t>(object));
 }
 
 ActionChoice ActionChoices::at(Index i) const {

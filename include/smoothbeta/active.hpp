@@ -83,6 +83,9 @@ enum class BatchMode {
 struct SelectOptions {
   Index count = 1;  // points to choose, 1 <= count <= pool size; never the same point twice
   BatchMode batch = BatchMode::kGreedy;
+  // Pool rows never chosen (for example candidates reserved by an ask not yet told); each in
+  // [0, pool size), repeats allowed. count must not exceed the rows left.
+  std::vector<Index> exclude;
   // Breaks ties (a random draw, not the position in the pool, picks among equal scores) and
   // seeds random criteria.
   std::uint64_t seed = 0;

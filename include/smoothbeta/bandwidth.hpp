@@ -56,6 +56,11 @@ struct BandwidthSummary {
 std::string active_precision_report(const VectorXd& precision,
                                     const std::vector<std::string>& feature_names);
 
+// The documented start of a model's precisions for d standardised features (unit spread):
+// 3 / d each, so that a typical kernel between two trials is exp(-3) in any dimension (the
+// search's default start above, for unit spreads). dims >= 1.
+VectorXd default_precision(Index dims);
+
 // Finds the precisions and sets them on the model. Needs at least 2 trials.
 BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& options = {});
 BandwidthSummary learn_precision(SmoothedDirichlet& model, const BandwidthOptions& options = {});

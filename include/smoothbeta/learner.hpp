@@ -36,6 +36,13 @@ namespace smoothbeta {
 inline constexpr std::uint64_t kLearnerSelectStream = 1;
 inline constexpr std::uint64_t kLearnerSearchStream = 5;
 
+// The store settings the learner keeps its state in (TrialStore::setting): the precisions
+// (d numbers separated by spaces, 17 significant digits, so they read back exactly), the
+// number of trials the model held when they were set, and the loss of the last search.
+inline constexpr const char* kLearnerPrecisionKey = "learner.precision";
+inline constexpr const char* kLearnerSearchedAtKey = "learner.searched_at";
+inline constexpr const char* kLearnerLossKey = "learner.loss";
+
 struct LearnerOptions {
   // Learn the precisions again (Eq. 10) once this many trials have been told since the last
   // search (or since the learner was built); 0 never relearns.
@@ -82,6 +89,15 @@ class ActiveLearner {
   // std::invalid_argument if the store's dims differ from the model's, or both hold trials.
   ActiveLearner(SmoothedBeta model, Criterion criterion, LearnerOptions options = {},
                 std::shared_ptr<TrialStore> store = nullptr);
+  // A copy of `other` (model, schedule, pool caches) over `store`, which must hold what
+  // other's store holds (for example a MemoryTrialStore copied from it): to restore a run's
+  // state, as a benchmark does. The pools other has cached must still be alive.
+  ActiveLearner(const ActiveLearner& other, std::shared_ptr<TrialStore> store);
+  ActiveLearner(const ActiveLearner&) = delete;
+  ActiveLearner& operator=(const ActiveLearner&) = delete;
+  ActiveLearner(ActiveLearner&&) noexcept;
+  ActiveLearner& operator=(ActiveLearner&&) noexcept;
+  ~ActiveLearner();
 
   // Chooses `count` candidates of `pool` (rows: the model's features, finite in every feature
   // the model uses) by the criterion (Eq. 11; batches as options.batch), reserves them in the
@@ -108,6 +124,9 @@ class ActiveLearner {
   // Takes into the model the trials told to the store by others since the last look.
   void sync();
   void forget_pool(const RowMatrix& pool);
+  // The learner's cache of `pool` (built at the first use, as by an ask), brought up to date
+  // with the store and the model: its posterior is what the next ask of this pool scores.
+  const PoolCache& pool_cache(const RowMatrix& pool);
 
   const SmoothedBeta& model() const noexcept { return model_; }
   const Criterion& criterion() const noexcept { return criterion_; }

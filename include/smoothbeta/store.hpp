@@ -102,7 +102,12 @@ double store_clock_now();
 // share between threads.
 class MemoryTrialStore : public TrialStore {
  public:
-  explicit MemoryTrialStore(Index dims);
+  explicit MemoryTrialStore(Index dims);  // dims >= 1
+  // A snapshot of `other`: the same trials, reservations, settings and next id, independent
+  // from then on (to restore a run's state, as a benchmark does).
+  MemoryTrialStore(const MemoryTrialStore& other);
+  MemoryTrialStore& operator=(const MemoryTrialStore&) = delete;
+  ~MemoryTrialStore() override;
 
   Index dims() const override { return dims_; }
   std::vector<Reservation> reserve(const std::vector<Reservation>& candidates,

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
 
@@ -182,7 +182,7 @@ GroundTruth ground_truth(const SceneSpec& scene, const GroundTruthOptions& o,
       try {
         for (int k = 0; k < o.trials; ++k) {
           const std::uint64_t seed =
-              internal::stream_seed(internal::stream_seed(o.seed, static_cast<std::uint64_t>(p)),
+              stream_seed(stream_seed(o.seed, static_cast<std::uint64_t>(p)),
                                     static_cast<std::uint64_t>(k));
           successes += try_grasp(own, target, scene.grasp, seed).success;
         }

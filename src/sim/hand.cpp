@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "sim/mjcf_text.hpp"
 
 namespace smoothbeta::sim {
@@ -140,7 +140,7 @@ const char* to_string(GraspOutcome outcome) {
 Eigen::Vector3d positioning_error(double sigma, std::uint64_t seed) {
   internal::require_non_negative(sigma, "position_sigma");
   const auto uniform = [seed](std::uint64_t stream) {  // in (0, 1]
-    return (static_cast<double>(smoothbeta::internal::stream_seed(seed, stream) >> 11) + 1.0) *
+    return (static_cast<double>(stream_seed(seed, stream) >> 11) + 1.0) *
            0x1.0p-53;
   };
   const double radius = std::sqrt(-2.0 * std::log(uniform(0)));

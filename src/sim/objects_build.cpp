@@ -7,7 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 
 namespace smoothbeta::sim::internal {
 namespace {
@@ -93,7 +93,7 @@ ObjectBuilder::ObjectBuilder(std::string name, std::string description,
 Rgb ObjectBuilder::jitter(const Rgb& rgb) const {
   if (options_.seed == 0) return rgb;
   // Each material gets its own stream, so adding a part does not change the others' colours.
-  const std::uint64_t key = smoothbeta::internal::stream_seed(options_.seed, material_count_);
+  const std::uint64_t key = stream_seed(options_.seed, material_count_);
   const double u1 = static_cast<double>(key & 0xFFFF) / 65535.0;
   const double u2 = static_cast<double>((key >> 16) & 0xFFFF) / 65535.0;
   Rgb hsv = to_hsv(rgb);

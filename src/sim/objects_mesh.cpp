@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "seed_mix.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "sim/objects_build.hpp"
 
 namespace smoothbeta::sim::internal {
@@ -232,7 +232,7 @@ std::string label_png(const Rgb& background, const Rgb& accent, std::uint64_t se
   cv::Mat image(size, size, CV_8UC3, bgr(background));
   // Positions from the seed, so that seeded instances of a carton are printed differently.
   auto fraction = [&](std::uint64_t i) {
-    return static_cast<double>(smoothbeta::internal::stream_seed(seed, i) >> 11) /
+    return static_cast<double>(stream_seed(seed, i) >> 11) /
            9007199254740992.0;
   };
   const int band = size / 8;
