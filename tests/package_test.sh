@@ -14,6 +14,58 @@ trap 'rm -rf "$work"' EXIT
   { cat "$work/configure.log"; exit 1; }
 "$cmake" --build "$work/build" -j 2 >"$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 "$work/build/downstream" >/dev/null
+# The view folder and its camera from the installed headers alone (smoothbeta::vision): a
+# folder written and read back by a downstream program. nlohmann-json, which reads views.json
+# inside the library, is not asked of downstream projects.
+if grep -qs nlohmann "$work/prefix"/lib*/cmake/smoothbeta/*.cmake; then
+  echo "package_test: the installed package refers to nlohmann-json"; exit 1
+fi
+mkdir -p "$work/dataset_src"
+cat >"$work/dataset_src/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.16)
+project(dataset_user LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(smoothbeta 0.1 REQUIRED)
+add_executable(dataset_user main.cpp)
+target_link_libraries(dataset_user PRIVATE smoothbeta::vision)
+CMAKE
+cat >"$work/dataset_src/main.cpp" <<'CPP'
+#include <opencv2/imgcodecs.hpp>
+#include <smoothbeta/vision/dataset.hpp>
+int main(int, char** argv) {
+  using namespace smoothbeta::vision;
+  ViewSet set;
+  set.dir = argv[1];
+  set.object = "cup";
+  ViewRecord v;
+  v.image = "a.png";
+  v.mask = "a_mask.png";
+  v.graspable = true;
+  ViewCamera camera = parse_view_camera(R"({"intrinsics": [2, 0, 1, 0, 2, 1, 0, 0, 1],
+      "rotation": [1, 0, 0, 0, 1, 0, 0, 0, 1], "position": [0, 0, 1], "object_body": 3})");
+  v.camera = camera;
+  set.views.push_back(v);
+  cv::Mat mask = cv::Mat::zeros(4, 4, CV_8U);
+  mask.at<unsigned char>(1, 2) = 255;
+  cv::imwrite(set.dir + "/a.png", cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
+  cv::imwrite(set.dir + "/a_mask.png", mask);
+  write_view_set(set);
+  const ViewSet back = read_view_set(set.dir);
+  const ViewCamera& c = *back.views.at(0).camera;
+  // pixel (1, 3) at depth 2: K^-1 (3, 1, 1) = (1, 0, 1), times 2, plus the position
+  const Eigen::Vector3d p = c.pinhole->unproject(1, 3, 2);
+  const bool ok = back.object == "cup" && *c.object_body == 3 && p == Eigen::Vector3d(2, 0, 3) &&
+                  load_view(back, back.views[0]).mask.at<unsigned char>(1, 2) == 1;
+  return ok ? 0 : 1;
+}
+CPP
+"$cmake" -S "$work/dataset_src" -B "$work/dataset_build" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$work/prefix" >"$work/configure.log" 2>&1 &&
+  "$cmake" --build "$work/dataset_build" >"$work/build.log" 2>&1 ||
+  { cat "$work/configure.log" "$work/build.log"; exit 1; }
+mkdir -p "$work/folder"
+"$work/dataset_build/dataset_user" "$work/folder" ||
+  { echo "package_test: the installed view-folder part did not round-trip"; exit 1; }
 # The simulated world is in the package when it was built; then the downstream project has it.
 # The installed binary finds its installed scripts (share/smoothbeta/plots), with
 # SMOOTHBETA_PLOT_DIR unset and from another working directory, and still does when the whole
