@@ -58,6 +58,21 @@ target_link_libraries(smoothbeta_core
   PUBLIC Eigen3::Eigen Boost::boost
   PRIVATE NLopt::nlopt OpenMP::OpenMP_CXX $<BUILD_INTERFACE:smoothbeta_flags>)
 
+# Durable trial logs and ask/tell sessions on SQLite: a target of their own, so that the core
+# stays free of SQLite for users who only fit and predict, and a later server-backed store can
+# sit beside it the same way.
+find_package(SQLite3 REQUIRED)
+add_library(smoothbeta_session src/store_sqlite.cpp)
+add_library(smoothbeta::session ALIAS smoothbeta_session)
+set_target_properties(smoothbeta_session PROPERTIES EXPORT_NAME session
+  OUTPUT_NAME smoothbeta_session)
+target_include_directories(smoothbeta_session PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(smoothbeta_session
+  PUBLIC smoothbeta_core
+  PRIVATE SQLite::SQLite3 $<BUILD_INTERFACE:smoothbeta_flags>)
+
 # The descriptor bank (paper Sec. 5.2): the only part of the core's users that needs OpenCV.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(smoothbeta_vision src/vision/filter_bank.cpp src/vision/filter_bank_compute.cpp
@@ -111,7 +126,7 @@ endif()
 # An exported CMake package, so that downstream builds can find_package(smoothbeta).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-set(SMOOTHBETA_INSTALLED_TARGETS smoothbeta_core smoothbeta_vision)
+set(SMOOTHBETA_INSTALLED_TARGETS smoothbeta_core smoothbeta_session smoothbeta_vision)
 # The simulated world too, when it is built; the package config then finds MuJoCo and OSMesa.
 set(SMOOTHBETA_PACKAGE_HAS_SIM OFF)
 if(TARGET smoothbeta_sim)

@@ -20,6 +20,8 @@ packages=(
   libmujoco-dev          # MuJoCo 2.2.2: the simulated grasping world's physics and rendering
   libqhull-dev           # its CMake package names qhull's headers, which it does not depend on
   libosmesa6-dev         # OSMesa: off-screen OpenGL in software, no display needed
+  libsqlite3-dev         # SQLite: the durable trial log of `smoothbeta session`
+  sqlite3                # its command line: tests/cli_session_test.sh checks the files with it
 )
 
 missing=()

@@ -11,10 +11,13 @@ foreach(source IN LISTS SMOOTHBETA_TEST_SOURCES)
   add_executable(${name} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
   # src/ too, for white-box tests of private headers (the SIMD exponential).
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE smoothbeta::core smoothbeta::vision GTest::gtest_main
+  target_link_libraries(${name} PRIVATE smoothbeta::core smoothbeta::session smoothbeta::vision GTest::gtest_main
     OpenMP::OpenMP_CXX smoothbeta_flags)
   if(TARGET smoothbeta::sim)
     target_link_libraries(${name} PRIVATE smoothbeta::sim)
+  endif()
+  if(name STREQUAL "store_sqlite_test")  # writes foreign and damaged files through SQLite
+    target_link_libraries(${name} PRIVATE SQLite::SQLite3)
   endif()
   if(TARGET smoothbeta_experiments)  # the experiments' own tests (tests/experiments_*_test.cpp)
     target_link_libraries(${name} PRIVATE smoothbeta_experiments)
