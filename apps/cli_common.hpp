@@ -111,6 +111,22 @@ struct ExperimentArgs {
   std::string relearn;
 };
 
+// smoothbeta session <verb>: one struct for the six verbs (only one is parsed at a time).
+struct SessionArgs {
+  std::string db;
+  std::string model, features;                 // init
+  std::string criterion, relearn, seed, lease;  // init (ask: lease); empty: SessionOptions'
+  std::string pool, count = "1", out;          // ask (export, model: out)
+  std::string trial, values, counts;           // tell (values: --features)
+  bool success = false, failure = false;
+  CLI::App* init = nullptr;
+  CLI::App* ask = nullptr;
+  CLI::App* tell = nullptr;
+  CLI::App* status = nullptr;
+  CLI::App* export_ = nullptr;
+  CLI::App* model_cmd = nullptr;
+};
+
 CLI::App* add_fit_command(CLI::App& app, FitArgs& args);
 CLI::App* add_predict_command(CLI::App& app, PredictArgs& args);
 CLI::App* add_info_command(CLI::App& app, InfoArgs& args);
@@ -119,6 +135,7 @@ CLI::App* add_score_command(CLI::App& app, ScoreArgs& args);
 CLI::App* add_select_command(CLI::App& app, SelectArgs& args);
 CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args);
 CLI::App* add_render_command(CLI::App& app, RenderArgs& args);  // null without the sim
+CLI::App* add_session_command(CLI::App& app, SessionArgs& args);
 
 void run_fit(const FitArgs& args);
 void run_predict(const PredictArgs& args);
@@ -128,6 +145,7 @@ void run_score(const ScoreArgs& args);
 void run_select(const SelectArgs& args);
 void run_experiment(const ExperimentArgs& args);
 void run_render(const RenderArgs& args);
+void run_session(const SessionArgs& args);
 
 // Numbers given on the command line are parsed here rather than by CLI11, so that they follow
 // the same strict syntax as the CSV files (no hex, no octal, no trailing text, no negative

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   cli::SelectArgs select_args;
   cli::ExperimentArgs experiment_args;
   cli::RenderArgs render_args;
+  cli::SessionArgs session_args;
   CLI::App* fit = cli::add_fit_command(app, fit_args);
   CLI::App* predict = cli::add_predict_command(app, predict_args);
   CLI::App* info = cli::add_info_command(app, info_args);
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
   CLI::App* select = cli::add_select_command(app, select_args);
   CLI::App* experiment = cli::add_experiment_command(app, experiment_args);
   CLI::App* render = cli::add_render_command(app, render_args);
+  CLI::App* session = cli::add_session_command(app, session_args);
 
   try {
     app.parse(argc, argv);
@@ -82,6 +84,7 @@ int main(int argc, char** argv) {
     if (select->parsed()) cli::run_select(select_args);
     if (experiment->parsed()) cli::run_experiment(experiment_args);
     if (render && render->parsed()) cli::run_render(render_args);
+    if (session->parsed()) cli::run_session(session_args);
   } catch (const std::exception& e) {
     return report_error(e.what());
   } catch (...) {

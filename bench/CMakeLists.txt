@@ -1,9 +1,9 @@
 add_executable(smoothbeta_bench bench_main.cpp posterior_bench.cpp bandwidth_bench.cpp
-  exp_bench.cpp filter_bank_bench.cpp active_bench.cpp)
+  exp_bench.cpp filter_bank_bench.cpp active_bench.cpp session_bench.cpp)
 # src/ for private headers: the kernel's exponential (exp_bench.cpp), the seed streams
 # (seed_mix.hpp, grasp_epoch_bench.cpp).
 target_include_directories(smoothbeta_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(smoothbeta_bench PRIVATE smoothbeta::core smoothbeta::vision benchmark::benchmark
+target_link_libraries(smoothbeta_bench PRIVATE smoothbeta::core smoothbeta::session smoothbeta::vision benchmark::benchmark
   smoothbeta_flags)
 # The simulated world's costs, when it is built.
 if(TARGET smoothbeta::sim)

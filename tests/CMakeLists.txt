@@ -64,3 +64,9 @@ if(SMOOTHBETA_BUILD_APPS)
   add_test(NAME cli_features_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_features_test.sh
     $<TARGET_FILE:smoothbeta>)
 endif()
+
+# smoothbeta session, end to end (tests/cli_session_test.sh): needs Debian's sqlite3 and Python.
+if(SMOOTHBETA_BUILD_APPS)
+  add_test(NAME cli_session_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_session_test.sh
+    $<TARGET_FILE:smoothbeta>)
+endif()

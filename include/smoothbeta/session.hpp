@@ -1,0 +1,146 @@
+// A durable ask/tell session (issue 10, item 3): an ActiveLearner (learner.hpp) whose trials and
+// settings live in an SQLite file (store_sqlite.hpp), so that a robot's run survives a crash
+// and several processes can work on one run.
+//
+//   Session s = Session::create("grasps.db", {"f0", "f1"});     // or from a model
+//   for (const Choice& c : s.ask(pool, 1)) s.tell(c.trial, 1, 0);  // durable on return
+//   ...
+//   Session again = Session::open("grasps.db");   // the same model, rebuilt from the log
+//
+// Everything needed to go on is in the file: the features' names, the prior, the starting
+// precisions, the criterion, the relearning schedule, the seed and the lease (settings
+// "session.*"), the precisions learned so far (the learner's settings "learner.*") and the
+// trials in the order they were told. Reopening builds the model from that log, so its
+// posterior equals that of a model built from the exported trials at the same precisions.
+//
+// Relearning (Eq. 10) happens in ask(), when relearn_every trials have arrived since the last
+// search, and its result is stored; tell() only writes the trial, so a tell costs one fsync.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "smoothbeta/learner.hpp"
+#include "smoothbeta/loo_loss.hpp"
+#include "smoothbeta/model_file.hpp"
+#include "smoothbeta/store_sqlite.hpp"
+
+namespace smoothbeta {
+
+struct SessionOptions {
+  // The criterion by name, as parse_criterion reads it (acquisition.hpp); ei is Eq. 12.
+  std::string criterion = "ei";
+  // Learn the precisions again once this many trials have arrived since the last search
+  // (0: never).
+  Index relearn_every = 10;
+  // How long an asked candidate stays reserved for the asker, seconds (> 0).
+  double lease_seconds = LearnerOptions{}.lease_seconds;
+  // How a batch of several candidates is chosen (as select's --batch).
+  BatchMode batch = LearnerOptions{}.batch;
+  // The loss the precision search minimises.
+  Loss loss = BandwidthOptions{}.loss;
+  std::uint64_t seed = 0;
+  // How the file is opened (busy timeout) while the session is created.
+  SqliteStoreOptions store;
+
+  void validate() const;  // std::invalid_argument naming the bad option
+};
+
+// Per-feature standardisation x' = (x - mean) / sd, as image pools apply it before the model
+// sees their features (the numbers only: smoothbeta::vision computes and applies them).
+struct FeatureStandardization {
+  std::vector<std::string> names;
+  std::vector<double> mean;
+  std::vector<double> sd;
+
+  void validate() const;  // std::invalid_argument: sizes differ, sd <= 0, non-finite values
+};
+
+struct SessionStatus {
+  Index trials = 0;          // told, in the log
+  double successes = 0.0;    // summed over the trials
+  double failures = 0.0;
+  Index pending = 0;         // reservations not told whose lease has not run out
+  std::vector<std::string> features;
+  VectorXd precision;        // the model's precisions now
+  std::vector<Index> active;  // features with precision > 0
+  // Leave-one-out loss of the trials at `precision` (NaN with fewer than 2 trials).
+  double loss = 0.0;
+  std::string loss_name;
+  bool learned = false;     // the precisions come from a search (not the starting ones)
+  Index searched_at = 0;    // trials in the model when the precisions were last learned
+  bool relearn_due = false;  // the next ask will relearn
+  std::string criterion;
+  Index relearn_every = 0;
+  std::uint64_t seed = 0;
+  double lease_seconds = 0.0;
+};
+
+class Session {
+ public:
+  // A new session file (FileError if `path` exists) for `model`: its features' names, prior and
+  // precisions; its trials, if any, become the log's first trials.
+  static Session create(const std::string& path, SmoothedBeta model,
+                        const SessionOptions& options = {});
+  // A new session over features of these names (unique, non-empty, not "successes" or
+  // "failures"), prior Be(1, 1), precisions default_precision(d).
+  static Session create(const std::string& path, const std::vector<std::string>& feature_names,
+                        const SessionOptions& options = {});
+  // An existing session (FileError for the cases SqliteTrialStore::open refuses, and for a
+  // session whose settings are missing or damaged). Read-only sessions answer everything but
+  // ask and tell.
+  static Session open(const std::string& path, const SqliteStoreOptions& options = {});
+
+  Session(Session&&) noexcept;
+  Session& operator=(Session&&) noexcept;
+  ~Session();
+
+  // Chooses, reserves and returns `count` candidates of `pool` (rows: the model's features in
+  // order), relearning first if due (ActiveLearner::ask). The lease is the session's unless
+  // given (> 0). std::invalid_argument if count is not in [1, pool rows].
+  std::vector<Choice> ask(const RowMatrix& pool, Index count = 1,
+                          std::optional<double> lease_seconds = std::nullopt);
+  // The outcome of an asked trial; the same again is a no-op, another or an unknown id is
+  // std::invalid_argument (nothing changes). Durable on return.
+  TellResult tell(TrialId trial, double successes, double failures);
+  // A trial made without asking (the model's features, in order).
+  TellResult tell(const Eigen::Ref<const VectorXd>& x, double successes, double failures,
+                  const std::string& where = {});
+
+  // What the session holds now (trials told by other processes included).
+  SessionStatus status();
+  // The trials as the CSV that `smoothbeta fit` reads: the feature columns by name, then
+  // successes and failures, one row per trial in the order told (written atomically).
+  void export_trials(const std::string& csv_path);
+  // The model now (trials, precisions, prior, names), and its metadata for a model file.
+  const SmoothedBeta& model();
+  ModelMetadata metadata();
+
+  std::optional<FeatureStandardization> standardization() const;
+  // Stored durably; its names must be the session's features.
+  void set_standardization(const FeatureStandardization& standardization);
+
+  const SessionOptions& options() const noexcept { return options_; }
+  const std::string& path() const noexcept { return path_; }
+  SqliteTrialStore& store() const noexcept { return *store_; }
+  ActiveLearner& learner() noexcept { return *learner_; }
+
+ private:
+  Session(std::string path, std::shared_ptr<SqliteTrialStore> store, SessionOptions options,
+          SmoothedBeta start, bool read_only);
+  LearnerOptions learner_options(double lease_seconds) const;
+  void require_writable(const char* what) const;  // FileError if opened read-only
+
+  std::string path_;
+  std::shared_ptr<SqliteTrialStore> store_;
+  SessionOptions options_;
+  std::unique_ptr<SmoothedBeta> start_;  // the model without trials, to rebuild the learner
+  std::unique_ptr<ActiveLearner> learner_;
+  bool read_only_ = false;
+};
+
+}  // namespace smoothbeta
