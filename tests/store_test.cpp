@@ -218,3 +218,12 @@ TEST(MemoryTrialStore, ACopyIsASnapshot) {
 
 }  // namespace
 }  // namespace smoothbeta
+
+// The checks every TrialStore passes (tests/store_contract.hpp), shared with the SQLite store.
+#include "store_contract.hpp"
+namespace smoothbeta {
+struct MemoryFactory {
+  std::shared_ptr<TrialStore> make(Index dims) { return std::make_shared<MemoryTrialStore>(dims); }
+};
+}  // namespace smoothbeta
+INSTANTIATE_TYPED_TEST_SUITE_P(Memory, StoreContract, ::testing::Types<smoothbeta::MemoryFactory>);
