@@ -270,9 +270,13 @@ void verify_session(const Db& db) {
     throw FileError(db.path, "an incomplete smoothbeta session (schema version " +
                                  std::to_string(version) + ")");
   Stmt check(db, "PRAGMA quick_check", "check the database");
-  if (!check.step() || check.text(0) != "ok")
-    throw FileError(db.path, "the session database is corrupt (quick check: " + check.text(0) +
-                                 ")");
+  if (!check.step() || check.text(0) != "ok") {
+    // The check's report spans lines; the message stays one line.
+    std::string report = check.text(0);
+    for (char& c : report)
+      if (c == '\n') c = ';';
+    throw FileError(db.path, "the session database is corrupt (quick check: " + report + ")");
+  }
 }
 
 Index read_dims(const Db& db) {

@@ -177,9 +177,11 @@ LERR=$WORK/loop.err
 sb() {
   if [ "$kills" -lt "$KILLS" ] && [ "${nokill:-0}" -eq 0 ]; then
     local ms=$((1 + RANDOM % (cmd_ms + cmd_ms / 4)))
-    timeout -s KILL "$((ms / 1000)).$(printf %03d $((ms % 1000)))" "$BIN" "$@" >"$LOUT" 2>"$LERR"
+    # --foreground: the signal goes to smoothbeta alone, not to the whole process group.
+    timeout --foreground -s KILL "$((ms / 1000)).$(printf %03d $((ms % 1000)))" "$BIN" "$@" >"$LOUT" 2>"$LERR"
     rc=$?
-    if [ "$rc" -eq 137 ]; then kills=$((kills + 1)); fi
+    # timeout --foreground says 124 when it sent the signal: the command was killed.
+    if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then rc=137; kills=$((kills + 1)); fi
   else
     "$BIN" "$@" >"$LOUT" 2>"$LERR"
     rc=$?
