@@ -241,9 +241,15 @@ done
 [ "$kills" -eq "$KILLS" ] || fail "only $kills of $KILLS kills happened"
 checks=$((checks + 1))
 [ "$("$SQLITE" "$KDB" 'PRAGMA integrity_check')" = ok ] || fail "integrity check after the kills"
-# Every acknowledged tell is in the log, in the order told (and no other trial is).
+# Every acknowledged tell is in the log, in the order told. The log may hold one trial more: a
+# tell that reached the disk and was killed before it could say so, whose id the robot still
+# holds (it tells it again on resuming, a no-op).
 "$SQLITE" "$KDB" 'SELECT id FROM trials WHERE told_seq IS NOT NULL ORDER BY told_seq' >"$WORK/logged"
-cmp -s "$WORK/logged" "$WORK/killed.acked" || fail "the log and the acknowledged tells differ"
+held=$(cut -d' ' -f1 "$WORK/killed.state" 2>/dev/null)
+if ! cmp -s "$WORK/logged" "$WORK/killed.acked"; then
+  { cat "$WORK/killed.acked"; [ -n "$held" ] && echo "$held"; } >"$WORK/acked-or-held"
+  cmp -s "$WORK/logged" "$WORK/acked-or-held" || fail "the log and the acknowledged tells differ"
+fi
 robot_loop "$KDB" "$WORK/killed.state" "$WORK/killed.acked"  # resumed, no kills left
 for run in calm killed; do
   expect_ok "export $run" session export --db "$WORK/$run.db" --out "$WORK/$run.csv"
