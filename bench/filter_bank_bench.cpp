@@ -35,6 +35,28 @@ void BM_FilterBank(benchmark::State& state) {
 }
 BENCHMARK(BM_FilterBank)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The bank restricted to 12 features (FilterBankOptions::features), as an image pool computes
+// it for a model with 12 active precisions: every 12th feature of the bank, so that every
+// family and most scales are in it. Arg 1: exact; 0: the full bank in the same run, for the
+// issue's bar (at most a quarter of the full bank's time).
+void BM_FilterBankSubset(benchmark::State& state) {
+  const cv::Mat image = test_image();
+  vision::FilterBankOptions options;
+  const std::vector<std::string> all = vision::FilterBank(options).names();
+  if (state.range(0) == 1)
+    for (std::size_t f = 0; f < all.size() && options.features.size() < 12; f += 12)
+      options.features.push_back(all[f]);
+  const vision::FilterBank bank(options);
+  cv::Mat f;
+  bank.compute(image, f);
+  for (auto _ : state) {
+    bank.compute(image, f);
+    benchmark::DoNotOptimize(f.data);
+  }
+  state.counters["features"] = bank.size();
+}
+BENCHMARK(BM_FilterBankSubset)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The same with LargeScaleMethod::kRecursive, the 1-D kernels with sigma >= arg / 100
 // recursive (the default threshold is 4).
 void BM_FilterBankRecursive(benchmark::State& state) {

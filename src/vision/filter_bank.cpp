@@ -8,6 +8,7 @@
 #include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -209,6 +210,43 @@ int FilterBank::Plan::add(const std::string& key, const std::function<Kernel1D()
   return index[key] = static_cast<int>(kernels.size()) - 1;
 }
 
+void FilterBank::Plan::select(const std::vector<std::string>& names) {
+  std::map<std::string, std::size_t> position;
+  for (std::size_t f = 0; f < features.size(); ++f) position[features[f].name] = f;
+  std::vector<std::string> unknown, repeated;
+  std::map<std::string, int> seen;
+  std::vector<Feature> chosen;
+  for (const std::string& name : names) {
+    if (seen[name]++ == 1) repeated.push_back(name);
+    const auto found = position.find(name);
+    if (found == position.end())
+      unknown.push_back(name);
+    else
+      chosen.push_back(features[found->second]);
+  }
+  auto quoted = [](const std::vector<std::string>& items) {
+    std::string out;
+    for (const std::string& item : items) out += (out.empty() ? "'" : ", '") + item + "'";
+    return out;
+  };
+  if (!unknown.empty())
+    throw std::invalid_argument(
+        "FilterBankOptions::features: not features of the bank: " + quoted(unknown) +
+        " (`smoothbeta features --names` lists them)");
+  if (!repeated.empty())
+    throw std::invalid_argument("FilterBankOptions::features: named more than once: " +
+                                quoted(repeated));
+  features = std::move(chosen);
+  // The kernels of unused features stay in `kernels` (their indices fix the order in which a
+  // feature's terms are summed, so a subset sums exactly as the full bank does) but are never
+  // applied; only the padding shrinks to what the chosen ones need.
+  max_radius = 0;
+  for (const Feature& f : features)
+    for (const Term& t : f.terms)
+      max_radius = std::max({max_radius, kernels[static_cast<std::size_t>(t.horizontal)].radius,
+                             kernels[static_cast<std::size_t>(t.vertical)].radius});
+}
+
 void FilterBank::Plan::make_batches() {
   std::vector<detail::BatchItem> rows;
   std::vector<std::vector<detail::BatchItem>> columns(kernels.size());
@@ -285,6 +323,8 @@ FilterBank::FilterBank(FilterBankOptions options) : options_(std::move(options))
     const int d2 = plan->add("d2_" + std::to_string(h), [h] { return second_difference(h); });
     add("laplacian_h" + std::to_string(h), {{d2, delta, 1.0}, {delta, d2, 1.0}});
   }
+  for (const Feature& f : plan->features) all_names_.push_back(f.name);
+  if (!options_.features.empty()) plan->select(options_.features);
   for (const Feature& f : plan->features) names_.push_back(f.name);
   plan->make_batches();
   if (options_.large_scale == LargeScaleMethod::kRecursive)

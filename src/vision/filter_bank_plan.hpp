@@ -113,6 +113,8 @@ struct FilterBank::Plan {
   detail::RecursivePlan recursive;  // for LargeScaleMethod::kRecursive only
 
   int add(const std::string& key, const std::function<detail::Kernel1D()>& make);
+  // Keeps only the named features, in that order (FilterBankOptions::features).
+  void select(const std::vector<std::string>& names);
   void make_batches();  // fills `horizontal` and `vertical` once the features are defined
   // Fills `recursive` (src/vision/filter_bank_recursive.cpp).
   void make_recursive(double min_sigma);

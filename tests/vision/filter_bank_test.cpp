@@ -252,6 +252,80 @@ TEST(FilterBank, StrideAndRegionSampleTheFullResult) {
                   full.ptr<float>(7 + 3 * oy)[(5 + 3 * ox) * 151 + f]);
 }
 
+// A subset of the features (FilterBankOptions::features) runs only their passes; each of its
+// channels must be the full bank's same channel bit for bit, in the order asked, for both
+// large-scale methods, with and without stride and region of interest.
+TEST(FilterBank, SubsetEqualsTheFullBanksChannels) {
+  const cv::Mat s = random_saturation(61, 83, 6);
+  const std::vector<std::string> all = FilterBank().names();
+  std::mt19937 rng(7);
+  struct Layout {
+    int stride;
+    cv::Rect roi;
+  };
+  const Layout layouts[] = {{1, {}}, {2, {}}, {3, cv::Rect(4, 9, 50, 40)}, {1, cv::Rect(0, 3, 83, 17)}};
+  int compared = 0;
+  for (const LargeScaleMethod method : {LargeScaleMethod::kExact, LargeScaleMethod::kRecursive})
+    for (const Layout& layout : layouts) {
+      FilterBankOptions o;
+      o.large_scale = method;
+      o.stride = layout.stride;
+      o.roi = layout.roi;
+      const FilterBank full_bank(o);
+      const cv::Mat full = full_bank.compute(s);
+      for (int trial = 0; trial < 4; ++trial) {
+        // Random size (1 to 30, or all 151 shuffled) and a random order.
+        std::vector<std::string> names = all;
+        std::shuffle(names.begin(), names.end(), rng);
+        if (trial < 3) names.resize(1 + rng() % 30);
+        o.features = names;
+        const FilterBank bank(o);
+        ASSERT_EQ(bank.names(), names);
+        ASSERT_EQ(bank.all_names(), all);
+        const cv::Mat part = bank.compute(s);
+        ASSERT_EQ(part.rows, full.rows);
+        ASSERT_EQ(part.cols, full.cols);
+        ASSERT_EQ(part.channels(), static_cast<int>(names.size()));
+        const int nf = part.channels();
+        for (int c = 0; c < nf; ++c) {
+          const int f = index_of(full_bank, names[static_cast<std::size_t>(c)]);
+          for (int y = 0; y < part.rows; ++y)
+            for (int x = 0; x < part.cols; ++x)
+              ASSERT_EQ(part.ptr<float>(y)[x * nf + c], full.ptr<float>(y)[x * 151 + f])
+                  << names[static_cast<std::size_t>(c)] << " at (" << y << ", " << x
+                  << "), stride " << layout.stride << ", method " << static_cast<int>(method);
+          ++compared;
+        }
+        // The kernels follow the channels too.
+        EXPECT_EQ(cv::norm(bank.kernel(0), full_bank.kernel(index_of(full_bank, names[0])),
+                           cv::NORM_INF),
+                  0.0);
+      }
+    }
+  EXPECT_GT(compared, 8 * 151);
+}
+
+TEST(FilterBank, SubsetRejectsUnknownAndRepeatedNames) {
+  FilterBankOptions o;
+  o.features = {"gauss_s0", "no_such", "log_s2", "also_not"};
+  try {
+    FilterBank bank(o);
+    FAIL() << "accepted unknown names";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'no_such', 'also_not'"), std::string::npos) << what;
+    EXPECT_EQ(what.find("gauss_s0"), std::string::npos) << what;
+  }
+  o.features = {"gauss_s0", "log_s2", "gauss_s0"};
+  try {
+    FilterBank bank(o);
+    FAIL() << "accepted a repeated name";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("more than once: 'gauss_s0'"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(FilterBank, RejectsBadInput) {
   FilterBankOptions o;
   o.stride = 0;

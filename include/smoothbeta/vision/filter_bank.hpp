@@ -45,6 +45,14 @@ struct FilterBankOptions {
   LargeScaleMethod large_scale = LargeScaleMethod::kExact;
   double recursive_min_sigma = 4.0;
 
+  // The features to compute, by name, in the order of the output's channels; empty: all of
+  // them in the bank's order. Only the 1-D passes these features need are run, so a model
+  // with 12 active features pays for about 12 filters, not 151. A channel of a subset equals
+  // the same channel of the full bank bit for bit (every output is the same sum in the same
+  // order; tests/vision/filter_bank_test.cpp). Unknown or repeated names: the constructor
+  // throws std::invalid_argument naming them.
+  std::vector<std::string> features;
+
   int stride = 1;  // keep every stride-th row and column (of the region of interest)
   cv::Rect roi;    // empty: the whole image
 
@@ -55,8 +63,12 @@ class FilterBank {
  public:
   explicit FilterBank(FilterBankOptions options = {});
 
-  int size() const noexcept { return static_cast<int>(names_.size()); }  // 151 by default
+  // The output's channels: 151 by default, else those of FilterBankOptions::features.
+  int size() const noexcept { return static_cast<int>(names_.size()); }
   const std::vector<std::string>& names() const noexcept { return names_; }
+  // Every feature the bank defines with these options, whatever FilterBankOptions::features
+  // selects (the names a subset may choose from).
+  const std::vector<std::string>& all_names() const noexcept { return all_names_; }
   const FilterBankOptions& options() const noexcept { return options_; }
 
   // The saturation channel scaled to [0, 1] (CV_32F): from an 8-bit BGR image through
@@ -94,6 +106,7 @@ class FilterBank {
   std::shared_ptr<const Plan> plan_;
   std::shared_ptr<Workspace> workspace_;
   std::vector<std::string> names_;
+  std::vector<std::string> all_names_;
 };
 
 }  // namespace smoothbeta::vision
