@@ -25,7 +25,7 @@ Json describe(const LoadedModel& loaded) {
     active.push_back(engine.feature_names()[static_cast<std::size_t>(k)]);
 
   Json out;
-  out["format_version"] = kModelFormatVersion;
+  out["format_version"] = loaded.format_version;
   out["kind"] = beta ? "beta" : "dirichlet";
   out["features"] = engine.feature_names();
   out["precision"] = numbers(engine.precision());
@@ -42,6 +42,13 @@ Json describe(const LoadedModel& loaded) {
   out["loss"] = std::isnan(meta.loss) ? Json(nullptr) : Json(meta.loss);
   out["loss_name"] = meta.loss_name.empty() ? Json(nullptr) : Json(meta.loss_name);
   out["learned"] = meta.learned;
+  // Whether new data must be scaled before it reaches the model (format version 2).
+  if (meta.standardization.empty()) {
+    out["standardization"] = nullptr;
+  } else {
+    out["standardization"] = {{"mean", numbers(meta.standardization.mean)},
+                              {"sd", numbers(meta.standardization.sd)}};
+  }
   return out;
 }
 
@@ -52,7 +59,8 @@ CLI::App* add_info_command(CLI::App& app, InfoArgs& args) {
   cmd->footer(
       "Keys: format_version, kind, features, precision, active_features, alpha0 and beta0 "
       "(prior for a Dirichlet model), trials (their number), loss (leave-one-out, null if "
-      "unknown), loss_name, learned.");
+      "unknown), loss_name, learned, standardization (null if the file carries none, else the "
+      "mean and sd of every feature: new data x reach the model as (x - mean) / sd).");
   cmd->add_option("--model", args.model, "model file written by fit")->required()->type_name("SBM");
   return cmd;
 }

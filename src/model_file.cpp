@@ -11,11 +11,15 @@
 //   loss        double  (NaN if unknown)
 //   loss_name   uint32 byte length, bytes
 //   learned     uint8   0 or 1
+// Format version 2 appends:
+//   scaled      uint8   0: no standardisation; 1: followed by
+//   mean, sd    d doubles each (ModelMetadata::standardization)
 // Every value is written byte by byte, never as a memory dump, so files move between machines.
 #include "smoothbeta/model_file.hpp"
 
 #include <algorithm>
 #include <boost/crc.hpp>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string_view>
@@ -139,7 +143,8 @@ std::uint32_t crc_of(std::string_view bytes) {
 // Checks the frame around the payload and returns the payload. The order matters for the
 // message: a foreign file should read "not a model", a cut-off one "truncated", and only a
 // file of the right size with wrong bytes "corrupt".
-std::string_view check_frame(const std::string& bytes, const std::string& source) {
+std::string_view check_frame(const std::string& bytes, const std::string& source,
+                             std::uint32_t& version_out) {
   const std::string_view all(bytes);
   if (all.empty()) throw FileError(source, "empty file, not a smoothbeta model file");
   const std::size_t head = std::min(all.size(), kMagic.size());
@@ -172,6 +177,7 @@ std::string_view check_frame(const std::string& bytes, const std::string& source
                                 " bytes after the end of the model");
   if (!crc_ok) throw FileError(source, "checksum mismatch: the file is corrupt");
   if (version == 0) throw FileError(source, "corrupt: format version 0 does not exist");
+  version_out = version;
   return all.substr(kPayloadOffset, length);
 }
 
@@ -197,6 +203,13 @@ std::string serialize_model(const SmoothedDirichlet& engine, ModelKind kind,
   payload.f64(metadata.loss);
   payload.text(metadata.loss_name);
   payload.u8(metadata.learned ? 1 : 0);
+  const Standardization& scaling = metadata.standardization;
+  if (!scaling.empty()) scaling.validate(engine.dims());
+  payload.u8(scaling.empty() ? 0 : 1);
+  if (!scaling.empty()) {
+    payload.doubles(scaling.mean);
+    payload.doubles(scaling.sd);
+  }
 
   Writer file;
   file.bytes() = std::string(kMagic);
@@ -207,8 +220,20 @@ std::string serialize_model(const SmoothedDirichlet& engine, ModelKind kind,
   return std::move(file.bytes());
 }
 
+void Standardization::validate(Index dims) const {
+  if (mean.size() != dims || sd.size() != dims)
+    throw std::invalid_argument("Standardization: " + std::to_string(mean.size()) + " means and " +
+                                std::to_string(sd.size()) + " standard deviations for " +
+                                std::to_string(dims) + " features");
+  for (Index k = 0; k < dims; ++k)
+    if (!std::isfinite(mean(k)) || !std::isfinite(sd(k)) || sd(k) < 0.0)
+      throw std::invalid_argument("Standardization: feature " + std::to_string(k) +
+                                  " has a non-finite mean or a bad standard deviation");
+}
+
 LoadedModel deserialize_model(const std::string& bytes, const std::string& source) {
-  Reader in(check_frame(bytes, source), source);
+  std::uint32_t version = 0;
+  Reader in(check_frame(bytes, source, version), source);
 
   const std::uint32_t kind_code = in.u32();
   if (kind_code != static_cast<std::uint32_t>(ModelKind::kBeta) &&
@@ -236,6 +261,19 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
   const std::uint8_t learned = in.u8();
   if (learned > 1) in.fail("the learned flag is " + std::to_string(learned) + ", not 0 or 1");
   metadata.learned = learned == 1;
+  if (version >= 2) {
+    const std::uint8_t scaled = in.u8();
+    if (scaled > 1) in.fail("the standardisation flag is " + std::to_string(scaled) + ", not 0 or 1");
+    if (scaled == 1) {
+      metadata.standardization.mean = in.doubles(dims, 1, "the standardisation's means").col(0);
+      metadata.standardization.sd = in.doubles(dims, 1, "the standard deviations").col(0);
+      try {
+        metadata.standardization.validate(static_cast<Index>(dims));
+      } catch (const std::invalid_argument& e) {
+        in.fail(e.what());
+      }
+    }
+  }
   if (in.left() != 0) in.fail(std::to_string(in.left()) + " unused bytes in the payload");
 
   // The checksum only proves the bytes are as written; the values still go through the
@@ -247,7 +285,7 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
                                            : SmoothedDirichlet(std::move(x), std::move(counts),
                                                                std::move(w), std::move(a));
     engine.set_feature_names(std::move(names));
-    return LoadedModel{kind, std::move(engine), std::move(metadata)};
+    return LoadedModel{kind, std::move(engine), std::move(metadata), version};
   } catch (const std::invalid_argument& e) {
     throw FileError(source, std::string("invalid model: ") + e.what());
   }

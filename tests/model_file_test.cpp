@@ -12,13 +12,16 @@
 #include <random>
 #include <string>
 
+#include "smoothbeta/atomic_file.hpp"
+#include "smoothbeta/csv.hpp"
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/loo_loss.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta {
 namespace {
 
-// Offsets of the version 1 layout, written out here from model_file.hpp and the payload table
+// Offsets of the version 1 and 2 layout (the same up to the end of version 1's payload), written out here from model_file.hpp and the payload table
 // in model_file.cpp, so that tests can patch single fields.
 constexpr std::size_t kVersionAt = 8;
 constexpr std::size_t kPayloadAt = 20;
@@ -148,14 +151,14 @@ TEST(ModelFile, LargeModelRoundTrip) {
   const RowMatrix sf = testing::random_matrix(n, 2, 32, 0.0, 5.0);
   const SmoothedBeta model(x, sf.col(0), sf.col(1), VectorXd::Constant(1, 3.0));
   const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, {});
-  EXPECT_EQ(bytes.size(), 24 + 4 + 24 + (4 + 2) + 8 + 16 + 8 * 3 * n + 8 + 4 + 1);
+  EXPECT_EQ(bytes.size(), 24 + 4 + 24 + (4 + 2) + 8 + 16 + 8 * 3 * n + 8 + 4 + 1 + 1);
   expect_same(model.engine(), deserialize_model(bytes, "large.sbm").engine);
 }
 
 TEST(ModelFile, FrameMatchesTheDocumentedLayout) {
   const std::string bytes = serialize_model(beta_model(3).engine(), ModelKind::kBeta, {});
   EXPECT_EQ(bytes.substr(0, 8), std::string("SMBETA\r\n"));
-  EXPECT_EQ(bytes[kVersionAt], 1);
+  EXPECT_EQ(bytes[kVersionAt], 2);
   EXPECT_EQ(bytes[kVersionAt + 1], 0);
   std::uint64_t length = 0;
   for (int b = 7; b >= 0; --b)
@@ -213,10 +216,10 @@ TEST(ModelFile, ForeignFilesAreNotModels) {
 
 TEST(ModelFile, NewerVersionSaysSo) {
   std::string bytes = serialize_model(beta_model(4).engine(), ModelKind::kBeta, {});
-  put_le(bytes, kVersionAt, 2, 4);
+  put_le(bytes, kVersionAt, 3, 4);
   reseal(bytes);
   expect_rejected(bytes,
-                  "written by a newer smoothbeta (format version 2, this build reads up to 1)");
+                  "written by a newer smoothbeta (format version 3, this build reads up to 2)");
   put_le(bytes, kVersionAt, 0, 4);
   reseal(bytes);
   expect_rejected(bytes, "format version 0");
@@ -279,6 +282,98 @@ TEST(ModelFile, KindsAreChecked) {
   reseal(bytes);
   expect_rejected(bytes, "unknown model kind 9");
   EXPECT_THROW(serialize_model(dirichlet_model(), ModelKind::kBeta, {}), std::invalid_argument);
+}
+
+// tests/data/model_v1.sbm was written by the version 1 code (commit "Model file: a version 1
+// file kept for tests"), by
+//   smoothbeta fit --data tests/data/cli_train.csv --precision 2.5,0 --alpha0 1.5
+//     --model tests/data/model_v1.sbm  (one line)
+// It must still load, with the contents rebuilt here from the CSV, and no standardisation.
+TEST(ModelFile, VersionOneFilesStillLoad) {
+  const std::string path = std::string(SMOOTHBETA_TEST_DATA) + "/model_v1.sbm";
+  const std::string bytes = read_file(path);
+  ASSERT_EQ(bytes[kVersionAt], 1);
+  const LoadedModel loaded = load_model(path);
+  EXPECT_EQ(loaded.format_version, 1u);
+  EXPECT_EQ(loaded.kind, ModelKind::kBeta);
+  EXPECT_TRUE(loaded.metadata.standardization.empty());
+  const CsvTable table = read_csv(std::string(SMOOTHBETA_TEST_DATA) + "/cli_train.csv");
+  VectorXd w(2);
+  w << 2.5, 0.0;
+  SmoothedBeta want(table.values.leftCols(2), table.values.col(2), table.values.col(3), w, 1.5,
+                    1.0);
+  want.set_feature_names({"u", "v"});
+  expect_same(want.engine(), loaded.engine);
+  EXPECT_FALSE(loaded.metadata.learned);
+  EXPECT_EQ(loaded.metadata.loss_name, "least-squares");
+  EXPECT_NEAR(loaded.metadata.loss, loo_loss(want, w, Loss::kLeastSquares, false).value, 1e-12);
+  // Saved again, it is a version 2 file of the same contents.
+  const LoadedModel again =
+      deserialize_model(serialize_model(loaded.engine, loaded.kind, loaded.metadata), "again");
+  EXPECT_EQ(again.format_version, 2u);
+  expect_same(loaded.engine, again.engine);
+}
+
+Standardization standardization_of(Index d, unsigned seed) {
+  Standardization s;
+  s.mean = testing::random_matrix(d, 1, seed, -3.0, 3.0).col(0);
+  s.sd = testing::random_matrix(d, 1, seed + 1, 0.0, 2.0).col(0);
+  s.sd(d - 1) = 0.0;  // a constant feature: only centred
+  return s;
+}
+
+TEST(ModelFile, StandardisationRoundTripsExactly) {
+  const SmoothedBeta model = beta_model(12);
+  ModelMetadata meta = metadata();
+  meta.standardization = standardization_of(3, 41);
+  const std::string path = testing::temp_dir("model") + "/scaled.sbm";
+  save_model(path, model, meta);
+  ModelMetadata loaded;
+  const SmoothedBeta back = load_beta_model(path, &loaded);
+  expect_same(model.engine(), back.engine());
+  ASSERT_FALSE(loaded.standardization.empty());
+  expect_bitwise_equal(loaded.standardization.mean.transpose(), meta.standardization.mean.transpose());
+  expect_bitwise_equal(loaded.standardization.sd.transpose(), meta.standardization.sd.transpose());
+  EXPECT_EQ(load_model(path).format_version, kModelFormatVersion);
+  // Without one, the file says so.
+  save_model(path, model, metadata());
+  EXPECT_TRUE(load_model(path).metadata.standardization.empty());
+  // The sizes must match the model's features.
+  meta.standardization = standardization_of(2, 43);
+  EXPECT_THROW(serialize_model(model.engine(), ModelKind::kBeta, meta), std::invalid_argument);
+}
+
+TEST(ModelFile, DamagedStandardisationIsRejected) {
+  const SmoothedBeta model = beta_model(4);
+  ModelMetadata meta = metadata();
+  meta.standardization = standardization_of(3, 51);
+  const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, meta);
+  // Every truncation, and a flipped bit anywhere in the new fields.
+  for (std::size_t size = bytes.size() - 4 - 8 * 6 - 1; size < bytes.size(); ++size)
+    expect_rejected(bytes.substr(0, size), "truncated");
+  const std::size_t flag_at = bytes.size() - 4 - 8 * 6 - 1;
+  for (std::size_t bit = 8 * flag_at; bit < 8 * (bytes.size() - 4); bit += 7) {
+    std::string copy = bytes;
+    copy[bit / 8] = static_cast<char>(copy[bit / 8] ^ (1 << (bit % 8)));
+    expect_rejected(copy, "checksum mismatch");
+  }
+  // Resealed by hand: a flag that is neither 0 nor 1, a negative sd, a NaN mean; a flag of 1
+  // with no values after it; a version 1 file with the new fields appended.
+  auto patched = [&](std::size_t at, std::uint64_t value, int size) {
+    std::string copy = bytes;
+    put_le(copy, at, value, size);
+    reseal(copy);
+    return copy;
+  };
+  expect_rejected(patched(flag_at, 2, 1), "the standardisation flag is 2");
+  expect_rejected(patched(flag_at + 1 + 8 * 3, bits_of(-1.0), 8), "bad standard deviation");
+  expect_rejected(patched(flag_at + 1, bits_of(std::nan("")), 8), "non-finite mean");
+  std::string cut = bytes.substr(0, flag_at + 1) + bytes.substr(bytes.size() - 4);
+  put_le(cut, 12, cut.size() - 24, 8);
+  reseal(cut);
+  expect_rejected(cut, "the standardisation's means would be larger than the file");
+  std::string old = patched(kVersionAt, 1, 4);
+  expect_rejected(old, "unused bytes in the payload");
 }
 
 TEST(ModelFile, MissingFileAndFailedSave) {

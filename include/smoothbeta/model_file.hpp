@@ -19,22 +19,41 @@
 
 namespace smoothbeta {
 
-inline constexpr std::uint32_t kModelFormatVersion = 1;
+// 2: the payload may carry the features' standardisation. Version 1 files still load (with
+// none).
+inline constexpr std::uint32_t kModelFormatVersion = 2;
 
 enum class ModelKind : std::uint32_t { kBeta = 1, kDirichlet = 2 };
 
-// What is known about how the precisions were chosen.
+// How a model's inputs were scaled from raw features (e.g. descriptor-bank responses): feature
+// k reaches the model as (raw_k - mean(k)) / sd(k), or raw_k - mean(k) where sd(k) is 0 (the
+// rule of vision::FeatureScaler, which converts to and from this form). Saved in the model file
+// so that the model applies to new data, a new image, the same way as to its trials.
+struct Standardization {
+  VectorXd mean;  // one per model feature, finite
+  VectorXd sd;    // one per model feature, finite and >= 0
+
+  bool empty() const noexcept { return mean.size() == 0 && sd.size() == 0; }
+  // std::invalid_argument unless both have `dims` values, all finite, sd >= 0.
+  void validate(Index dims) const;
+};
+
+// What is known about how the precisions were chosen, and how the features were scaled.
 struct ModelMetadata {
   // Leave-one-out loss at the saved precisions (Eq. 10 / n for least-squares); NaN if unknown.
   double loss = std::numeric_limits<double>::quiet_NaN();
   std::string loss_name;  // "least-squares", "pseudo-likelihood", or empty
   bool learned = false;   // true if the precisions came from the bandwidth search
+  // Empty when the file carries none (every version 1 file, and models fitted on features
+  // given as they are).
+  Standardization standardization;
 };
 
 struct LoadedModel {
   ModelKind kind;
   SmoothedDirichlet engine;  // a beta model is its two-class engine: SmoothedBeta(engine)
   ModelMetadata metadata;
+  std::uint32_t format_version = kModelFormatVersion;  // of the file it was read from
 };
 
 // Byte-level form, for files and for tests that corrupt bytes without touching the disk.

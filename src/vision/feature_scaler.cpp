@@ -1,6 +1,8 @@
 #include "smoothbeta/vision/feature_scaler.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 #include <utility>
 
@@ -20,31 +22,50 @@ FeatureScaler::FeatureScaler(std::vector<std::string> names, std::vector<double>
                                   "' has a non-finite mean or a bad standard deviation");
 }
 
-FeatureScaler FeatureScaler::fit(const cv::Mat& features, std::vector<std::string> names) {
+void FeatureStatistics::add(const cv::Mat& features) {
   const int n = features.channels();
   if (features.depth() != CV_32F || features.empty())
     throw std::invalid_argument("FeatureScaler::fit: expected a non-empty float feature image");
-  if (static_cast<int>(names.size()) != n)
-    throw std::invalid_argument("FeatureScaler::fit: " + std::to_string(names.size()) +
-                                " names for " + std::to_string(n) + " channels");
+  if (count_ > 0.0 && static_cast<std::size_t>(n) != sum_.size())
+    throw std::invalid_argument("FeatureStatistics::add: " + std::to_string(n) +
+                                " channels after images of " + std::to_string(sum_.size()));
+  sum_.resize(static_cast<std::size_t>(n), 0.0);
+  sq_.resize(static_cast<std::size_t>(n), 0.0);
   // Sums in double, pixel by pixel in a fixed order: the same statistics on every run.
-  std::vector<double> sum(static_cast<std::size_t>(n), 0.0), sq(static_cast<std::size_t>(n), 0.0);
   for (int y = 0; y < features.rows; ++y) {
     const float* row = features.ptr<float>(y);
     for (int x = 0; x < features.cols; ++x)
       for (int c = 0; c < n; ++c) {
         const double v = row[x * n + c];
-        sum[static_cast<std::size_t>(c)] += v;
-        sq[static_cast<std::size_t>(c)] += v * v;
+        sum_[static_cast<std::size_t>(c)] += v;
+        sq_[static_cast<std::size_t>(c)] += v * v;
       }
   }
-  const double count = static_cast<double>(features.total());
-  std::vector<double> mean(sum.size()), sd(sum.size());
-  for (std::size_t c = 0; c < sum.size(); ++c) {
-    mean[c] = sum[c] / count;
-    sd[c] = std::sqrt(std::max(0.0, sq[c] / count - mean[c] * mean[c]));
+  count_ += static_cast<double>(features.total());
+}
+
+FeatureScaler FeatureStatistics::scaler(std::vector<std::string> names) const {
+  if (count_ == 0.0) throw std::invalid_argument("FeatureStatistics: no features were added");
+  if (names.size() != sum_.size())
+    throw std::invalid_argument("FeatureScaler::fit: " + std::to_string(names.size()) +
+                                " names for " + std::to_string(sum_.size()) + " channels");
+  std::vector<double> mean(sum_.size()), sd(sum_.size());
+  for (std::size_t c = 0; c < sum_.size(); ++c) {
+    mean[c] = sum_[c] / count_;
+    sd[c] = std::sqrt(std::max(0.0, sq_[c] / count_ - mean[c] * mean[c]));
   }
   return FeatureScaler(std::move(names), std::move(mean), std::move(sd));
+}
+
+FeatureScaler FeatureScaler::fit(const cv::Mat& features, std::vector<std::string> names) {
+  if (static_cast<int>(names.size()) != features.channels() && features.depth() == CV_32F &&
+      !features.empty())
+    throw std::invalid_argument("FeatureScaler::fit: " + std::to_string(names.size()) +
+                                " names for " + std::to_string(features.channels()) +
+                                " channels");
+  FeatureStatistics statistics;
+  statistics.add(features);
+  return statistics.scaler(std::move(names));
 }
 
 void FeatureScaler::apply(cv::Mat& features) const {
@@ -91,6 +112,38 @@ FeatureScaler FeatureScaler::load(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw FileError(path, e.what());
   }
+}
+
+Standardization FeatureScaler::standardization(const std::vector<std::string>& names) const {
+  std::map<std::string, std::size_t> column;
+  for (std::size_t c = 0; c < names_.size(); ++c) column.emplace(names_[c], c);
+  Standardization out;
+  out.mean.resize(static_cast<Index>(names.size()));
+  out.sd.resize(static_cast<Index>(names.size()));
+  std::string missing;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const auto found = column.find(names[k]);
+    if (found == column.end()) {
+      missing += (missing.empty() ? "'" : ", '") + names[k] + "'";
+      continue;
+    }
+    out.mean(static_cast<Index>(k)) = mean_[found->second];
+    out.sd(static_cast<Index>(k)) = sd_[found->second];
+  }
+  if (!missing.empty())
+    throw std::invalid_argument("FeatureScaler: no statistics for the features " + missing);
+  return out;
+}
+
+FeatureScaler FeatureScaler::from_standardization(const Standardization& standardization,
+                                                  std::vector<std::string> names) {
+  if (standardization.empty())
+    throw std::invalid_argument("FeatureScaler: the standardisation is empty");
+  standardization.validate(static_cast<Index>(names.size()));
+  const VectorXd& m = standardization.mean;
+  const VectorXd& s = standardization.sd;
+  return FeatureScaler(std::move(names), std::vector<double>(m.data(), m.data() + m.size()),
+                       std::vector<double>(s.data(), s.data() + s.size()));
 }
 
 }  // namespace smoothbeta::vision

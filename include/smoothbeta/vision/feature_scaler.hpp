@@ -7,7 +7,26 @@
 #include <string>
 #include <vector>
 
+#include "smoothbeta/model_file.hpp"  // Standardization
+
 namespace smoothbeta::vision {
+
+class FeatureScaler;
+
+// Running sums of every channel of feature images (CV_32FC(n)), in double, pixel by pixel in a
+// fixed order: the statistics of several images without keeping them all (fit from trials on
+// many images). One image added gives exactly FeatureScaler::fit of it.
+class FeatureStatistics {
+ public:
+  void add(const cv::Mat& features);  // std::invalid_argument: not float, or channels differ
+  double count() const noexcept { return count_; }
+  // std::invalid_argument if nothing was added or the names do not match the channels.
+  FeatureScaler scaler(std::vector<std::string> names) const;
+
+ private:
+  std::vector<double> sum_, sq_;
+  double count_ = 0.0;
+};
 
 class FeatureScaler {
  public:
@@ -24,6 +43,14 @@ class FeatureScaler {
   // A CSV file with the feature names as header and two rows, mean and sd (written atomically).
   void save(const std::string& path) const;
   static FeatureScaler load(const std::string& path);  // FileError if malformed
+
+  // To and from the model file's form (a mean and sd per model feature, no names): the
+  // statistics of `names` (a model's features, in its order) taken from this scaler by name,
+  // std::invalid_argument naming those it lacks; and the scaler of a model's standardisation
+  // (std::invalid_argument if the sizes differ or it is empty).
+  Standardization standardization(const std::vector<std::string>& names) const;
+  static FeatureScaler from_standardization(const Standardization& standardization,
+                                            std::vector<std::string> names);
 
   const std::vector<std::string>& names() const noexcept { return names_; }
   const std::vector<double>& mean() const noexcept { return mean_; }
