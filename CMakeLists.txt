@@ -62,7 +62,7 @@ target_link_libraries(smoothbeta_core
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(smoothbeta_vision src/vision/filter_bank.cpp src/vision/filter_bank_compute.cpp
   src/vision/filter_bank_recursive.cpp src/vision/recursive_gaussian.cpp
-  src/vision/feature_scaler.cpp)
+  src/vision/feature_scaler.cpp src/vision/image_pool.cpp)
 add_library(smoothbeta::vision ALIAS smoothbeta_vision)
 set_target_properties(smoothbeta_vision PROPERTIES EXPORT_NAME vision OUTPUT_NAME smoothbeta_vision)
 target_include_directories(smoothbeta_vision PUBLIC
