@@ -2,9 +2,11 @@
 // candidate points (acquisition.hpp) and the choice of the next trials (active.hpp, Eq. 11).
 // One file for both: they read the same inputs the same way.
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 
 #include "cli_common.hpp"
+#include "cli_image.hpp"
 #include "smoothbeta/active.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/model_file.hpp"
@@ -13,16 +15,23 @@ namespace smoothbeta::cli {
 namespace {
 
 constexpr const char* kPoolFooter =
-    "The pool CSV has a header row and holds (at least) the model's feature columns, found by "
-    "name in any order, as the query file of predict; other columns are ignored. Criteria: "
-    "random, mean, entropy, variance, ei (mean x variance, Eq. 12), ei-extreme (|mean - 0.5| x "
-    "variance, Eq. 13), thompson (a seeded draw from each point's Beta), ucb or ucb:<level> "
-    "(the level quantile, 0.95 by default).";
+    "The pool is a file (--pool) or an image (--image). A CSV pool has a header row and holds "
+    "(at least) the model's feature columns, found by name in any order, as the query file of "
+    "predict (other columns are ignored); an .npy pool is 2-D, candidates x the model's "
+    "features in its order. With --image, every --stride-th pixel of the image (or of --roi) "
+    "is a candidate, described by the descriptor bank (only the filters of the model's active "
+    "features run), standardised with the model file's statistics (or --standardize's), and "
+    "pool row i is grid pixel (i / W', i % W'). Criteria: random, mean, entropy, variance, ei "
+    "(mean x variance, Eq. 12), ei-extreme (|mean - 0.5| x variance, Eq. 13), thompson (a "
+    "seeded draw from each point's Beta), ucb or ucb:<level> (the level quantile, 0.95 by "
+    "default).";
 
-void add_pool_options(CLI::App* cmd, std::string& model, std::string& pool,
+void add_pool_options(CLI::App* cmd, std::string& model, std::string& pool, ImageArgs& image,
                       std::string& criterion, std::string& seed) {
   cmd->add_option("--model", model, "model file written by fit")->required()->type_name("SBM");
-  cmd->add_option("--pool", pool, "CSV file of candidate points")->required()->type_name("CSV");
+  CLI::Option* file = cmd->add_option("--pool", pool, "pool of candidate points, CSV or .npy")
+                          ->type_name("FILE");
+  add_image_options(cmd, image, file);
   cmd->add_option("--criterion", criterion, "active-learning criterion (see below)")
       ->required()
       ->type_name("NAME");
@@ -34,15 +43,30 @@ void add_pool_options(CLI::App* cmd, std::string& model, std::string& pool,
 
 struct PoolInputs {
   SmoothedBeta model;
-  CsvTable table;
+  CsvTable table;  // of a CSV pool (for messages naming its lines)
   RowMatrix pool;
   Criterion criterion;
   std::uint64_t seed;
+  std::optional<vision::PixelPool> pixels;  // of an image pool (its features moved to `pool`)
+  std::string source;                       // the pool file or the image
+
+  // Where pool row i came from, for messages.
+  std::string where(Index i) const {
+    if (pixels) {
+      const Pixel p = pixels->pixel(i);
+      return "pixel (" + std::to_string(p.row) + ", " + std::to_string(p.col) + ")";
+    }
+    return "row " + std::to_string(i);
+  }
 };
 
 PoolInputs read_pool_inputs(const std::string& model_path, const std::string& pool_path,
-                            const std::string& criterion, const std::string& seed) {
+                            const ImageArgs& image, const std::string& criterion,
+                            const std::string& seed) {
   // Options first, files after: a typo in an option is reported before any file is read.
+  if (pool_path.empty() == image.image.empty())
+    throw std::invalid_argument("give either --pool or --image");
+  const vision::ImagePoolOptions options = image_pool_options(image);
   Criterion parsed = Criterion::random();
   try {
     parsed = parse_criterion(criterion);
@@ -50,29 +74,47 @@ PoolInputs read_pool_inputs(const std::string& model_path, const std::string& po
     throw std::invalid_argument(std::string("--criterion: ") + e.what());
   }
   const std::uint64_t seed_value = parse_unsigned_option("--seed", seed);
-  SmoothedBeta model = load_beta_model(model_path);
-  CsvTable table = read_csv(pool_path);
-  if (table.values.rows() == 0) throw FileError(pool_path, "the pool has no rows");
-  RowMatrix pool = model_queries(table, model, model_path);
-  return {std::move(model), std::move(table), std::move(pool), std::move(parsed), seed_value};
+  ModelMetadata metadata;
+  SmoothedBeta model = load_beta_model(model_path, &metadata);
+  PoolInputs in{std::move(model), {}, {}, std::move(parsed), seed_value, std::nullopt,
+                pool_path.empty() ? image.image : pool_path};
+  if (!pool_path.empty()) {
+    in.pool = read_pool_file(pool_path, in.model, model_path, in.table);
+  } else {
+    in.pixels = image_pool(image, options, in.model, metadata);
+    in.pool = std::move(in.pixels->features);
+  }
+  if (in.pool.rows() == 0) throw FileError(in.source, "the pool has no rows");
+  return in;
 }
 
 // A criterion fails only at absurd posteriors (Beta parameters near the largest double, where a
-// quantile cannot be computed): name the pool row and its file line.
+// quantile cannot be computed): name the pool row (and its file line) or pixel.
 [[noreturn]] void report_score_failure(const PoolInputs& in, const PoolCache& cache,
                                        const std::exception& error) {
   for (Index i = 0; i < cache.size(); ++i) {
     try {
       in.criterion(cache.alpha()(i), cache.beta()(i), in.seed, static_cast<std::uint64_t>(i));
     } catch (const std::exception& e) {
-      throw FileError(in.table.path,
-                      "criterion " + in.criterion.name() + " at the posterior Beta(" +
-                          format_number(cache.alpha()(i)) + ", " + format_number(cache.beta()(i)) +
-                          ") of this row: " + e.what(),
-                      in.table.row_lines[static_cast<std::size_t>(i)]);
+      const std::string what = "criterion " + in.criterion.name() + " at the posterior Beta(" +
+                               format_number(cache.alpha()(i)) + ", " +
+                               format_number(cache.beta()(i)) + ") of this point: " + e.what();
+      if (!in.table.row_lines.empty())
+        throw FileError(in.source, what, in.table.row_lines[static_cast<std::size_t>(i)]);
+      throw FileError(in.source, in.where(i) + ": " + what);
     }
   }
-  throw FileError(in.table.path, error.what());
+  throw FileError(in.source, error.what());
+}
+
+// Pixel columns (row, col) of the chosen pool rows, for an image pool.
+void add_pixels(const PoolInputs& in, const std::vector<Index>& rows, RowMatrix& out,
+                Index first) {
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Pixel p = in.pixels->pixel(rows[k]);
+    out(static_cast<Index>(k), first) = p.row;
+    out(static_cast<Index>(k), first + 1) = p.col;
+  }
 }
 
 }  // namespace
@@ -83,8 +125,10 @@ CLI::App* add_score_command(CLI::App& app, ScoreArgs& args) {
   cmd->footer(std::string(kPoolFooter) +
               " Each output row is the posterior Beta(alpha, beta) at one pool row and the "
               "criterion's value there.");
-  add_pool_options(cmd, args.model, args.pool, args.criterion, args.seed);
-  cmd->add_option("--out", args.out, "CSV file to write, columns alpha,beta,score")
+  add_pool_options(cmd, args.model, args.pool, args.image, args.criterion, args.seed);
+  cmd->add_option("--out", args.out,
+                  "CSV file to write, columns alpha,beta,score (row,col,alpha,beta,score for an "
+                  "image: the full-resolution pixel of each pool row)")
       ->required()
       ->type_name("CSV");
   return cmd;
@@ -92,7 +136,8 @@ CLI::App* add_score_command(CLI::App& app, ScoreArgs& args) {
 
 void run_score(const ScoreArgs& args) {
   check_output_path("--out", args.out);
-  const PoolInputs in = read_pool_inputs(args.model, args.pool, args.criterion, args.seed);
+  const PoolInputs in =
+      read_pool_inputs(args.model, args.pool, args.image, args.criterion, args.seed);
   const PoolCache cache(in.model, in.pool);
   VectorXd scores;
   try {
@@ -100,11 +145,19 @@ void run_score(const ScoreArgs& args) {
   } catch (const std::exception& e) {
     report_score_failure(in, cache, e);
   }
-  RowMatrix out(cache.size(), 3);
-  out.col(0) = cache.alpha();
-  out.col(1) = cache.beta();
-  out.col(2) = scores;
-  write_csv(args.out, {"alpha", "beta", "score"}, out);
+  const Index first = in.pixels ? 2 : 0;
+  RowMatrix out(cache.size(), first + 3);
+  if (in.pixels) {
+    std::vector<Index> all(static_cast<std::size_t>(cache.size()));
+    for (Index i = 0; i < cache.size(); ++i) all[static_cast<std::size_t>(i)] = i;
+    add_pixels(in, all, out, 0);
+  }
+  out.col(first) = cache.alpha();
+  out.col(first + 1) = cache.beta();
+  out.col(first + 2) = scores;
+  std::vector<std::string> header{"alpha", "beta", "score"};
+  if (in.pixels) header.insert(header.begin(), {"row", "col"});
+  write_csv(args.out, header, out);
   std::cout << "wrote " << count_of(out.rows(), "score") << " (" << in.criterion.name()
             << ") to " << args.out << "\n";
 }
@@ -116,15 +169,18 @@ CLI::App* add_select_command(CLI::App& app, SelectArgs& args) {
               " Output rows are the chosen points in the order chosen: the 0-based row index "
               "in the pool file (header not counted) and the criterion's value when chosen. "
               "--batch greedy adds each choice's expected outcome as a fantasy trial before the "
-              "next choice; --batch top takes the --count best of one scoring.");
-  add_pool_options(cmd, args.model, args.pool, args.criterion, args.seed);
+              "next choice; --batch top takes the --count best of one scoring. For an image, the "
+              "chosen pixels are also printed, one line each.");
+  add_pool_options(cmd, args.model, args.pool, args.image, args.criterion, args.seed);
   cmd->add_option("--count", args.count, "number of points to choose (never one twice)")
       ->capture_default_str()
       ->type_name("K");
   cmd->add_option("--batch", args.batch, "how a batch is chosen: greedy or top")
       ->capture_default_str()
       ->type_name("MODE");
-  cmd->add_option("--out", args.out, "CSV file to write, columns index,score")
+  cmd->add_option("--out", args.out,
+                  "CSV file to write, columns index,score (index,row,col,score for an image: "
+                  "the full-resolution pixel of each chosen pool row)")
       ->required()
       ->type_name("CSV");
   return cmd;
@@ -141,11 +197,12 @@ void run_select(const SelectArgs& args) {
   } else {
     throw std::invalid_argument("--batch: '" + args.batch + "' is not greedy or top");
   }
-  const PoolInputs in = read_pool_inputs(args.model, args.pool, args.criterion, args.seed);
+  const PoolInputs in =
+      read_pool_inputs(args.model, args.pool, args.image, args.criterion, args.seed);
   options.seed = in.seed;
   if (options.count > in.pool.rows())
     throw std::invalid_argument("--count " + args.count + " is more than the " +
-                                count_of(in.pool.rows(), "point") + " of the pool " + args.pool);
+                                count_of(in.pool.rows(), "point") + " of the pool " + in.source);
   const PoolCache cache(in.model, in.pool);
   Selection selection;
   try {
@@ -153,14 +210,27 @@ void run_select(const SelectArgs& args) {
   } catch (const std::exception& e) {
     report_score_failure(in, cache, e);
   }
-  RowMatrix out(options.count, 2);
+  const Index extra = in.pixels ? 2 : 0;
+  RowMatrix out(options.count, 2 + extra);
+  std::vector<Index> chosen(selection.indices.begin(),
+                            selection.indices.begin() + static_cast<std::ptrdiff_t>(options.count));
   for (Index k = 0; k < options.count; ++k) {
-    out(k, 0) = static_cast<double>(selection.indices[static_cast<std::size_t>(k)]);
-    out(k, 1) = selection.scores[static_cast<std::size_t>(k)];
+    out(k, 0) = static_cast<double>(chosen[static_cast<std::size_t>(k)]);
+    out(k, 1 + extra) = selection.scores[static_cast<std::size_t>(k)];
   }
-  write_csv(args.out, {"index", "score"}, out);
+  std::vector<std::string> header{"index", "score"};
+  if (in.pixels) {
+    add_pixels(in, chosen, out, 1);
+    header = {"index", "row", "col", "score"};
+  }
+  write_csv(args.out, header, out);
   std::cout << "chose " << count_of(options.count, "point") << " of " << in.pool.rows() << " ("
             << in.criterion.name() << ") into " << args.out << "\n";
+  if (in.pixels)
+    for (Index k = 0; k < options.count; ++k)
+      std::cout << "pool row " << format_number(out(k, 0)) << ": pixel row "
+                << format_number(out(k, 1)) << ", col " << format_number(out(k, 2))
+                << ", score " << format_number(out(k, 3)) << "\n";
 }
 
 }  // namespace smoothbeta::cli

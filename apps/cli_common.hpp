@@ -17,8 +17,21 @@
 
 namespace smoothbeta::cli {
 
+// --image, --stride, --roi and --standardize of the commands that take an image as their pool
+// (cli_image.hpp turns them into one).
+struct ImageArgs {
+  std::string image;
+  std::string stride = "1";
+  std::string roi;
+  bool roi_given = false;   // set when --roi appears (even empty); else the whole image
+  std::string standardize;  // a features' scaler CSV, instead of the model's standardisation
+};
+
 struct FitArgs {
   std::string data;
+  std::string pixels;       // trials as image,row,col,successes,failures
+  std::string features;     // with --pixels: comma-separated bank features (empty: all)
+  std::string standardize;  // with --pixels: a scaler CSV instead of fitting one on the images
   std::string model;
   std::string successes = "successes";
   std::string failures = "failures";
@@ -35,8 +48,10 @@ struct FitArgs {
 struct PredictArgs {
   std::string model;
   std::string data;
+  ImageArgs image;
   std::string out;
   std::string level = "0.95";
+  std::string control_sigma;  // empty: no control-error-aware point
 };
 
 struct InfoArgs {
@@ -57,6 +72,7 @@ struct FeaturesArgs {
 struct ScoreArgs {
   std::string model;
   std::string pool;
+  ImageArgs image;
   std::string criterion;
   std::string out;
   std::string seed = "0";
@@ -65,6 +81,7 @@ struct ScoreArgs {
 struct SelectArgs {
   std::string model;
   std::string pool;
+  ImageArgs image;
   std::string criterion;
   std::string out;
   std::string count = "1";

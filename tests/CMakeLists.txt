@@ -56,6 +56,13 @@ add_executable(contact_sheet ${PROJECT_SOURCE_DIR}/examples/contact_sheet.cpp)
 target_link_libraries(contact_sheet PRIVATE smoothbeta::vision smoothbeta_flags)
 add_test(NAME contact_sheet_test COMMAND contact_sheet ${CMAKE_CURRENT_BINARY_DIR}/contact_sheet.png)
 
+# Images as pools and trials (predict/score/select --image, fit --pixels), end to end
+# (tests/cli_image_test.sh).
+if(SMOOTHBETA_BUILD_APPS)
+  add_test(NAME cli_image_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_image_test.sh
+    $<TARGET_FILE:smoothbeta> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+endif()
+
 # The features subcommand, end to end (tests/cli_features_test.sh).
 if(SMOOTHBETA_BUILD_APPS)
   add_test(NAME cli_features_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_features_test.sh

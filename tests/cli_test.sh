@@ -153,7 +153,7 @@ expect_error "--restarts -1" "$WORK/out.sbm" "--restarts" "${fit_args[@]}" --res
 expect_error "--max-evaluations 0" "$WORK/out.sbm" "--max-evaluations" "${fit_args[@]}" --max-evaluations 0
 expect_error "same count column" "$WORK/out.sbm" "both name" "${fit_args[@]}" --successes u --failures u
 expect_error "unknown option" "$WORK/out.sbm" "--bogus" "${fit_args[@]}" --bogus
-expect_error "missing --data" "$WORK/out.sbm" "--data is required" fit --model "$WORK/out.sbm"
+expect_error "missing --data" "$WORK/out.sbm" "give either --data or --pixels" fit --model "$WORK/out.sbm"
 expect_error "missing --model" "$WORK/out.sbm" "--model is required" fit --data "$TRAIN"
 expect_error "no subcommand" "$WORK/out.sbm" "subcommand"
 expect_error "unknown subcommand" "$WORK/out.sbm" "unknown subcommand 'train'" train --data "$TRAIN"

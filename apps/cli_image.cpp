@@ -1,0 +1,228 @@
+// The command line's images (cli_image.hpp): reading, regions, pools for a model.
+#include "cli_image.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+#include <vector>
+
+#include "smoothbeta/error.hpp"
+#include "smoothbeta/npy.hpp"
+
+namespace smoothbeta::cli {
+namespace {
+
+constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
+
+// Decoders (libpng, libjpeg) print their complaints straight to the standard error, which
+// would break the one-line error main() promises. While an image is decoded the standard error
+// goes to a temporary file; finish() puts it back and returns what was written. Best effort:
+// if the redirection cannot be set up, nothing is captured.
+class StderrCapture {
+ public:
+  StderrCapture() {
+    std::fflush(stderr);
+    file_ = std::tmpfile();
+    if (file_ == nullptr) return;
+    saved_ = ::dup(STDERR_FILENO);
+    if (saved_ >= 0 && ::dup2(::fileno(file_), STDERR_FILENO) >= 0) return;
+    if (saved_ >= 0) ::close(saved_);
+    saved_ = -1;
+  }
+  StderrCapture(const StderrCapture&) = delete;
+  StderrCapture& operator=(const StderrCapture&) = delete;
+  ~StderrCapture() { finish(); }
+
+  std::string finish() {
+    std::string text;
+    if (saved_ >= 0) {
+      std::fflush(stderr);
+      ::dup2(saved_, STDERR_FILENO);
+      ::close(saved_);
+      saved_ = -1;
+      std::rewind(file_);
+      char chunk[4096];
+      for (std::size_t got; (got = std::fread(chunk, 1, sizeof chunk, file_)) > 0;)
+        text.append(chunk, got);
+    }
+    if (file_ != nullptr) std::fclose(file_);
+    file_ = nullptr;
+    return text;
+  }
+
+ private:
+  std::FILE* file_ = nullptr;
+  int saved_ = -1;
+};
+
+// The decoder's lines, joined into one.
+std::string one_line(const std::string& text) {
+  std::string out;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(start, end - start);
+    if (line.find_first_not_of(" \t\r") != std::string::npos)
+      out += (out.empty() ? "" : "; ") + line;
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+// "x,y,w,h": exactly four integers, the corner non-negative and the size positive. Whether it
+// fits in the image is checked once the image is read.
+cv::Rect parse_roi(const std::string& text) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t comma; (comma = text.find(',', start)) != std::string::npos; start = comma + 1)
+    parts.push_back(text.substr(start, comma - start));
+  parts.push_back(text.substr(start));
+  if (parts.size() != 4)
+    throw std::invalid_argument("--roi: '" + text +
+                                "' is not x,y,w,h (four integers, e.g. 10,20,64,48)");
+  const char* const names[] = {"x", "y", "w", "h"};
+  int v[4];
+  for (int i = 0; i < 4; ++i)
+    v[i] = static_cast<int>(
+        parse_integer_option(std::string("--roi ") + names[i], parts[i], i < 2 ? 0 : 1, kIntMax));
+  return {v[0], v[1], v[2], v[3]};
+}
+
+// The region must lie inside the image; otherwise say which side sticks out.
+void check_roi(const cv::Rect& roi, const std::string& text, const cv::Mat& image,
+               const std::string& path) {
+  const std::string where = "--roi " + text + " does not fit in " + path + " (" +
+                            std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                            " pixels): ";
+  // In 64 bits: x + w may overflow an int.
+  if (static_cast<std::int64_t>(roi.x) + roi.width > image.cols)
+    throw std::invalid_argument(
+        where + "x + w = " + std::to_string(static_cast<std::int64_t>(roi.x) + roi.width) +
+        " > width " + std::to_string(image.cols));
+  if (static_cast<std::int64_t>(roi.y) + roi.height > image.rows)
+    throw std::invalid_argument(
+        where + "y + h = " + std::to_string(static_cast<std::int64_t>(roi.y) + roi.height) +
+        " > height " + std::to_string(image.rows));
+}
+
+// cv::imread answers every failure with an empty image; look first, so the message can say
+// whether the file is missing, unreadable, of an unknown format, or damaged.
+cv::Mat read_image(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a folder, not an image");
+  if (!std::ifstream(path, std::ios::binary)) {
+    const int error = errno;
+    throw FileError(path, std::string("cannot open: ") + std::strerror(error));
+  }
+  if (!cv::haveImageReader(path))
+    throw FileError(path, "not an image format OpenCV can read (PNG, JPEG, TIFF, BMP, ...)");
+  StderrCapture capture;
+  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  const std::string complaints = capture.finish();
+  if (image.empty()) {
+    const std::string reason = one_line(complaints);
+    throw FileError(path, "cannot decode the image (" +
+                              (reason.empty() ? std::string("damaged or truncated?") : reason) +
+                              ")");
+  }
+  std::cerr << complaints;  // warnings of a successful decode, e.g. about colour profiles
+  return image;
+}
+
+// cv::Exception's what() spans several lines and names OpenCV's own source file; the user
+// needs the reason and the image, on the one line main() prints.
+std::string opencv_message(const cv::Exception& e, const std::string& path) {
+  std::string reason = e.err.empty() ? std::string(e.what()) : e.err;
+  std::replace(reason.begin(), reason.end(), '\n', ' ');
+  return (path.empty() ? "" : path + ": ") + "OpenCV failed" +
+         (e.func.empty() ? "" : " in " + e.func) + ": " + reason;
+}
+
+vision::ImagePoolOptions image_pool_options(const ImageArgs& args) {
+  vision::ImagePoolOptions options;
+  options.bank.stride =
+      static_cast<int>(parse_integer_option("--stride", args.stride, 1, kIntMax));
+  if (args.roi_given) options.bank.roi = parse_roi(args.roi);
+  if (args.image.empty() && (args.roi_given || args.stride != "1" || !args.standardize.empty()))
+    throw std::invalid_argument("--stride, --roi and --standardize need --image");
+  return options;
+}
+
+vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptions& options,
+                             const SmoothedBeta& model, const ModelMetadata& metadata,
+                             cv::Mat* image_out) {
+  Standardization standardization = metadata.standardization;
+  if (!args.standardize.empty()) {
+    const vision::FeatureScaler scaler = vision::FeatureScaler::load(args.standardize);
+    try {
+      standardization = scaler.standardization(model.feature_names());
+    } catch (const std::invalid_argument& e) {
+      throw FileError(args.standardize, e.what());
+    }
+  }
+  const vision::ImagePool pool(model, standardization, options);  // checks the names first
+  const cv::Mat image = read_image(args.image);
+  if (args.roi_given) check_roi(options.bank.roi, args.roi, image, args.image);
+  if (image_out != nullptr) *image_out = image;
+  try {
+    return pool.compute(image);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(opencv_message(e, args.image));
+  }
+}
+
+void add_image_options(CLI::App* cmd, ImageArgs& args, CLI::Option* pool) {
+  CLI::Option* image =
+      cmd->add_option("--image", args.image,
+                      "image whose (every --stride-th) pixels are the candidates: the descriptor "
+                      "bank's responses there, standardised as the model says")
+          ->type_name("IMG");
+  if (pool != nullptr) image->excludes(pool);
+  cmd->add_option("--stride", args.stride, "with --image: keep every K-th row and column, K >= 1")
+      ->capture_default_str()
+      ->type_name("K");
+  cmd->add_option("--roi", args.roi, "with --image: region of interest (default: the whole image)")
+      ->type_name("x,y,w,h")
+      ->each([&args](const std::string&) { args.roi_given = true; });
+  cmd->add_option("--standardize", args.standardize,
+                  "with --image: standardise the features with this scaler CSV (features "
+                  "--fit-standardize writes one) instead of the model file's standardisation")
+      ->type_name("SCALING.csv");
+}
+
+RowMatrix read_pool_file(const std::string& path, const SmoothedBeta& model,
+                         const std::string& model_path, CsvTable& table) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext != ".npy") {
+    table = read_csv(path);
+    return model_queries(table, model, model_path);
+  }
+  const NpyArray array = read_npy(path);
+  if (array.shape.size() != 2)
+    throw FileError(path, "a pool .npy is 2-D (candidates x features), this one has " +
+                              std::to_string(array.shape.size()) + " dimensions");
+  if (array.shape[1] != static_cast<std::size_t>(model.dims()))
+    throw FileError(path, "has " + std::to_string(array.shape[1]) + " columns, but the model " +
+                              model_path + " has " + count_of(model.dims(), "feature") + " (" +
+                              join(model.feature_names()) + ", in this order)");
+  RowMatrix values = Eigen::Map<const RowMatrix>(array.values.data(),
+                                                 static_cast<Index>(array.shape[0]), model.dims());
+  if (!values.allFinite()) throw FileError(path, "holds values that are not finite");
+  table = CsvTable{};
+  table.path = path;
+  return values;
+}
+
+}  // namespace smoothbeta::cli

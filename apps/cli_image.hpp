@@ -1,0 +1,48 @@
+// The command line's images: reading them (with the decoders' complaints on one line), the
+// --roi syntax, and an image turned into a pool for a model (vision/image_pool.hpp), shared by
+// features, predict, score, select and fit.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "cli_common.hpp"
+#include "smoothbeta/model_file.hpp"
+#include "smoothbeta/vision/image_pool.hpp"
+
+namespace smoothbeta::cli {
+
+using vision::Pixel;
+
+// Adds the four options; --image is excluded by `pool` when one is given (the other source).
+void add_image_options(CLI::App* cmd, ImageArgs& args, CLI::Option* pool = nullptr);
+
+// "x,y,w,h": four integers, corner >= 0, size >= 1 (std::invalid_argument naming --roi).
+cv::Rect parse_roi(const std::string& text);
+// The region must lie inside the image; otherwise say which side sticks out.
+void check_roi(const cv::Rect& roi, const std::string& text, const cv::Mat& image,
+               const std::string& path);
+// An 8-bit BGR image; FileError saying whether the file is missing, unreadable, of an unknown
+// format or damaged.
+cv::Mat read_image(const std::string& path);
+// A cv::Exception as one line naming the image.
+std::string opencv_message(const cv::Exception& e, const std::string& path);
+
+// The pool options of --stride and --roi, checked before any file is read.
+vision::ImagePoolOptions image_pool_options(const ImageArgs& args);
+
+// An image as the pool of a model: its standardisation from --standardize if given, else the
+// model file's, else none (raw responses: the model was fitted on raw features).
+// `image`, if given, receives the image read.
+vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptions& options,
+                             const SmoothedBeta& model, const ModelMetadata& metadata,
+                             cv::Mat* image = nullptr);
+
+// A pool or query file: CSV (the model's features found by name, as model_queries) or .npy
+// (2-D, one column per model feature in the model's order). `table` receives the CSV's table
+// (for messages naming file lines); its path is set, its rows empty, for an .npy.
+RowMatrix read_pool_file(const std::string& path, const SmoothedBeta& model,
+                         const std::string& model_path, CsvTable& table);
+
+}  // namespace smoothbeta::cli
