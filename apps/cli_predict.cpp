@@ -1,5 +1,6 @@
 // smoothbeta predict: a model file and query points -> the Beta posterior at each point; or a
 // model and an image -> posterior maps, a picture of them and the best pixel (a grasp map).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -30,18 +31,31 @@ const std::vector<std::string> kColumns{"alpha", "beta", "mean", "variance", "lo
 // n x 6: alpha, beta, mean, variance and the equal-tailed interval at `level`, per query.
 // `where(i)` names query i in the message if its posterior is absurd (counts near the largest
 // double, where no quantile can be computed).
+// The quantiles dominate (a 640 x 480 map needs 600,000 of them): rows in parallel, each
+// computed alone, so the result does not depend on the threads; the first failing row (in
+// row order) is reported after the loop, as exceptions must not leave an OpenMP region.
 template <class Where>
 RowMatrix posterior_table(const BetaPosterior& posterior, double level, Where where) {
-  RowMatrix out(posterior.size(), 6);
-  for (Index i = 0; i < posterior.size(); ++i) {
+  const Index n = posterior.size();
+  RowMatrix out(n, 6);
+  Index failed = n;
+#pragma omp parallel for schedule(dynamic, 1024) reduction(min : failed)
+  for (Index i = 0; i < n; ++i) {
     try {
       const BetaDist dist = posterior.at(i);
       const Interval interval = dist.credible_interval(level);
       out.row(i) << dist.alpha(), dist.beta(), dist.mean(), dist.variance(), interval.lower,
           interval.upper;
+    } catch (const std::exception&) {
+      failed = std::min(failed, i);
+    }
+  }
+  if (failed < n) {
+    try {
+      posterior.at(failed).credible_interval(level);
     } catch (const std::exception& e) {
-      where(i, "the posterior Beta(" + format_number(posterior.alpha(i)) + ", " +
-                   format_number(posterior.beta(i)) + ") of this point: " + e.what());
+      where(failed, "the posterior Beta(" + format_number(posterior.alpha(failed)) + ", " +
+                        format_number(posterior.beta(failed)) + ") of this point: " + e.what());
     }
   }
   return out;

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "smoothbeta/vision/filter_bank.hpp"
+#include "smoothbeta/vision/image_pool.hpp"
 #include "vision/filter_bank_passes.hpp"
 #include "vision/recursive_gaussian.hpp"
 
@@ -56,6 +57,27 @@ void BM_FilterBankSubset(benchmark::State& state) {
   state.counters["features"] = bank.size();
 }
 BENCHMARK(BM_FilterBankSubset)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole image pool of a model over those 12 features (ImagePool: the bank restricted to
+// them, standardised, laid out as a 307,200 x 12 pool of doubles), against BM_FilterBankSubset/0;
+// both reuse their output between calls.
+void BM_ImagePool12(benchmark::State& state) {
+  const cv::Mat image = test_image();
+  const std::vector<std::string> all = vision::FilterBank().names();
+  std::vector<std::string> names;
+  for (std::size_t f = 0; f < all.size() && names.size() < 12; f += 12) names.push_back(all[f]);
+  Standardization standardization;
+  standardization.mean = VectorXd::Constant(12, 0.25);
+  standardization.sd = VectorXd::Constant(12, 0.5);
+  const vision::ImagePool pool(names, VectorXd::Ones(12), standardization);
+  vision::PixelPool p = pool.compute(image);  // allocated once, as the full bank's output
+  for (auto _ : state) {
+    pool.compute(image, p);
+    benchmark::DoNotOptimize(p.features.data());
+  }
+  state.counters["features"] = 12;
+}
+BENCHMARK(BM_ImagePool12)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same with LargeScaleMethod::kRecursive, the 1-D kernels with sigma >= arg / 100
 // recursive (the default threshold is 4).

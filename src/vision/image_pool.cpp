@@ -95,10 +95,15 @@ ImagePool::ImagePool(const SmoothedBeta& model, const FeatureScaler& scaler,
                 scaler.standardization(model.feature_names()), std::move(options)) {}
 
 PixelPool ImagePool::compute(const cv::Mat& image) const {
+  PixelPool pool;
+  compute(image, pool);
+  return pool;
+}
+
+void ImagePool::compute(const cv::Mat& image, PixelPool& pool) const {
   if (image.empty()) throw std::invalid_argument("ImagePool: the image is empty");
   const FilterBankOptions& o = options_.bank;
   const cv::Rect whole(0, 0, image.cols, image.rows);
-  PixelPool pool;
   pool.stride = o.stride;
   pool.roi = o.roi.area() > 0 ? o.roi : whole;
   if ((pool.roi & whole) != pool.roi)
@@ -106,25 +111,37 @@ PixelPool ImagePool::compute(const cv::Mat& image) const {
   pool.grid_rows = (pool.roi.height + o.stride - 1) / o.stride;
   pool.grid_cols = (pool.roi.width + o.stride - 1) / o.stride;
   const Index n = static_cast<Index>(pool.grid_rows) * pool.grid_cols;
-  pool.features = RowMatrix::Zero(n, static_cast<Index>(names_.size()));
+  const Index d = static_cast<Index>(names_.size());
   // No active feature: nothing to filter (and a bank of no features would mean all of them).
   if (active_.empty()) {
     FilterBank::saturation(image);  // the same checks of the image as with features
-    return pool;
+    pool.features.setZero(n, d);
+    return;
   }
-  cv::Mat responses = bank_.compute(image);
+  std::unique_lock<std::mutex> lock(workspace_->busy, std::try_to_lock);
+  cv::Mat own;
+  cv::Mat& responses = lock.owns_lock() ? workspace_->responses : own;
+  bank_.compute(image, responses);
   if (!scaler_.names().empty()) scaler_.apply(responses);
+  // Response channel of each model column, or -1 (inactive: 0). Every entry is written once,
+  // in one pass over the fresh matrix (no separate zero fill).
+  std::vector<int> channel(static_cast<std::size_t>(d), -1);
+  for (std::size_t j = 0; j < active_.size(); ++j)
+    channel[static_cast<std::size_t>(active_[j])] = static_cast<int>(j);
+  pool.features.resize(n, d);
   const int a = responses.channels();
 #pragma omp parallel for schedule(static)
   for (int gy = 0; gy < pool.grid_rows; ++gy) {
     const float* row = responses.ptr<float>(gy);
     for (int gx = 0; gx < pool.grid_cols; ++gx) {
-      const Index i = static_cast<Index>(gy) * pool.grid_cols + gx;
-      for (int j = 0; j < a; ++j)
-        pool.features(i, active_[static_cast<std::size_t>(j)]) = row[gx * a + j];
+      double* to = pool.features.row(static_cast<Index>(gy) * pool.grid_cols + gx).data();
+      const float* from = row + static_cast<std::size_t>(gx) * a;
+      for (Index k = 0; k < d; ++k) {
+        const int c = channel[static_cast<std::size_t>(k)];
+        to[k] = c >= 0 ? static_cast<double>(from[c]) : 0.0;
+      }
     }
   }
-  return pool;
 }
 
 }  // namespace smoothbeta::vision

@@ -13,6 +13,8 @@
 // (tests/vision/image_pool_test.cpp).
 #pragma once
 
+#include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -78,6 +80,10 @@ class ImagePool {
   // The pool of one image (8-bit BGR, or a float saturation image, as FilterBank::compute).
   // std::invalid_argument if the region does not fit in the image.
   PixelPool compute(const cv::Mat& image) const;
+  // The same into `pool`, whose matrix is reallocated only if its size changes, and with the
+  // bank's responses kept between calls: a robot asking about image after image of one size
+  // pays for the memory once.
+  void compute(const cv::Mat& image, PixelPool& pool) const;
 
   const std::vector<std::string>& feature_names() const noexcept { return names_; }
   // The model columns that are computed (non-zero precision), in increasing order.
@@ -90,6 +96,11 @@ class ImagePool {
   ImagePoolOptions options_;
   FilterBank bank_;      // restricted to the active features, in the order of active_
   FeatureScaler scaler_;  // the active features' standardisation, or none (no names)
+  struct Workspace {       // the last call's bank responses; a call finding it busy makes its own
+    std::mutex busy;
+    cv::Mat responses;
+  };
+  std::shared_ptr<Workspace> workspace_ = std::make_shared<Workspace>();
 };
 
 }  // namespace smoothbeta::vision
