@@ -225,7 +225,13 @@ std::vector<PixelTrial> read_pixel_trials(const FitArgs& args) {
 TrainingSet pixel_training_set(const FitArgs& args) {
   vision::FilterBankOptions options;
   if (!args.features.empty()) options.features = split_fields(args.features);
-  const vision::FilterBank bank(options);  // unknown names fail here, before any image
+  const vision::FilterBank bank = [&] {  // unknown names fail here, before any image
+    try {
+      return vision::FilterBank(options);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--features: ") + e.what());
+    }
+  }();
   std::optional<vision::FeatureScaler> given;
   Standardization standardization;
   if (!args.standardize.empty()) {

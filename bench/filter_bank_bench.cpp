@@ -23,30 +23,9 @@ cv::Mat test_image() {
   return bgr;
 }
 
-void BM_FilterBank(benchmark::State& state) {
+// Times one bank on the test image; the output and intermediate planes are allocated once.
+void time_bank(benchmark::State& state, const vision::FilterBankOptions& options) {
   const cv::Mat image = test_image();
-  const vision::FilterBank bank;
-  cv::Mat f;
-  bank.compute(image, f);  // the output and intermediate planes are allocated once
-  for (auto _ : state) {
-    bank.compute(image, f);
-    benchmark::DoNotOptimize(f.data);
-  }
-  state.counters["features"] = bank.size();
-}
-BENCHMARK(BM_FilterBank)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-// The bank restricted to 12 features (FilterBankOptions::features), as an image pool computes
-// it for a model with 12 active precisions: every 12th feature of the bank, so that every
-// family and most scales are in it. Arg 1: exact; 0: the full bank in the same run, for the
-// issue's bar (at most a quarter of the full bank's time).
-void BM_FilterBankSubset(benchmark::State& state) {
-  const cv::Mat image = test_image();
-  vision::FilterBankOptions options;
-  const std::vector<std::string> all = vision::FilterBank(options).names();
-  if (state.range(0) == 1)
-    for (std::size_t f = 0; f < all.size() && options.features.size() < 12; f += 12)
-      options.features.push_back(all[f]);
   const vision::FilterBank bank(options);
   cv::Mat f;
   bank.compute(image, f);
@@ -56,6 +35,26 @@ void BM_FilterBankSubset(benchmark::State& state) {
   }
   state.counters["features"] = bank.size();
 }
+
+void BM_FilterBank(benchmark::State& state) { time_bank(state, {}); }
+BENCHMARK(BM_FilterBank)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The bank restricted to 12 features (FilterBankOptions::features), as an image pool computes
+// it for a model with 12 active precisions: every 12th feature of the bank, so that every
+// family and most scales are in it. Arg 1: those 12; 0: the full bank in the same run, for the
+// issue's bar (at most a quarter of the full bank's time).
+std::vector<std::string> every_12th_feature() {
+  const std::vector<std::string> all = vision::FilterBank().names();
+  std::vector<std::string> names;
+  for (std::size_t f = 0; f < all.size() && names.size() < 12; f += 12) names.push_back(all[f]);
+  return names;
+}
+
+void BM_FilterBankSubset(benchmark::State& state) {
+  vision::FilterBankOptions options;
+  if (state.range(0) == 1) options.features = every_12th_feature();
+  time_bank(state, options);
+}
 BENCHMARK(BM_FilterBankSubset)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The whole image pool of a model over those 12 features (ImagePool: the bank restricted to
@@ -63,9 +62,7 @@ BENCHMARK(BM_FilterBankSubset)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->U
 // both reuse their output between calls.
 void BM_ImagePool12(benchmark::State& state) {
   const cv::Mat image = test_image();
-  const std::vector<std::string> all = vision::FilterBank().names();
-  std::vector<std::string> names;
-  for (std::size_t f = 0; f < all.size() && names.size() < 12; f += 12) names.push_back(all[f]);
+  const std::vector<std::string> names = every_12th_feature();
   Standardization standardization;
   standardization.mean = VectorXd::Constant(12, 0.25);
   standardization.sd = VectorXd::Constant(12, 0.5);
@@ -82,18 +79,10 @@ BENCHMARK(BM_ImagePool12)->Unit(benchmark::kMillisecond)->UseRealTime();
 // The same with LargeScaleMethod::kRecursive, the 1-D kernels with sigma >= arg / 100
 // recursive (the default threshold is 4).
 void BM_FilterBankRecursive(benchmark::State& state) {
-  const cv::Mat image = test_image();
   vision::FilterBankOptions options;
   options.large_scale = vision::LargeScaleMethod::kRecursive;
   options.recursive_min_sigma = state.range(0) / 100.0;
-  const vision::FilterBank bank(options);
-  cv::Mat f;
-  bank.compute(image, f);
-  for (auto _ : state) {
-    bank.compute(image, f);
-    benchmark::DoNotOptimize(f.data);
-  }
-  state.counters["features"] = bank.size();
+  time_bank(state, options);
 }
 BENCHMARK(BM_FilterBankRecursive)->Arg(400)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FilterBankRecursive)

@@ -197,6 +197,14 @@ assert [l.split(":")[0] for l in lines] == ["pool row %d" % v for v in ci[:, 0]]
     "$WORK/ci.txt"
 done
 
+# --standardize instead of the model file's statistics: the CSV-fitted model (the same trials
+# and precisions, no statistics of its own) with a.png's scaler gives the same maps.
+expect_ok "predict --standardize" predict --model "$WORK/csv.sbm" --image "$WORK/new.png" \
+  --standardize "$WORK/scale_a.csv" --out "$WORK/maps_s"
+check "--standardize gives the model file's maps" '
+assert np.array_equal(np.load(sys.argv[1]), np.load(sys.argv[2]))
+' "$WORK/maps_s/posterior.npy" "$WORK/maps1/posterior.npy"
+
 # --- version 1 model files ---------------------------------------------------------------------
 expect_ok "info v1" info --model "$DATA/model_v1.sbm"
 check "a version 1 file says it carries no standardisation" '
