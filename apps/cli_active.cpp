@@ -6,7 +6,8 @@
 #include <stdexcept>
 
 #include "cli_common.hpp"
-#include "cli_image.hpp"
+#include "cli_heavy.hpp"
+#include "cli_pool.hpp"
 #include "smoothbeta/active.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/model_file.hpp"
@@ -47,14 +48,14 @@ struct PoolInputs {
   RowMatrix pool;
   Criterion criterion;
   std::uint64_t seed;
-  std::optional<vision::PixelPool> pixels;  // of an image pool (its features moved to `pool`)
-  std::string source;                       // the pool file or the image
+  std::optional<ImageGrid> grid;  // of an image pool
+  std::string source;             // the pool file or the image
 
   // Where pool row i came from, for messages.
   std::string where(Index i) const {
-    if (pixels) {
-      const Pixel p = pixels->pixel(i);
-      return "pixel (" + std::to_string(p.row) + ", " + std::to_string(p.col) + ")";
+    if (grid) {
+      const std::array<int, 2> p = grid->pixel(i);
+      return "pixel (" + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ")";
     }
     return "row " + std::to_string(i);
   }
@@ -66,7 +67,7 @@ PoolInputs read_pool_inputs(const std::string& model_path, const std::string& po
   // Options first, files after: a typo in an option is reported before any file is read.
   if (pool_path.empty() == image.image.empty())
     throw std::invalid_argument("give either --pool or --image");
-  const vision::ImagePoolOptions options = image_pool_options(image);
+  check_image_options(image);
   Criterion parsed = Criterion::random();
   try {
     parsed = parse_criterion(criterion);
@@ -81,8 +82,9 @@ PoolInputs read_pool_inputs(const std::string& model_path, const std::string& po
   if (!pool_path.empty()) {
     in.pool = read_pool_file(pool_path, in.model, model_path, in.table);
   } else {
-    in.pixels = image_pool(image, options, in.model, metadata);
-    in.pool = std::move(in.pixels->features);
+    ImageRows rows = image_pool_rows(image, in.model, metadata);
+    in.grid = rows.grid;
+    in.pool = std::move(rows.pool);
   }
   if (in.pool.rows() == 0) throw FileError(in.source, "the pool has no rows");
   return in;
@@ -111,9 +113,9 @@ PoolInputs read_pool_inputs(const std::string& model_path, const std::string& po
 void add_pixels(const PoolInputs& in, const std::vector<Index>& rows, RowMatrix& out,
                 Index first) {
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    const Pixel p = in.pixels->pixel(rows[k]);
-    out(static_cast<Index>(k), first) = p.row;
-    out(static_cast<Index>(k), first + 1) = p.col;
+    const std::array<int, 2> p = in.grid->pixel(rows[k]);
+    out(static_cast<Index>(k), first) = p[0];
+    out(static_cast<Index>(k), first + 1) = p[1];
   }
 }
 
@@ -145,9 +147,9 @@ void run_score(const ScoreArgs& args) {
   } catch (const std::exception& e) {
     report_score_failure(in, cache, e);
   }
-  const Index first = in.pixels ? 2 : 0;
+  const Index first = in.grid ? 2 : 0;
   RowMatrix out(cache.size(), first + 3);
-  if (in.pixels) {
+  if (in.grid) {
     std::vector<Index> all(static_cast<std::size_t>(cache.size()));
     for (Index i = 0; i < cache.size(); ++i) all[static_cast<std::size_t>(i)] = i;
     add_pixels(in, all, out, 0);
@@ -156,7 +158,7 @@ void run_score(const ScoreArgs& args) {
   out.col(first + 1) = cache.beta();
   out.col(first + 2) = scores;
   std::vector<std::string> header{"alpha", "beta", "score"};
-  if (in.pixels) header.insert(header.begin(), {"row", "col"});
+  if (in.grid) header.insert(header.begin(), {"row", "col"});
   write_csv(args.out, header, out);
   std::cout << "wrote " << count_of(out.rows(), "score") << " (" << in.criterion.name()
             << ") to " << args.out << "\n";
@@ -210,7 +212,7 @@ void run_select(const SelectArgs& args) {
   } catch (const std::exception& e) {
     report_score_failure(in, cache, e);
   }
-  const Index extra = in.pixels ? 2 : 0;
+  const Index extra = in.grid ? 2 : 0;
   RowMatrix out(options.count, 2 + extra);
   std::vector<Index> chosen(selection.indices.begin(),
                             selection.indices.begin() + static_cast<std::ptrdiff_t>(options.count));
@@ -219,14 +221,14 @@ void run_select(const SelectArgs& args) {
     out(k, 1 + extra) = selection.scores[static_cast<std::size_t>(k)];
   }
   std::vector<std::string> header{"index", "score"};
-  if (in.pixels) {
+  if (in.grid) {
     add_pixels(in, chosen, out, 1);
     header = {"index", "row", "col", "score"};
   }
   write_csv(args.out, header, out);
   std::cout << "chose " << count_of(options.count, "point") << " of " << in.pool.rows() << " ("
             << in.criterion.name() << ") into " << args.out << "\n";
-  if (in.pixels)
+  if (in.grid)
     for (Index k = 0; k < options.count; ++k)
       std::cout << "pool row " << format_number(out(k, 0)) << ": pixel row "
                 << format_number(out(k, 1)) << ", col " << format_number(out(k, 2))

@@ -1,9 +1,12 @@
 // The command line's images (cli_image.hpp): reading, regions, pools for a model.
 #include "cli_image.hpp"
 
+#include "cli_heavy.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -16,7 +19,6 @@
 #include <vector>
 
 #include "smoothbeta/error.hpp"
-#include "smoothbeta/npy.hpp"
 
 namespace smoothbeta::cli {
 namespace {
@@ -84,19 +86,7 @@ std::string one_line(const std::string& text) {
 // "x,y,w,h": exactly four integers, the corner non-negative and the size positive. Whether it
 // fits in the image is checked once the image is read.
 cv::Rect parse_roi(const std::string& text) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (std::size_t comma; (comma = text.find(',', start)) != std::string::npos; start = comma + 1)
-    parts.push_back(text.substr(start, comma - start));
-  parts.push_back(text.substr(start));
-  if (parts.size() != 4)
-    throw std::invalid_argument("--roi: '" + text +
-                                "' is not x,y,w,h (four integers, e.g. 10,20,64,48)");
-  const char* const names[] = {"x", "y", "w", "h"};
-  int v[4];
-  for (int i = 0; i < 4; ++i)
-    v[i] = static_cast<int>(
-        parse_integer_option(std::string("--roi ") + names[i], parts[i], i < 2 ? 0 : 1, kIntMax));
+  const std::array<int, 4> v = parse_roi_numbers(text);
   return {v[0], v[1], v[2], v[3]};
 }
 
@@ -151,12 +141,11 @@ std::string opencv_message(const cv::Exception& e, const std::string& path) {
 }
 
 vision::ImagePoolOptions image_pool_options(const ImageArgs& args) {
+  check_image_options(args);
   vision::ImagePoolOptions options;
   options.bank.stride =
       static_cast<int>(parse_integer_option("--stride", args.stride, 1, kIntMax));
   if (args.roi_given) options.bank.roi = parse_roi(args.roi);
-  if (args.image.empty() && (args.roi_given || args.stride != "1" || !args.standardize.empty()))
-    throw std::invalid_argument("--stride, --roi and --standardize need --image");
   return options;
 }
 
@@ -183,46 +172,13 @@ vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptio
   }
 }
 
-void add_image_options(CLI::App* cmd, ImageArgs& args, CLI::Option* pool) {
-  CLI::Option* image =
-      cmd->add_option("--image", args.image,
-                      "image whose (every --stride-th) pixels are the candidates: the descriptor "
-                      "bank's responses there, standardised as the model says")
-          ->type_name("IMG");
-  if (pool != nullptr) image->excludes(pool);
-  cmd->add_option("--stride", args.stride, "with --image: keep every K-th row and column, K >= 1")
-      ->capture_default_str()
-      ->type_name("K");
-  cmd->add_option("--roi", args.roi, "with --image: region of interest (default: the whole image)")
-      ->type_name("x,y,w,h")
-      ->each([&args](const std::string&) { args.roi_given = true; });
-  cmd->add_option("--standardize", args.standardize,
-                  "with --image: standardise the features with this scaler CSV (features "
-                  "--fit-standardize writes one) instead of the model file's standardisation")
-      ->type_name("SCALING.csv");
-}
-
-RowMatrix read_pool_file(const std::string& path, const SmoothedBeta& model,
-                         const std::string& model_path, CsvTable& table) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext != ".npy") {
-    table = read_csv(path);
-    return model_queries(table, model, model_path);
-  }
-  const NpyArray array = read_npy(path);
-  if (array.shape.size() != 2)
-    throw FileError(path, "a pool .npy is 2-D (candidates x features), this one has " +
-                              std::to_string(array.shape.size()) + " dimensions");
-  if (array.shape[1] != static_cast<std::size_t>(model.dims()))
-    throw FileError(path, "has " + std::to_string(array.shape[1]) + " columns, but the model " +
-                              model_path + " has " + count_of(model.dims(), "feature") + " (" +
-                              join(model.feature_names()) + ", in this order)");
-  RowMatrix values = Eigen::Map<const RowMatrix>(array.values.data(),
-                                                 static_cast<Index>(array.shape[0]), model.dims());
-  if (!values.allFinite()) throw FileError(path, "holds values that are not finite");
-  table = CsvTable{};
-  table.path = path;
-  return values;
+ImageRows image_pool_rows(const ImageArgs& args, const SmoothedBeta& model,
+                          const ModelMetadata& metadata) {
+  vision::PixelPool pool = image_pool(args, image_pool_options(args), model, metadata);
+  ImageRows out;
+  out.grid = ImageGrid{pool.grid_rows, pool.grid_cols, pool.stride, pool.roi.y, pool.roi.x};
+  out.pool = std::move(pool.features);
+  return out;
 }
 
 }  // namespace smoothbeta::cli

@@ -1,6 +1,7 @@
 // The command line's images: reading them (with the decoders' complaints on one line), the
 // --roi syntax, and an image turned into a pool for a model (vision/image_pool.hpp), shared by
-// features, predict, score, select and fit.
+// features, predict, score, select and fit. Only smoothbeta-full links this (cli_heavy.hpp);
+// what the light program needs of images (the options, their syntax) is in cli_pool.hpp.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -8,15 +9,13 @@
 #include <string>
 
 #include "cli_common.hpp"
+#include "cli_pool.hpp"
 #include "smoothbeta/model_file.hpp"
 #include "smoothbeta/vision/image_pool.hpp"
 
 namespace smoothbeta::cli {
 
 using vision::Pixel;
-
-// Adds the four options; --image is excluded by `pool` when one is given (the other source).
-void add_image_options(CLI::App* cmd, ImageArgs& args, CLI::Option* pool = nullptr);
 
 // "x,y,w,h": four integers, corner >= 0, size >= 1 (std::invalid_argument naming --roi).
 cv::Rect parse_roi(const std::string& text);
@@ -38,11 +37,5 @@ vision::ImagePoolOptions image_pool_options(const ImageArgs& args);
 vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptions& options,
                              const SmoothedBeta& model, const ModelMetadata& metadata,
                              cv::Mat* image = nullptr);
-
-// A pool or query file: CSV (the model's features found by name, as model_queries) or .npy
-// (2-D, one column per model feature in the model's order). `table` receives the CSV's table
-// (for messages naming file lines); its path is set, its rows empty, for an .npy.
-RowMatrix read_pool_file(const std::string& path, const SmoothedBeta& model,
-                         const std::string& model_path, CsvTable& table);
 
 }  // namespace smoothbeta::cli

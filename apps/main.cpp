@@ -1,5 +1,10 @@
 // smoothbeta: the command-line tool. Parses the command line, runs the chosen subcommand and
 // turns every failure into one line "smoothbeta: error: ..." on stderr and exit status 2.
+//
+// Compiled twice (cli_heavy.hpp): as smoothbeta-full with every subcommand, and with
+// SMOOTHBETA_LIGHT as smoothbeta, which links neither OpenCV nor the simulator and hands every
+// command it cannot run itself (help, features, render, try, experiment, anything on images)
+// over to smoothbeta-full.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
@@ -7,7 +12,13 @@
 #include <vector>
 
 #include "cli_common.hpp"
+#ifdef SMOOTHBETA_LIGHT
+#include <cstring>
+
+#include "full_binary.hpp"
+#else
 #include "cli_render.hpp"
+#endif
 
 namespace {
 
@@ -37,10 +48,31 @@ std::string usage_message(const CLI::App& app, const CLI::ParseError& error, int
   return std::string(error.what()) + " (see 'smoothbeta --help')";
 }
 
+#ifdef SMOOTHBETA_LIGHT
+// Whether the light program runs this command line itself: a subcommand it has, or --version.
+// Everything else (the full help, the other subcommands, a mistyped name) is smoothbeta-full's.
+bool runs_here(int argc, char** argv) {
+  if (argc < 2) return false;
+  for (const char* name : {"fit", "predict", "info", "score", "select", "session", "--version"})
+    if (std::strcmp(argv[1], name) == 0) return true;
+  return false;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
   namespace cli = smoothbeta::cli;
+#ifdef SMOOTHBETA_LIGHT
+  cli::save_command_line(argc, argv);
+  if (!runs_here(argc, argv)) {
+    try {
+      cli::run_full_binary();
+    } catch (const std::exception& e) {
+      return report_error(e.what());
+    }
+  }
+#endif
   CLI::App app{
       "smoothbeta: success probabilities from few trials with smoothed Beta distributions "
       "(Montesano & Lopes 2012)",
@@ -52,22 +84,28 @@ int main(int argc, char** argv) {
   cli::FitArgs fit_args;
   cli::PredictArgs predict_args;
   cli::InfoArgs info_args;
+#ifndef SMOOTHBETA_LIGHT
   cli::FeaturesArgs features_args;
-  cli::ScoreArgs score_args;
-  cli::SelectArgs select_args;
   cli::ExperimentArgs experiment_args;
   cli::RenderArgs render_args;
   cli::TryArgs try_args;
+#endif
+  cli::ScoreArgs score_args;
+  cli::SelectArgs select_args;
   cli::SessionArgs session_args;
   CLI::App* fit = cli::add_fit_command(app, fit_args);
   CLI::App* predict = cli::add_predict_command(app, predict_args);
   CLI::App* info = cli::add_info_command(app, info_args);
+#ifndef SMOOTHBETA_LIGHT
   CLI::App* features = cli::add_features_command(app, features_args);
+#endif
   CLI::App* score = cli::add_score_command(app, score_args);
   CLI::App* select = cli::add_select_command(app, select_args);
+#ifndef SMOOTHBETA_LIGHT
   CLI::App* experiment = cli::add_experiment_command(app, experiment_args);
   CLI::App* render = cli::add_render_command(app, render_args);
   CLI::App* try_cmd = cli::add_try_command(app, try_args);
+#endif
   CLI::App* session = cli::add_session_command(app, session_args);
 
   try {
@@ -82,12 +120,16 @@ int main(int argc, char** argv) {
     if (fit->parsed()) cli::run_fit(fit_args);
     if (predict->parsed()) cli::run_predict(predict_args);
     if (info->parsed()) cli::run_info(info_args);
+#ifndef SMOOTHBETA_LIGHT
     if (features->parsed()) cli::run_features(features_args);
+#endif
     if (score->parsed()) cli::run_score(score_args);
     if (select->parsed()) cli::run_select(select_args);
+#ifndef SMOOTHBETA_LIGHT
     if (experiment->parsed()) cli::run_experiment(experiment_args);
     if (render && render->parsed()) cli::run_render(render_args);
     if (try_cmd && try_cmd->parsed()) cli::run_try(try_args);
+#endif
     if (session->parsed()) cli::run_session(session_args);
   } catch (const std::exception& e) {
     return report_error(e.what());
