@@ -77,6 +77,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
   const std::string& dir = options.out_dir;
   make_output_dir(dir);
   make_output_dir(dir + "/maps");
+  make_output_dir(dir + "/models");
   const std::vector<std::string> names = bank_feature_names();
   const auto prep_start = std::chrono::steady_clock::now();
   vision::FeatureScaler scaler;
@@ -187,6 +188,11 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
                         std::to_string(cs.non_graspable_correct) + "/" +
                         std::to_string(cs.non_graspable_total));
     scores.push_back(cs);
+    // The final model of each criterion, and the first criterion's as model.sbm.
+    save_grasp_model(dir + "/models/" + name + ".sbm", learner.model(), scaler,
+                     learner.last_search());
+    if (name == g.criteria.front())
+      save_grasp_model(dir + "/model.sbm", learner.model(), scaler, learner.last_search());
   }
   trials.write(dir + "/trials.csv");
   per_view.write(dir + "/views.csv");

@@ -67,6 +67,8 @@ struct CriterionScore {
 //                  non_graspable_total,graspable_on_object
 //   precision.csv  criterion,epoch,active,features (names of the active features)
 //   maps/<criterion>_view<i>.npy  the predicted mean on the candidate grid, float32
+//   models/<criterion>.sbm  each criterion's final model, with the features' standardisation;
+//                  model.sbm is the first criterion's (smoothbeta predict --image applies it)
 //   settings.csv
 // and, if options.plots, panels/view<i>.png (Fig. 8-style: image, true grasp points, each
 // criterion's map with its points above 0.5 and its best point). Returns Table 2's counts.

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "smoothbeta/seeds.hpp"
+#include "smoothbeta/model_file.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -52,6 +53,19 @@ Index candidate_at(const PreparedView& v, double row, double col) {
 }
 
 std::vector<std::string> bank_feature_names() { return vision::FilterBank().names(); }
+
+void save_grasp_model(const std::string& path, const SmoothedBeta& model,
+                      const vision::FeatureScaler& scaler,
+                      const std::optional<BandwidthSummary>& search) {
+  ModelMetadata metadata;
+  metadata.standardization = scaler.standardization(model.feature_names());
+  if (search) {
+    metadata.loss = search->loss;
+    metadata.loss_name = to_string(search->loss_kind);
+    metadata.learned = true;
+  }
+  save_model(path, model, metadata);
+}
 
 namespace {
 

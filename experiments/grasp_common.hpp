@@ -4,11 +4,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "experiment.hpp"
+#include "smoothbeta/bandwidth.hpp"
 #include "smoothbeta/kernel.hpp"
+#include "smoothbeta/model.hpp"
 #include "smoothbeta/vision/dataset.hpp"
 #include "smoothbeta/vision/feature_scaler.hpp"
 
@@ -82,6 +85,13 @@ std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
 PreparedView prepare_view(const ViewSet& set, std::size_t index, int stride,
                           vision::FeatureScaler& scaler);
 std::vector<std::string> bank_feature_names();
+
+// Writes `model` to `path` (model_file.hpp) with the standardisation of `scaler`, so that
+// `smoothbeta predict --image` and sessions apply it to any image the way the experiment
+// scaled its views; `search`, if given, is the search that chose the precisions.
+void save_grasp_model(const std::string& path, const SmoothedBeta& model,
+                      const vision::FeatureScaler& scaler,
+                      const std::optional<BandwidthSummary>& search);
 
 // The paper's bootstrap (Sec. 6.3): four failures on the background and one success, the same
 // for every criterion. From the first view with a grasp point: the success at its most likely

@@ -59,6 +59,7 @@ void run_grasp_single(const ViewSet& set, GraspOracle& oracle, const ExperimentO
   if (options.plots) plot_script("grasp_single.py");
   const std::string& dir = options.out_dir;
   make_output_dir(dir + "/maps");
+  make_output_dir(dir + "/models");
   vision::FeatureScaler scaler;
   const std::vector<PreparedView> views = prepare_views(set, g.stride, scaler);
   const std::uint64_t seed = stream_seed(options.seed, 1);
@@ -115,7 +116,13 @@ void run_grasp_single(const ViewSet& set, GraspOracle& oracle, const ExperimentO
         accumulated.integer(p.row).integer(p.col).integer(y).integer(total).end_row();
       }
       const VectorXd map = learner.model().posterior(views[0].pool).mean();
-      if (run == 0) write_map(dir + "/maps/" + name + ".npy", views[0], map);
+      if (run == 0) {
+        write_map(dir + "/maps/" + name + ".npy", views[0], map);
+        // Run 0's final model of each criterion, the first criterion's also as model.sbm.
+        save_grasp_model(dir + "/models/" + name + ".sbm", learner.model(), scaler, std::nullopt);
+        if (name == g.criteria.front())
+          save_grasp_model(dir + "/model.sbm", learner.model(), scaler, std::nullopt);
+      }
       std::vector<double> high, low;
       for (Index i = 0; i < map.size(); ++i)
         (reference_map(i) > 0.5 ? high : low).push_back(std::abs(map(i) - reference_map(i)));

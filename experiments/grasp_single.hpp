@@ -32,6 +32,8 @@ struct GraspSingleOptions {
 //   map_error.csv         criterion,run,high_error,low_error: mean absolute difference from the
 //                         reference over the candidates where the reference is above / below 0.5
 //   maps/reference.npy, maps/<criterion>.npy  the first view's predicted mean (run 0)
+//   models/<criterion>.sbm  run 0's final model of each criterion, with the standardisation;
+//                  model.sbm is the first criterion's
 //   settings.csv
 // and fig10.png if options.plots. The views are visited in turn, trial t on view t mod views.
 void run_grasp_single(const ViewSet& views, GraspOracle& oracle,

@@ -135,6 +135,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   }
   SmoothedBeta model = trained;
   model.set_precision(best.precision);
+  save_grasp_model(dir + "/model.sbm", model, scaler, best);
   Table features({"feature", "precision", "starts_active"});
   for (Index k = 0; k < d; ++k)
     if (best.precision(k) > 0.0 || active_count[static_cast<std::size_t>(k)] > 0)

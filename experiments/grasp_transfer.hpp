@@ -38,6 +38,7 @@ struct GraspTransferOptions {
 //                  point "best" (largest mean) and "robust" (largest mean under the error);
 //                  "true" is the view's true probability at the point (nan without a map)
 //   maps/<object>.npy  predicted mean on the test view's candidate grid
+//   model.sbm      the trained model at the best start's precisions, with the standardisation
 //   settings.csv
 // and, if options.plots, fig9.png (the training objects) and fig12.png. The model is fitted on
 // the training objects (features standardised with the first training view's statistics,

@@ -84,6 +84,21 @@ shape "$G/table2.csv" "criterion,graspable_correct,graspable_total,non_graspable
 grep -q "^ei,[0-9]*,18,[0-9]*,3,0$" "$G/table2.csv" || fail "grasp-active table2: $(cat "$G/table2.csv")"
 [ "$(ls "$G/maps" | wc -l)" -eq $((3 * 21)) ] || fail "grasp-active: $(ls "$G/maps" | wc -l) maps, expected 63"
 [ "$(ls "$G/panels" | wc -l)" -eq 21 ] || fail "grasp-active: $(ls "$G/panels" | wc -l) panels, expected 21"
+# The saved model carries the standardisation: `predict --image` on a view, at the experiment's
+# stride (2), gives the experiment's own map of that view (computed there from its pool cache).
+for c in ei variance random; do [ -s "$G/models/$c.sbm" ] || fail "grasp-active: no models/$c.sbm"; done
+cmp -s "$G/model.sbm" "$G/models/ei.sbm" || fail "grasp-active: model.sbm is not the first criterion's"
+expect_ok "info of the grasp-active model" info --model "$G/model.sbm"
+grep -q '"standardization": *{' "$OUT" || fail "grasp-active: model.sbm carries no standardisation: $(head -c 300 "$OUT")"
+expect_ok "predict --image with the grasp-active model" predict --model "$G/model.sbm" \
+  --image "$WORK/views/view3.png" --stride 2 --out "$WORK/ga_predict"
+"$PY" - "$WORK/ga_predict/posterior.npy" "$G/maps/ei_view3.npy" <<'PYEOF' || fail "grasp-active: predict --image with model.sbm differs from the experiment's map"
+import sys
+import numpy as np
+ours, theirs = np.load(sys.argv[1])[:, :, 2], np.load(sys.argv[2])
+assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
+assert np.abs(ours - theirs).max() < 1e-6, np.abs(ours - theirs).max()
+PYEOF
 # --- grasp-single and grasp-transfer on synthetic view sets ----------------------------------------
 "$PY" "$(dirname "$0")/data/make_views.py" "$WORK/views1" 1 || fail "make_views.py 1 failed"
 expect_ok "grasp-single" experiment grasp-single --views "$WORK/views" --trials 6 --runs 2 --out "$WORK/gs"
@@ -91,10 +106,12 @@ shape "$WORK/gs/accumulated.csv" "criterion,run,trial,view,row,col,outcome,succe
 shape "$WORK/gs/accumulated_mean.csv" "criterion,trial,successes,successes_sd" $((2 * 6))
 shape "$WORK/gs/map_error.csv" "criterion,run,high_error,low_error" $((2 * 2))
 for f in reference ei random; do [ -s "$WORK/gs/maps/$f.npy" ] || fail "grasp-single: no maps/$f.npy"; done
+[ -s "$WORK/gs/model.sbm" ] && [ -s "$WORK/gs/models/random.sbm" ] || fail "grasp-single: no model.sbm or models/random.sbm"
 [ "$(head -c 4 "$WORK/gs/fig10.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-single: fig10.png is not a PNG"
 expect_ok "grasp-transfer" experiment grasp-transfer --train "$WORK/views,$WORK/views1" \
   --test "$WORK/views1,$WORK/views" --trials 60 --out "$WORK/gt"
 shape "$WORK/gt/trials.csv" "trial,object,view,row,col,outcome" 60
+[ -s "$WORK/gt/model.sbm" ] || fail "grasp-transfer: no model.sbm"
 "$PY" - "$WORK/gt/trials.csv" "$WORK/views/views.json" <<'PYEOF' || fail "grasp-transfer: the batch trials do not follow the schedule, or disagree with the labels"
 import csv, json, os, sys
 import numpy as np
