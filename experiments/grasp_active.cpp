@@ -8,11 +8,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/bandwidth.hpp"
 #include "smoothbeta/learner.hpp"
 #include "smoothbeta/npy.hpp"
-
+#include "smoothbeta/seeds.hpp"
 
 namespace smoothbeta::experiments {
 
