@@ -60,6 +60,7 @@ while IFS=, read -r id row _; do
   expect_ok "tell $id again" session tell --db "$DB" --trial "$id" "$(outcome_of_row "$row")"
   grep -q "nothing changed" "$OUT" || fail "a repeated tell did not say it changed nothing"
 done <"$WORK/asked"
+# 9 single grasps and this one of 3 (2 successes, 1 failure): 12 outcomes in 10 trials.
 expect_ok "tell without asking" session tell --db "$DB" --features 0.25,0.5 --counts 2,1
 for i in 1 2 3 4 5 6 7; do
   expect_ok "ask $i" session ask --db "$DB" --pool "$POOL" --out "$WORK/ask.csv"
@@ -67,7 +68,7 @@ for i in 1 2 3 4 5 6 7; do
   expect_ok "tell $i" session tell --db "$DB" --trial "$id" "$(outcome_of_row "$row")"
 done
 status_check "$DB" 'j["trials"] == 10 and j["pending"] == 0 and j["features"] == ["u", "v"]'
-status_check "$DB" 'j["successes"] + j["failures"] == 11 and j["loss"] is not None'
+status_check "$DB" 'j["successes"] + j["failures"] == 12 and j["loss"] is not None'
 status_check "$DB" 'j["learned"] and j["searched_at"] == 9 and j["relearn_due"] is False'
 status_check "$DB" 'len(j["precision"]) == 2 and j["criterion"] == "ei" and j["relearn"] == 3'
 
