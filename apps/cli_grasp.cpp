@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 
 #include "cli_render.hpp"
@@ -131,20 +132,34 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
       ->type_name("LIST");
   cmd->add_option("--cache", args.cache, "ground-truth cache of rendered objects (as render's)")
       ->type_name("DIR");
-  cmd->add_option("--width", args.width, "rendered views' width (640)")->type_name("PX");
-  cmd->add_option("--height", args.height, "rendered views' height (480)")->type_name("PX");
-  cmd->add_option("--epochs", args.epochs, "grasp-active: epochs, one trial per view each (24)")
+  // The defaults shown are the Options structs' own, so help and behaviour cannot disagree.
+  const experiments::GraspActiveOptions active;
+  const experiments::GraspSingleOptions single;
+  const experiments::GraspTransferOptions transfer;
+  const RenderArgs render;
+  const auto list = [](const std::vector<std::string>& names) { return join(names, ","); };
+  cmd->add_option("--width", args.width, "rendered views' width (" + render.width + ")")
+      ->type_name("PX");
+  cmd->add_option("--height", args.height, "rendered views' height (" + render.height + ")")
+      ->type_name("PX");
+  cmd->add_option("--epochs", args.epochs,
+                  "grasp-active: epochs, one trial per view each (" +
+                      std::to_string(active.epochs) + ")")
       ->type_name("N");
   cmd->add_option("--trials", args.trials,
-                  "grasp-single: active grasps (20); grasp-transfer: batch trials (550)")
+                  "grasp-single: active grasps (" + std::to_string(single.trials) +
+                      "); grasp-transfer: batch trials (" + std::to_string(transfer.trials) + ")")
       ->type_name("N");
-  cmd->add_option("--stride", args.stride, "grasp-*: candidates every K-th pixel (2)")
+  cmd->add_option("--stride", args.stride,
+                  "grasp-*: candidates every K-th pixel (" + std::to_string(active.stride) + ")")
       ->type_name("K");
   cmd->add_option("--criteria", args.criteria,
-                  "grasp-active (ei,variance,random), grasp-single (ei,random): criteria")
+                  "grasp-active (" + list(active.criteria) + "), grasp-single (" +
+                      list(single.criteria) + "): criteria")
       ->type_name("LIST");
   cmd->add_option("--control-sigma", args.control_sigma,
-                  "grasp-transfer: the robot's positioning error in pixels (4)")
+                  "grasp-transfer: the robot's positioning error in pixels (" +
+                      format_number(transfer.control_sigma) + ")")
       ->type_name("PX");
 }
 
@@ -155,7 +170,10 @@ void run_grasp_experiment(const ExperimentArgs& args,
 #else
   experiments::AutoOracle oracle;
 #endif
-  const int stride = args.stride.empty() ? 2 : integer("--stride", args.stride, 1, 4096);
+  // Unless given, each experiment keeps its Options struct's stride.
+  const std::optional<int> stride =
+      args.stride.empty() ? std::nullopt
+                          : std::optional<int>(integer("--stride", args.stride, 1, 4096));
   if (args.name == "grasp-active" || args.name == "grasp-single") {
     if (!args.train.empty() || !args.test.empty() || !args.control_sigma.empty())
       throw std::invalid_argument("--train, --test and --control-sigma apply to grasp-transfer");
@@ -168,7 +186,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
     if (!args.runs.empty() || !args.trials.empty())
       throw std::invalid_argument("--runs and --trials do not apply to grasp-active");
     experiments::GraspActiveOptions g;
-    g.stride = stride;
+    if (stride) g.stride = *stride;
     if (!args.epochs.empty()) g.epochs = integer("--epochs", args.epochs, 1, 100000);
     if (!args.relearn.empty()) g.relearn_every = integer("--relearn", args.relearn, 0, 100000);
     if (!args.criteria.empty()) g.criteria = parse_criteria(args.criteria);
@@ -179,7 +197,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
     if (!args.epochs.empty() || !args.relearn.empty())
       throw std::invalid_argument("--epochs and --relearn do not apply to grasp-single");
     experiments::GraspSingleOptions g;
-    g.stride = stride;
+    if (stride) g.stride = *stride;
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, 1, 100000);
     if (!args.runs.empty()) g.runs = integer("--runs", args.runs, 1, 100000);
     if (!args.criteria.empty()) g.criteria = parse_criteria(args.criteria);
@@ -191,7 +209,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
           "grasp-transfer takes --train and --test, not --views, --object, --epochs, "
           "--criteria, --relearn or --runs");
     experiments::GraspTransferOptions g;
-    g.stride = stride;
+    if (stride) g.stride = *stride;
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, 2, 10000000);
     if (!args.control_sigma.empty()) {
       g.control_sigma = parse_double_option("--control-sigma", args.control_sigma);

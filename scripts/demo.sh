@@ -65,3 +65,22 @@ echo
 echo "Paper, Table 2 (Stanford martini glass): EI 16/18 and 2/3, variance 12/18 and 2/3,"
 echo "random 1/18 and 3/3. Panels per view (image, true grasp points, each criterion's map with"
 echo "its points above 0.5 and its best point): $MAIN/panels/view<i>.png"
+
+NEW=$ROOT/out/demo_new_view
+say "The learned model on a view the experiment never saw."
+echo "   The experiment saved each criterion's final model with its features' standardisation"
+echo "   ($MAIN/model.sbm is EI's). A new camera (render --seed 99), then predict --image."
+rm -rf "$NEW"
+show "$BIN" render --object martini_glass --views 1 --hidden 0 --seed 99 --out "$NEW"
+view() { /usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["views"][0][sys.argv[2]])' "$NEW/views.json" "$1"; }
+show "$BIN" predict --model "$MAIN/model.sbm" --image "$NEW/$(view image)" --stride 2 --out "$NEW/map" \
+  | tee "$NEW/best.json"
+/usr/bin/python3 - "$NEW/best.json" "$NEW/$(view probability)" <<'PYEOF'
+import json, sys
+import numpy as np
+best = json.load(open(sys.argv[1]))
+truth = np.load(sys.argv[2])
+print("The best pixel (%d, %d): predicted mean %.3f, the simulated hand's true success "
+      "probability there %.3f." % (best["row"], best["col"], best["mean"], truth[best["row"], best["col"]]))
+PYEOF
+echo "Picture (the view, the mean map, points above 0.5, the best point): $NEW/map/grasp_map.png"
