@@ -134,7 +134,8 @@ struct SessionArgs {
   std::string model, features;                 // init
   std::string criterion, relearn, seed, lease;  // init (ask: lease); empty: SessionOptions'
   std::string pool, count = "1", out;          // ask (export, model: out)
-  std::string trial, values, counts;           // tell (values: --features)
+  ImageArgs image;                             // ask --image, --stride, --roi; tell --image
+  std::string trial, values, counts, pixel;    // tell (values: --features)
   bool success = false, failure = false;
   CLI::App* init = nullptr;
   CLI::App* ask = nullptr;

@@ -3,14 +3,19 @@
 //
 // Every option is checked, and every input file read, before the database is written; a
 // refused command leaves the database as it was (each write is one transaction). Commands that
-// only read (status, export, model) open the file read-only.
+// only read (status, export, model) open the file read-only. The verbs on images (ask --image,
+// tell --image --pixel) are in cli_session_image.cpp (cli_heavy.hpp): this file includes no
+// OpenCV, so that a tell by trial id starts without the image libraries.
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
 #include "cli_common.hpp"
+#include "cli_heavy.hpp"
+#include "cli_session.hpp"
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/model_file.hpp"
@@ -24,12 +29,6 @@ using Json = nlohmann::ordered_json;
 
 CLI::Option* add_db(CLI::App* cmd, SessionArgs& args, const std::string& what) {
   return cmd->add_option("--db", args.db, what)->required()->type_name("DB");
-}
-
-Session open_session(const SessionArgs& args, bool write) {
-  SqliteStoreOptions options;
-  options.read_only = !write;
-  return Session::open(args.db, options);
 }
 
 bool ends_with(const std::string& text, const std::string& tail) {
@@ -85,7 +84,15 @@ std::vector<double> number_list(const std::string& option, const std::string& te
   return values;
 }
 
-std::pair<double, double> outcome_of(const SessionArgs& args) {
+}  // namespace
+
+Session open_session(const SessionArgs& args, bool write) {
+  SqliteStoreOptions options;
+  options.read_only = !write;
+  return Session::open(args.db, options);
+}
+
+std::pair<double, double> tell_outcome(const SessionArgs& args) {
   const int given = int{args.success} + int{args.failure} + int{!args.counts.empty()};
   if (given != 1)
     throw std::invalid_argument("give exactly one of --success, --failure, --counts S,F");
@@ -106,6 +113,46 @@ void write_or_print(const std::string& out, const std::string& text) {
   }
 }
 
+AskSettings ask_settings(const SessionArgs& args) {
+  AskSettings settings;
+  settings.count = parse_integer_option("--count", args.count, 1, 1'000'000'000);
+  if (!args.lease.empty()) settings.lease = parse_positive_option("--lease", args.lease);
+  if (!args.out.empty()) check_output_path("--out", args.out);
+  return settings;
+}
+
+std::pair<int, int> pixel_option(const std::string& text) {
+  const std::vector<std::string> items = split_commas(text);
+  if (items.size() != 2)
+    throw std::invalid_argument("--pixel: expected ROW,COL (two integers), got '" + text + "'");
+  constexpr std::int64_t kMax = std::numeric_limits<int>::max();
+  return {static_cast<int>(parse_integer_option("--pixel row", items[0], 0, kMax)),
+          static_cast<int>(parse_integer_option("--pixel column", items[1], 0, kMax))};
+}
+
+void print_tell(const TellResult& result) {
+  std::cout << "trial " << result.trial << ": "
+            << (result.status == RecordStatus::kRecorded
+                    ? "recorded"
+                    : "recorded before with the same outcome; nothing changed")
+            << "\n";
+}
+
+namespace {
+
+// --stride and --roi are checked here already, so that the image half (which may be another
+// program, cli_heavy.hpp) is reached only with options that parse.
+void check_image_options(const SessionArgs& args) {
+  parse_integer_option("--stride", args.image.stride, 1, std::numeric_limits<int>::max());
+  if (!args.image.roi_given) return;
+  const std::vector<std::string> parts = split_commas(args.image.roi);
+  if (parts.size() != 4)
+    throw std::invalid_argument("--roi: '" + args.image.roi +
+                                "' is not x,y,w,h (four integers, e.g. 10,20,64,48)");
+  for (std::size_t i = 0; i < 4; ++i)
+    parse_integer_option("--roi", parts[i], i < 2 ? 0 : 1, std::numeric_limits<int>::max());
+}
+
 void run_init(const SessionArgs& args) {
   if (args.model.empty() == args.features.empty())
     throw std::invalid_argument("give exactly one of --model M.sbm and --features NAMES");
@@ -121,10 +168,12 @@ void run_init(const SessionArgs& args) {
     throw std::invalid_argument(std::string("--") + e.what());
   }
   check_output_path("--db", args.db);
+  ModelMetadata metadata;  // the model file's standardisation comes into the session
   Session session =
       args.model.empty()
           ? Session::create(args.db, split_commas(args.features), options)
-          : Session::create(args.db, load_beta_model(args.model), options);
+          : Session::create(args.db, load_beta_model(args.model, &metadata), options,
+                            metadata.standardization);
   const SmoothedBeta& model = session.model();
   std::cout << "created " << args.db << ": " << count_of(model.dims(), "feature") << " ("
             << join(model.feature_names()) << "), " << count_of(model.size(), "trial")
@@ -132,30 +181,45 @@ void run_init(const SessionArgs& args) {
             << (options.relearn_every > 0
                     ? "every " + count_of(options.relearn_every, "trial")
                     : std::string("never"))
-            << ", seed " << options.seed << "\n";
+            << ", seed " << options.seed
+            << (session.standardization() ? ", with the model's standardisation" : "") << "\n";
 }
 
 void run_ask(const SessionArgs& args) {
-  const Index count = parse_integer_option("--count", args.count, 1, 1'000'000'000);
-  std::optional<double> lease;
-  if (!args.lease.empty()) lease = parse_positive_option("--lease", args.lease);
-  if (!args.out.empty()) check_output_path("--out", args.out);
+  if (args.pool.empty() == args.image.image.empty())
+    throw std::invalid_argument("give exactly one of --pool FILE and --image IMG");
+  if (args.image.image.empty() && (args.image.roi_given || args.image.stride != "1"))
+    throw std::invalid_argument("--stride and --roi need --image");
+  const AskSettings settings = ask_settings(args);
+  if (!args.image.image.empty()) {
+    check_image_options(args);
+    return session_ask_image(args);
+  }
   Session session = open_session(args, true);
   const RowMatrix pool = read_pool(args.pool, session.model(), args.db);
-  if (count > pool.rows())
+  if (settings.count > pool.rows())
     throw std::invalid_argument("--count " + args.count + " is more than the " +
                                 count_of(pool.rows(), "candidate") + " of " + args.pool);
   std::ostringstream csv;
   csv << "trial,pool_row,score\n";
-  for (const Choice& c : session.ask(pool, count, lease))
+  for (const Choice& c : session.ask(pool, settings.count, settings.lease))
     csv << c.trial << "," << c.index << "," << format_number(c.score) << "\n";
   write_or_print(args.out, csv.str());
 }
 
 void run_tell(const SessionArgs& args) {
-  if (args.trial.empty() == args.values.empty())
-    throw std::invalid_argument("give exactly one of --trial ID and --features V1,V2,...");
-  const auto [s, f] = outcome_of(args);
+  if (args.image.image.empty() != args.pixel.empty())
+    throw std::invalid_argument("--image and --pixel go together");
+  const int sources = int{!args.trial.empty()} + int{!args.values.empty()} +
+                      int{!args.image.image.empty()};
+  if (sources != 1)
+    throw std::invalid_argument(
+        "give exactly one of --trial ID, --features V1,V2,... and --image IMG --pixel R,C");
+  const auto [s, f] = tell_outcome(args);
+  if (!args.image.image.empty()) {
+    pixel_option(args.pixel);
+    return session_tell_pixel(args);
+  }
   const TrialId id = args.trial.empty()
                          ? 0
                          : parse_integer_option("--trial", args.trial, 1,
@@ -175,11 +239,7 @@ void run_tell(const SessionArgs& args) {
   } else {
     result = session.tell(id, s, f);
   }
-  std::cout << "trial " << result.trial << ": "
-            << (result.status == RecordStatus::kRecorded
-                    ? "recorded"
-                    : "recorded before with the same outcome; nothing changed")
-            << "\n";
+  print_tell(result);
 }
 
 Json status_json(Session& session) {
@@ -205,8 +265,7 @@ Json status_json(Session& session) {
   out["relearn"] = s.relearn_every;
   out["seed"] = s.seed;
   out["lease_seconds"] = s.lease_seconds;
-  const std::optional<FeatureStandardization> z = session.standardization();
-  out["standardized"] = z.has_value();
+  out["standardized"] = session.standardization().has_value();
   return out;
 }
 
@@ -243,13 +302,37 @@ CLI::App* add_session_command(CLI::App& app, SessionArgs& args) {
       ->default_str(format_number(defaults.lease_seconds))
       ->type_name("SECONDS");
 
-  args.ask = cmd->add_subcommand("ask", "Choose and reserve the next trials; prints trial,pool_row,score");
+  args.ask = cmd->add_subcommand(
+      "ask", "Choose and reserve the next trials; prints trial,pool_row,score (trial,row,col,score "
+             "for an image)");
   add_db(args.ask, args, "session file");
-  args.ask->add_option("--pool", args.pool,
+  CLI::Option* pool =
+      args.ask
+          ->add_option("--pool", args.pool,
                        "candidates: CSV with the model's feature columns by name, or a 2-D .npy "
                        "whose columns are the features in order")
-      ->required()
-      ->type_name("FILE");
+          ->type_name("FILE");
+  args.ask
+      ->add_option("--image", args.image.image,
+                   "candidates: every --stride-th pixel of this image, described by the "
+                   "descriptor bank and standardised as the session says")
+      ->type_name("IMG")
+      ->excludes(pool);
+  args.ask->add_option("--stride", args.image.stride, "with --image: keep every K-th row and column")
+      ->capture_default_str()
+      ->type_name("K");
+  args.ask
+      ->add_option("--roi", args.image.roi,
+                   "with --image: region of interest (default: the whole image)")
+      ->type_name("x,y,w,h")
+      ->each([&args](const std::string&) { args.image.roi_given = true; });
+  args.ask->footer(
+      "With --image, the features are the descriptor bank's (the session's features must be "
+      "bank features: 'smoothbeta features --names'), computed only for the features of "
+      "non-zero precision. A session without a standardisation (one begun with --features) "
+      "takes it from the first image it is asked about: the mean and sd of each feature over "
+      "every pixel of that image, stored with the first reservation. Rows and columns are "
+      "full-resolution pixels; the reservation records the image and the pixel.");
   args.ask->add_option("--count", args.count, "candidates to choose and reserve")
       ->capture_default_str()
       ->type_name("K");
@@ -264,6 +347,13 @@ CLI::App* add_session_command(CLI::App& app, SessionArgs& args) {
   args.tell->add_option("--trial", args.trial, "id printed by ask")->type_name("ID");
   args.tell->add_option("--features", args.values, "a trial made without asking: its features")
       ->type_name("V1,V2,...");
+  args.tell
+      ->add_option("--image", args.image.image,
+                   "a trial made without asking at --pixel of this image: the descriptor bank's "
+                   "features there, standardised as the session says")
+      ->type_name("IMG");
+  args.tell->add_option("--pixel", args.pixel, "with --image: the pixel, row and column")
+      ->type_name("R,C");
   args.tell->add_flag("--success", args.success, "the trial succeeded");
   args.tell->add_flag("--failure", args.failure, "the trial failed");
   args.tell->add_option("--counts", args.counts, "successes and failures of a repeated trial")

@@ -3,14 +3,20 @@
 // image at stride 2) of 12 features with 550 trials told, as `session ask` does it in-process:
 // open the file, rebuild the model from the log, compute the pool's posterior and criterion,
 // choose and reserve (cold); and a second ask in the same process, whose pool posterior is
-// cached (warm).
+// cached (warm). And `session ask --image` in-process: a 640 x 480 image at stride 2 for a
+// session over the bank's 151 features of which 12 have a non-zero precision, 550 trials told:
+// open, rebuild, filter the 12 features, standardise, posterior, criterion, the chosen pixel's
+// 151 features, reserve (the bar: 150 ms).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "bench_data.hpp"
 #include "smoothbeta/session.hpp"
+#include "smoothbeta/vision/filter_bank.hpp"
+#include "smoothbeta/vision/image_pool.hpp"
 
 namespace smoothbeta::bench {
 namespace {
@@ -79,6 +85,61 @@ void BM_SessionAskWarm(benchmark::State& state) {
   remove_files(path);
 }
 BENCHMARK(BM_SessionAskWarm)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// As `session ask --image` does it (apps/cli_session_image.cpp): under the session's lock, the
+// pool of the active features, then the chosen pixel's every feature for its reservation.
+void BM_SessionAskImage(benchmark::State& state) {
+  const std::vector<std::string> names = vision::FilterBank().names();
+  const Index d = static_cast<Index>(names.size());
+  SmoothedBeta model = grasp_like_model(kTrials, d, 4, 1);
+  VectorXd w = VectorXd::Zero(d);
+  for (Index k = 0; k < d && k < 12 * 12; k += 12) w(k) = 20.0;  // 12 active, every family
+  model.set_precision(w);
+  model.set_feature_names(names);
+  Standardization z;
+  z.mean = VectorXd::Constant(d, 0.25);
+  z.sd = VectorXd::Constant(d, 0.5);
+  const std::string path = bench_path("image.db");
+  SessionOptions options;
+  options.relearn_every = 0;
+  Session::create(path, model, options, z);
+  cv::Mat image(480, 640, CV_8UC3);
+  cv::RNG(1).fill(image, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 3.0);
+  vision::ImagePoolOptions pool_options;
+  pool_options.bank.stride = 2;
+  vision::PixelPool pool;
+  for (auto _ : state) {
+    Session session = Session::open(path);
+    const Standardization standardization = *session.standardization();
+    AskHooks hooks;
+    hooks.where = [&](Index i) {
+      const vision::Pixel p = pool.pixel(i);
+      return "{\"row\":" + std::to_string(p.row) + ",\"col\":" + std::to_string(p.col) + "}";
+    };
+    hooks.features = [&](Index i) {
+      vision::ImagePoolOptions one;
+      const vision::Pixel p = pool.pixel(i);
+      one.bank.roi = cv::Rect(p.col, p.row, 1, 1);
+      return VectorXd(vision::ImagePool(names, VectorXd::Ones(d), standardization, one)
+                          .compute(image)
+                          .features.row(0)
+                          .transpose());
+    };
+    const std::vector<Choice> chosen = session.ask_built_pool(
+        [&](const SmoothedBeta& m) -> const RowMatrix& {
+          vision::ImagePool(m, standardization, pool_options).compute(image, pool);
+          return pool.features;
+        },
+        1, 1e-3, hooks);
+    benchmark::DoNotOptimize(chosen);
+  }
+  state.counters["pool"] = static_cast<double>(pool.size());
+  state.counters["trials"] = static_cast<double>(kTrials);
+  state.counters["active"] = 12;
+  remove_files(path);
+}
+BENCHMARK(BM_SessionAskImage)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace smoothbeta::bench

@@ -93,8 +93,13 @@ ActiveLearner::ActiveLearner(SmoothedBeta model, Criterion criterion, LearnerOpt
       for (Index i = 0; i < model_.size(); ++i)
         store_->append(Trial{0, model_.trials().row(i).transpose(), counts(i, 0), counts(i, 1), {}});
       searched_at_ = model_.size();
-      store_->set_setting(kLearnerPrecisionKey, encode_precision(model_.precision()));
-      store_->set_setting(kLearnerSearchedAtKey, std::to_string(searched_at_));
+      // Written only when they differ, so that reopening an empty log (a session asked nothing
+      // yet) leaves the file as it was.
+      const auto put = [&](const char* key, const std::string& value) {
+        if (store_->setting(key) != value) store_->set_setting(key, value);
+      };
+      put(kLearnerPrecisionKey, encode_precision(model_.precision()));
+      put(kLearnerSearchedAtKey, std::to_string(searched_at_));
     } else if (model_.size() > 0) {
       throw std::invalid_argument(
           "ActiveLearner: the store already holds trials, so the model must hold none (it is "
@@ -198,7 +203,8 @@ void ActiveLearner::forget_pool(const RowMatrix& pool) {
                 caches_.end());
 }
 
-std::vector<Choice> ActiveLearner::ask(const RowMatrix& pool, Index count) {
+std::vector<Choice> ActiveLearner::ask(const RowMatrix& pool, Index count,
+                                       const AskHooks& hooks) {
   if (pool.cols() != model_.dims())
     throw std::invalid_argument("ActiveLearner::ask: the pool has " +
                                 std::to_string(pool.cols()) + " features, the model " +
@@ -214,16 +220,24 @@ std::vector<Choice> ActiveLearner::ask(const RowMatrix& pool, Index count) {
     select_options.seed = stream_seed(stream_seed(options_.seed, kLearnerSelectStream),
                                       static_cast<std::uint64_t>(model_.size()));
     // Candidates another ask handed out and nobody has told yet are left to their holder.
+    const std::vector<Index> active = active_features(model_.precision());
+    const auto same = [&](Index i, const VectorXd& x) {
+      if (!hooks.features) return pool.row(i) == x.transpose();
+      for (const Index k : active)
+        if (pool(i, k) != x(k)) return false;
+      return true;
+    };
     for (const Reservation& r : store_->pending(store_clock_now()))
       for (Index i = 0; i < pool.rows(); ++i)
-        if (pool.row(i) == r.x.transpose()) select_options.exclude.push_back(i);
+        if (same(i, r.x)) select_options.exclude.push_back(i);
     const Selection selection = select(cache, criterion_, select_options);
     std::vector<Reservation> candidates;
     for (std::size_t j = 0; j < selection.indices.size(); ++j) {
       const Index i = selection.indices[j];
-      candidates.push_back(Reservation{0, pool.row(i).transpose(),
-                                       "{\"pool_row\":" + std::to_string(i) + "}",
-                                       selection.scores[j], 0.0});
+      candidates.push_back(Reservation{
+          0, hooks.features ? hooks.features(i) : VectorXd(pool.row(i).transpose()),
+          hooks.where ? hooks.where(i) : "{\"pool_row\":" + std::to_string(i) + "}",
+          selection.scores[j], 0.0});
     }
     const std::vector<Reservation> reserved = store_->reserve(candidates, options_.lease_seconds);
     for (std::size_t j = 0; j < reserved.size(); ++j)

@@ -25,7 +25,9 @@ constexpr const char* kLease = "session.lease_seconds";
 constexpr const char* kBatch = "session.batch";
 constexpr const char* kLoss = "session.loss";
 constexpr const char* kSeed = "session.seed";
-constexpr const char* kStandardization = "session.standardization";  // name\tmean\tsd lines
+// One line per feature: name, mean and sd separated by tabs (the names make the file readable
+// on its own and are checked against the features when read).
+constexpr const char* kStandardization = "session.standardization";
 
 std::string shortest(double value) {
   char buffer[32];
@@ -99,6 +101,17 @@ void remove_session_files(const std::string& path) {
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) ::unlink((path + suffix).c_str());
 }
 
+std::string encode_standardization(const Standardization& z,
+                                   const std::vector<std::string>& names) {
+  z.validate(static_cast<Index>(names.size()));
+  std::string text;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const Index i = static_cast<Index>(k);
+    text += (k > 0 ? "\n" : "") + names[k] + "\t" + shortest(z.mean(i)) + "\t" + shortest(z.sd(i));
+  }
+  return text;
+}
+
 }  // namespace
 
 void SessionOptions::validate() const {
@@ -108,15 +121,6 @@ void SessionOptions::validate() const {
     throw std::invalid_argument("lease_seconds must be finite and > 0");
   store.validate();
   if (store.read_only) throw std::invalid_argument("store.read_only: a new session is written");
-}
-
-void FeatureStandardization::validate() const {
-  if (mean.size() != names.size() || sd.size() != names.size())
-    throw std::invalid_argument("a standardisation needs one mean and one sd per feature");
-  for (std::size_t k = 0; k < names.size(); ++k)
-    if (!std::isfinite(mean[k]) || !std::isfinite(sd[k]) || !(sd[k] > 0.0))
-      throw std::invalid_argument("standardisation of '" + names[k] +
-                                  "': the mean must be finite and the sd finite and > 0");
 }
 
 namespace {
@@ -162,9 +166,12 @@ LearnerOptions Session::learner_options(double lease_seconds) const {
 }
 
 Session Session::create(const std::string& path, SmoothedBeta model,
-                        const SessionOptions& options) {
+                        const SessionOptions& options, const Standardization& standardization) {
   options.validate();
   check_names(model.feature_names());
+  const std::string z_text = standardization.empty()
+                                 ? std::string()
+                                 : encode_standardization(standardization, model.feature_names());
   std::shared_ptr<SqliteTrialStore> store = SqliteTrialStore::create(path, model.dims(),
                                                                      options.store);
   try {
@@ -187,6 +194,7 @@ Session Session::create(const std::string& path, SmoothedBeta model,
       store->set_setting(kBatch, batch_name(options.batch));
       store->set_setting(kLoss, to_string(options.loss));
       store->set_setting(kSeed, std::to_string(options.seed));
+      if (!z_text.empty()) store->set_setting(kStandardization, z_text);
       // The learner writes the model's own trials, if any, as the log's first.
       session.emplace(Session(path, store, options, std::move(model), false));
     });
@@ -253,7 +261,7 @@ Session Session::open(const std::string& path, const SqliteStoreOptions& store_o
 }
 
 std::vector<Choice> Session::ask(const RowMatrix& pool, Index count,
-                                 std::optional<double> lease_seconds) {
+                                 std::optional<double> lease_seconds, const AskHooks& hooks) {
   require_writable("ask");
   if (pool.cols() != store_->dims())
     throw std::invalid_argument("the pool has " + std::to_string(pool.cols()) +
@@ -270,7 +278,33 @@ std::vector<Choice> Session::ask(const RowMatrix& pool, Index count,
     learner_ = std::make_unique<ActiveLearner>(*start_, learner_->criterion(),
                                                learner_options(*lease_seconds), store_);
   }
-  return learner_->ask(pool, count);
+  return learner_->ask(pool, count, hooks);
+}
+
+std::vector<Choice> Session::ask_built_pool(const PoolBuilder& build, Index count,
+                                            std::optional<double> lease_seconds,
+                                            const AskHooks& hooks) {
+  require_writable("ask");
+  std::vector<Choice> out;
+  try {
+    store_->exclusive([&] {
+      learner_->sync();
+      if (learner_->relearn_due()) learner_->relearn();
+      const RowMatrix& pool = build(learner_->model());
+      out = ask(pool, count, lease_seconds, hooks);
+      learner_->forget_pool(pool);  // the next call builds another pool, maybe at this address
+    });
+  } catch (...) {
+    // The transaction was undone, a relearning included: the learner in memory goes back to
+    // what the file holds (best effort; the first failure is the one reported).
+    try {
+      learner_ = std::make_unique<ActiveLearner>(*start_, learner_->criterion(),
+                                                 learner_->options(), store_);
+    } catch (...) {
+    }
+    throw;
+  }
+  return out;
 }
 
 void Session::require_writable(const char* what) const {
@@ -307,6 +341,7 @@ ModelMetadata Session::metadata() {
     meta.loss = loo_loss(m, m.precision(), options_.loss, false).value;
     meta.loss_name = to_string(options_.loss);
   }
+  if (std::optional<Standardization> z = standardization()) meta.standardization = std::move(*z);
   return meta;
 }
 
@@ -345,31 +380,46 @@ void Session::export_trials(const std::string& csv_path) {
   write_csv(csv_path, header, values);
 }
 
-std::optional<FeatureStandardization> Session::standardization() const {
+std::optional<Standardization> Session::standardization() const {
   const std::optional<std::string> text = store_->setting(kStandardization);
   if (!text) return std::nullopt;
-  FeatureStandardization out;
-  for (const std::string& line : split(*text, '\n')) {
-    const std::vector<std::string> parts = split(line, '\t');
+  const std::vector<std::string>& names = start_->feature_names();
+  const std::vector<std::string> lines = split(*text, '\n');
+  if (lines.size() != names.size())
+    damaged(path_, kStandardization, std::to_string(lines.size()) + " lines for " +
+                                         std::to_string(names.size()) + " features");
+  Standardization out;
+  out.mean.resize(static_cast<Index>(names.size()));
+  out.sd.resize(static_cast<Index>(names.size()));
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const std::vector<std::string> parts = split(lines[k], '\t');
     if (parts.size() != 3) damaged(path_, kStandardization, "a line without 3 fields");
-    out.names.push_back(parts[0]);
+    if (parts[0] != names[k])
+      damaged(path_, kStandardization, "line " + std::to_string(k + 1) + " names '" + parts[0] +
+                                           "', the session's feature is '" + names[k] + "'");
     const std::vector<double> values =
         parse_numbers(path_, kStandardization, parts[1] + "," + parts[2], 2);
-    out.mean.push_back(values[0]);
-    out.sd.push_back(values[1]);
+    out.mean(static_cast<Index>(k)) = values[0];
+    out.sd(static_cast<Index>(k)) = values[1];
+  }
+  try {
+    out.validate(static_cast<Index>(names.size()));
+  } catch (const std::invalid_argument& e) {
+    damaged(path_, kStandardization, e.what());
   }
   return out;
 }
 
-void Session::set_standardization(const FeatureStandardization& standardization) {
-  standardization.validate();
-  if (standardization.names != start_->feature_names())
-    throw std::invalid_argument("a standardisation must name the session's features, in order");
-  std::string text;
-  for (std::size_t k = 0; k < standardization.names.size(); ++k)
-    text += (k > 0 ? "\n" : "") + standardization.names[k] + "\t" +
-            shortest(standardization.mean[k]) + "\t" + shortest(standardization.sd[k]);
-  store_->set_setting(kStandardization, text);
+void Session::set_standardization(const Standardization& standardization) {
+  require_writable("set the standardisation");
+  const std::string text = encode_standardization(standardization, start_->feature_names());
+  store_->exclusive([&] {
+    const std::optional<std::string> stored = store_->setting(kStandardization);
+    if (stored && *stored != text)
+      throw std::invalid_argument(
+          "the session has a standardisation already, with which its trials were scaled");
+    if (!stored) store_->set_setting(kStandardization, text);
+  });
 }
 
 }  // namespace smoothbeta

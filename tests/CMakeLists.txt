@@ -77,3 +77,10 @@ if(SMOOTHBETA_BUILD_APPS)
   add_test(NAME cli_session_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_session_test.sh
     $<TARGET_FILE:smoothbeta>)
 endif()
+
+# smoothbeta session on images (ask --image, tell --image --pixel), end to end
+# (tests/cli_session_image_test.sh): needs Debian's sqlite3 and numpy.
+if(SMOOTHBETA_BUILD_APPS)
+  add_test(NAME cli_session_image_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_session_image_test.sh
+    $<TARGET_FILE:smoothbeta>)
+endif()

@@ -67,7 +67,8 @@ for i in 1 2 3 4 5 6 7; do
   expect_ok "tell $i" session tell --db "$DB" --trial "$id" "$(outcome_of_row "$row")"
 done
 status_check "$DB" 'j["trials"] == 10 and j["pending"] == 0 and j["features"] == ["u", "v"]'
-status_check "$DB" 'j["successes"] + j["failures"] == 11 and j["loss"] is not None'
+# 9 single grasps and one trial of 2 successes and 1 failure.
+status_check "$DB" 'j["successes"] + j["failures"] == 12 and j["loss"] is not None'
 status_check "$DB" 'j["learned"] and j["searched_at"] == 9 and j["relearn_due"] is False'
 status_check "$DB" 'len(j["precision"]) == 2 and j["criterion"] == "ei" and j["relearn"] == 3'
 

@@ -176,19 +176,89 @@ TEST(Session, ReadOnlySessionAnswersButDoesNotWrite) {
   EXPECT_EQ(Session::open(path).status().trials, 1);
 }
 
+Standardization standardization_of(std::vector<double> mean, std::vector<double> sd) {
+  Standardization z;
+  z.mean = Eigen::Map<const VectorXd>(mean.data(), static_cast<Index>(mean.size()));
+  z.sd = Eigen::Map<const VectorXd>(sd.data(), static_cast<Index>(sd.size()));
+  return z;
+}
+
+// A standardisation set once is kept across reopening, bit for bit, and goes into the model
+// file's metadata; a malformed one, or a second different one, is refused and changes nothing.
 TEST(Session, StoresAStandardization) {
   const std::string path = fresh("z.db");
   Session s = Session::create(path, kNames);
   EXPECT_FALSE(s.standardization().has_value());
-  FeatureStandardization z{kNames, {0.1, -2.5}, {1.0 / 3.0, 7.0}};
+  EXPECT_TRUE(s.metadata().standardization.empty());
+  EXPECT_THROW(s.set_standardization(standardization_of({0, 0, 0}, {1, 1, 1})),
+               std::invalid_argument);
+  EXPECT_THROW(s.set_standardization(standardization_of({0, 0}, {1, -1})), std::invalid_argument);
+  EXPECT_FALSE(Session::open(path).standardization().has_value());
+  const Standardization z = standardization_of({0.1, -2.5}, {1.0 / 3.0, 0.0});
   s.set_standardization(z);
-  const auto back = Session::open(path).standardization();
+  s.set_standardization(z);  // the same again: a no-op
+  EXPECT_THROW(s.set_standardization(standardization_of({0.1, -2.5}, {1.0, 0.0})),
+               std::invalid_argument);
+  Session again = Session::open(path);
+  const std::optional<Standardization> back = again.standardization();
   ASSERT_TRUE(back.has_value());
-  EXPECT_EQ(back->names, z.names);
   EXPECT_EQ(back->mean, z.mean);
   EXPECT_EQ(back->sd, z.sd);
-  EXPECT_THROW(s.set_standardization({{"v", "u"}, {0, 0}, {1, 1}}), std::invalid_argument);
-  EXPECT_THROW(s.set_standardization({kNames, {0, 0}, {1, 0}}), std::invalid_argument);
+  EXPECT_EQ(again.metadata().standardization.mean, z.mean);
+  EXPECT_EQ(again.metadata().standardization.sd, z.sd);
+}
+
+// A session started from a model with a standardisation keeps it from the first transaction;
+// one of the wrong size leaves no file.
+TEST(Session, CreatedWithTheModelsStandardization) {
+  SmoothedBeta model(VectorXd::Constant(2, 1.5));
+  model.set_feature_names(kNames);
+  const Standardization z = standardization_of({3.0, 4.0}, {0.5, 2.0});
+  const std::string path = fresh("zm.db");
+  Session::create(path, model, {}, z);
+  const std::optional<Standardization> back = Session::open(path).standardization();
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->mean, z.mean);
+  EXPECT_EQ(back->sd, z.sd);
+  const std::string bad = fresh("zbad.db");
+  EXPECT_THROW(Session::create(bad, model, {}, standardization_of({1.0}, {1.0})),
+               std::invalid_argument);
+  struct stat st;
+  EXPECT_NE(::stat(bad.c_str(), &st), 0);
+}
+
+// ask_built_pool relearns before building the pool, so the pool is made for the precisions the
+// choice uses; the reservation records what the hooks say.
+TEST(Session, AskOnABuiltPool) {
+  SessionOptions options;
+  options.relearn_every = 4;
+  Session s = Session::create(fresh("built.db"), kNames, options);
+  const RowMatrix pool = testing::random_matrix(30, 2, 4);
+  for (Index i = 0; i < 4; ++i) {
+    const auto [succ, fail] = outcome_at(pool.row(i).transpose());
+    s.tell(pool.row(i).transpose(), succ, fail);
+  }
+  ASSERT_TRUE(s.status().relearn_due);
+  VectorXd seen_precision;
+  AskHooks hooks;
+  hooks.where = [](Index i) { return "{\"cell\":" + std::to_string(i) + "}"; };
+  hooks.features = [&](Index i) { return VectorXd(pool.row(i).transpose() * 2.0); };
+  const std::vector<Choice> chosen = s.ask_built_pool(
+      [&](const SmoothedBeta& model) -> const RowMatrix& {
+        seen_precision = model.precision();
+        return pool;
+      },
+      2, std::nullopt, hooks);
+  ASSERT_EQ(chosen.size(), 2u);
+  const SessionStatus st = s.status();
+  EXPECT_TRUE(st.learned);
+  EXPECT_EQ(seen_precision, st.precision);  // built after the relearning
+  const std::vector<Reservation> pending = s.store().pending(store_clock_now());
+  ASSERT_EQ(pending.size(), 2u);
+  for (std::size_t j = 0; j < 2; ++j) {
+    EXPECT_EQ(pending[j].where, "{\"cell\":" + std::to_string(chosen[j].index) + "}");
+    EXPECT_EQ(pending[j].x, VectorXd(pool.row(chosen[j].index).transpose() * 2.0));
+  }
 }
 
 TEST(Session, ALongerLeaseForOneAsk) {

@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -70,6 +71,18 @@ struct Choice {
   double score = 0.0;  // the criterion's value when it was chosen
 };
 
+// How an ask records the candidates it chooses, for pools whose rows are not the candidates
+// themselves: an image pool (vision/image_pool.hpp) fills only the columns of the features with
+// non-zero precision, and its candidates are pixels.
+struct AskHooks {
+  // The reservation's `where` for pool row i (JSON text); empty: {"pool_row":i}.
+  std::function<std::string(Index)> where;
+  // The features reserved (and so told) for pool row i, all of the model's; empty: the row.
+  // When given, a pending reservation is matched to the pool's rows on the columns of non-zero
+  // precision only (the only ones the pool is sure to hold).
+  std::function<VectorXd(Index)> features;
+};
+
 struct TellResult {
   TrialId trial = 0;
   RecordStatus status = RecordStatus::kRecorded;
@@ -107,7 +120,8 @@ class ActiveLearner {
   // The learner keeps a PoolCache for the pool, found again by the pool's address and shape:
   // `pool` must stay alive and unchanged between the asks that pass it (call forget_pool()
   // before changing or freeing it). std::invalid_argument if count exceeds the candidates left.
-  std::vector<Choice> ask(const RowMatrix& pool, Index count = 1);
+  // `hooks` say what the reservations record (AskHooks); they are called for the chosen rows.
+  std::vector<Choice> ask(const RowMatrix& pool, Index count = 1, const AskHooks& hooks = {});
 
   // The outcome of a trial handed out by ask() (also after its lease ran out): durable in the
   // store when this returns; the same outcome again is a no-op; another, or an unknown id, is

@@ -15,10 +15,17 @@
 //
 // Relearning (Eq. 10) happens in ask(), when relearn_every trials have arrived since the last
 // search, and its result is stored; tell() only writes the trial, so a tell costs one fsync.
+//
+// A session may also keep the standardisation of its features (model_file.hpp's
+// Standardization, one mean and sd per session feature, in order): how raw features, such as the
+// descriptor bank's responses on an image, are scaled before the model sees them. It comes with
+// the model a session starts from, or is set once (by `session ask --image` from the first
+// image it sees), and goes into the model file of metadata().
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -50,16 +57,6 @@ struct SessionOptions {
   void validate() const;  // std::invalid_argument naming the bad option
 };
 
-// Per-feature standardisation x' = (x - mean) / sd, as image pools apply it before the model
-// sees their features (the numbers only: smoothbeta::vision computes and applies them).
-struct FeatureStandardization {
-  std::vector<std::string> names;
-  std::vector<double> mean;
-  std::vector<double> sd;
-
-  void validate() const;  // std::invalid_argument: sizes differ, sd <= 0, non-finite values
-};
-
 struct SessionStatus {
   Index trials = 0;          // told, in the log
   double successes = 0.0;    // summed over the trials
@@ -84,8 +81,11 @@ class Session {
  public:
   // A new session file (FileError if `path` exists) for `model`: its features' names, prior and
   // precisions; its trials, if any, become the log's first trials.
+  // `standardization`, if not empty, is stored in the same transaction (its sizes must be the
+  // model's dims: std::invalid_argument otherwise, and no file is left).
   static Session create(const std::string& path, SmoothedBeta model,
-                        const SessionOptions& options = {});
+                        const SessionOptions& options = {},
+                        const Standardization& standardization = {});
   // A new session over features of these names (unique, non-empty, not "successes" or
   // "failures"), prior Be(1, 1), precisions default_precision(d).
   static Session create(const std::string& path, const std::vector<std::string>& feature_names,
@@ -103,7 +103,19 @@ class Session {
   // order), relearning first if due (ActiveLearner::ask). The lease is the session's unless
   // given (> 0). std::invalid_argument if count is not in [1, pool rows].
   std::vector<Choice> ask(const RowMatrix& pool, Index count = 1,
-                          std::optional<double> lease_seconds = std::nullopt);
+                          std::optional<double> lease_seconds = std::nullopt,
+                          const AskHooks& hooks = {});
+  // An ask whose pool depends on the session's state (an image pool computes only the features
+  // of non-zero precision, which a relearning changes, and is standardised as the session
+  // says). Under the session's write lock, so that no other process changes the model
+  // meanwhile: others' trials are taken in, a due relearning is done, then build(model) makes
+  // the pool for the model as it is now (it may set the standardisation: that lands in the same
+  // transaction as the reservations, and is undone with them if the ask fails). The pool must
+  // live until the call returns; it is not cached (every call builds its own).
+  using PoolBuilder = std::function<const RowMatrix&(const SmoothedBeta& model)>;
+  std::vector<Choice> ask_built_pool(const PoolBuilder& build, Index count = 1,
+                                     std::optional<double> lease_seconds = std::nullopt,
+                                     const AskHooks& hooks = {});
   // The outcome of an asked trial; the same again is a no-op, another or an unknown id is
   // std::invalid_argument (nothing changes). Durable on return.
   TellResult tell(TrialId trial, double successes, double failures);
@@ -120,9 +132,13 @@ class Session {
   const SmoothedBeta& model();
   ModelMetadata metadata();
 
-  std::optional<FeatureStandardization> standardization() const;
-  // Stored durably; its names must be the session's features.
-  void set_standardization(const FeatureStandardization& standardization);
+  // The features' standardisation (none until one is given). FileError if the stored one is
+  // damaged.
+  std::optional<Standardization> standardization() const;
+  // Stored durably. std::invalid_argument unless it has a valid mean and sd per feature, or if
+  // another one is stored already (the trials told were scaled with that one); the same again
+  // is a no-op. Not for a session opened read-only.
+  void set_standardization(const Standardization& standardization);
 
   const SessionOptions& options() const noexcept { return options_; }
   const std::string& path() const noexcept { return path_; }
