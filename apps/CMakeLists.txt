@@ -8,7 +8,8 @@ target_link_libraries(smoothbeta_cli_light PUBLIC smoothbeta::core smoothbeta::s
   CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX smoothbeta_flags)
 
 add_executable(smoothbeta-full main.cpp cli_features.cpp cli_experiment.cpp cli_grasp.cpp
-  cli_render.cpp cli_try.cpp cli_image.cpp cli_predict_image.cpp cli_fit_pixels.cpp)
+  cli_render.cpp cli_try.cpp cli_image.cpp cli_predict_image.cpp cli_fit_pixels.cpp
+  cli_session_image.cpp)
 target_link_libraries(smoothbeta-full PRIVATE smoothbeta_cli_light smoothbeta::vision
   smoothbeta_experiments)
 
