@@ -74,7 +74,8 @@ rm -rf "$NEW"
 show "$BIN" render --object martini_glass --views 1 --hidden 0 --seed 99 --out "$NEW"
 view() { /usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["views"][0][sys.argv[2]])' "$NEW/views.json" "$1"; }
 show "$BIN" predict --model "$MAIN/model.sbm" --image "$NEW/$(view image)" --stride 2 --out "$NEW/map" \
-  | tee "$NEW/best.json"
+  | tee "$NEW/predict.out"
+tail -1 "$NEW/predict.out" >"$NEW/best.json"  # the JSON line, after the command shown
 /usr/bin/python3 - "$NEW/best.json" "$NEW/$(view probability)" <<'PYEOF'
 import json, sys
 import numpy as np
