@@ -2,10 +2,7 @@
 // on images, which need OpenCV and the descriptor bank; cli_session.cpp checks their options
 // and calls them.
 //
-// The session's features must be descriptor-bank features. Their standardisation is the
-// session's (session.hpp); a session without one takes it from the first image an ask sees
-// (every pixel of that image, as `features --fit-standardize` and `fit --pixels` compute it),
-// stored in the same transaction as that ask's reservations.
+// The work is vision/image_session.hpp's; here are the options, the messages and the output.
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
@@ -15,9 +12,8 @@
 #include "cli_image.hpp"
 #include "cli_session.hpp"
 #include "smoothbeta/error.hpp"
-#include "smoothbeta/vision/feature_scaler.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
-#include "smoothbeta/vision/image_pool.hpp"
+#include "smoothbeta/vision/image_session.hpp"
 
 namespace smoothbeta::cli {
 namespace {
@@ -44,27 +40,6 @@ auto on_image(const std::string& path, F&& body) {
   }
 }
 
-// The mean and sd of each of the session's features over every pixel of the image.
-Standardization fit_on(const cv::Mat& image, const std::vector<std::string>& names) {
-  vision::FilterBankOptions options;
-  options.features = names;
-  const cv::Mat responses = vision::FilterBank(options).compute(image);
-  return vision::FeatureScaler::fit(responses, names).standardization(names);
-}
-
-// Every feature of the session at one pixel, standardised: a pool of the one-pixel region with
-// every feature active. The bank's region samples the whole image's responses, and the pool
-// scales them with the same float arithmetic as its columns, so the features agree bit for bit
-// with the pool's columns that an ask chose from (and with `features --standardize`).
-VectorXd pixel_features(const cv::Mat& image, const std::vector<std::string>& names,
-                        const Standardization& standardization, vision::Pixel pixel) {
-  vision::ImagePoolOptions options;
-  options.bank.roi = cv::Rect(pixel.col, pixel.row, 1, 1);
-  const vision::ImagePool pool(names, VectorXd::Ones(static_cast<Index>(names.size())),
-                               standardization, options);
-  return pool.compute(image).features.row(0).transpose();
-}
-
 // Where a trial was made, for the reservation or the log: the image as given and the pixel.
 std::string where_json(const std::string& image, vision::Pixel pixel) {
   nlohmann::ordered_json where;
@@ -86,40 +61,24 @@ void session_ask_image(const SessionArgs& args) {
   const cv::Mat image = read_image(path);
   if (args.image.roi_given) check_roi(options.bank.roi, args.image.roi, image, path);
 
-  vision::PixelPool pool;
-  Standardization standardization;
-  // Runs under the session's lock, after a due relearning: the pool holds the features that
-  // are active now.
-  const auto build = [&](const SmoothedBeta& model) -> const RowMatrix& {
-    std::optional<Standardization> stored = session.standardization();
-    if (!stored) {
-      stored = on_image(path, [&] { return fit_on(image, names); });
-      session.set_standardization(*stored);
-    }
-    standardization = *stored;
-    on_image(path, [&] {
-      vision::ImagePool(model, standardization, options).compute(image, pool);
-      return 0;
-    });
-    if (settings.count > pool.size())
-      throw std::invalid_argument("--count " + args.count + " is more than the " +
-                                  count_of(pool.size(), "candidate") + " of " + path +
-                                  " at stride " + args.image.stride);
-    return pool.features;
-  };
-  AskHooks hooks;
-  hooks.where = [&](Index i) { return where_json(path, pool.pixel(i)); };
-  hooks.features = [&](Index i) {
-    return on_image(path, [&] { return pixel_features(image, names, standardization, pool.pixel(i)); });
-  };
-  const std::vector<Choice> chosen =
-      session.ask_built_pool(build, settings.count, settings.lease, hooks);
+  const cv::Rect roi =
+      options.bank.roi.area() > 0 ? options.bank.roi : cv::Rect(0, 0, image.cols, image.rows);
+  const int stride = options.bank.stride;
+  const Index candidates = static_cast<Index>((roi.height + stride - 1) / stride) *
+                           ((roi.width + stride - 1) / stride);
+  if (settings.count > candidates)
+    throw std::invalid_argument("--count " + args.count + " is more than the " +
+                                count_of(candidates, "candidate") + " of " + path +
+                                " at stride " + args.image.stride);
+  const std::vector<vision::ImageChoice> chosen = on_image(path, [&] {
+    return vision::ask_image(session, image, options, settings.count, settings.lease,
+                             [&](vision::Pixel p) { return where_json(path, p); });
+  });
   std::ostringstream csv;
   csv << "trial,row,col,score\n";
-  for (const Choice& c : chosen) {
-    const vision::Pixel p = pool.pixel(c.index);
-    csv << c.trial << "," << p.row << "," << p.col << "," << format_number(c.score) << "\n";
-  }
+  for (const vision::ImageChoice& c : chosen)
+    csv << c.trial << "," << c.pixel.row << "," << c.pixel.col << "," << format_number(c.score)
+        << "\n";
   write_or_print(args.out, csv.str());
 }
 
@@ -144,9 +103,9 @@ void session_tell_pixel(const SessionArgs& args) {
                                 " pixels, rows 0.." + std::to_string(image.rows - 1) +
                                 ", columns 0.." + std::to_string(image.cols - 1) + ")");
   const vision::Pixel pixel{row, col};
-  const VectorXd x =
-      on_image(path, [&] { return pixel_features(image, names, *standardization, pixel); });
-  print_tell(session.tell(x, successes, failures, where_json(path, pixel)));
+  print_tell(on_image(path, [&] {
+    return vision::tell_pixel(session, image, pixel, successes, failures, where_json(path, pixel));
+  }));
 }
 
 }  // namespace smoothbeta::cli

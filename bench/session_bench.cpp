@@ -16,7 +16,7 @@
 #include "bench_data.hpp"
 #include "smoothbeta/session.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
-#include "smoothbeta/vision/image_pool.hpp"
+#include "smoothbeta/vision/image_session.hpp"
 
 namespace smoothbeta::bench {
 namespace {
@@ -86,7 +86,7 @@ void BM_SessionAskWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_SessionAskWarm)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// As `session ask --image` does it (apps/cli_session_image.cpp): under the session's lock, the
+// As `session ask --image` does it (vision/image_session.hpp): under the session's lock, the
 // pool of the active features, then the chosen pixel's every feature for its reservation.
 void BM_SessionAskImage(benchmark::State& state) {
   const std::vector<std::string> names = vision::FilterBank().names();
@@ -108,33 +108,14 @@ void BM_SessionAskImage(benchmark::State& state) {
   cv::GaussianBlur(image, image, cv::Size(0, 0), 3.0);
   vision::ImagePoolOptions pool_options;
   pool_options.bank.stride = 2;
-  vision::PixelPool pool;
+  const auto where = [](vision::Pixel p) {
+    return "{\"row\":" + std::to_string(p.row) + ",\"col\":" + std::to_string(p.col) + "}";
+  };
   for (auto _ : state) {
     Session session = Session::open(path);
-    const Standardization standardization = *session.standardization();
-    AskHooks hooks;
-    hooks.where = [&](Index i) {
-      const vision::Pixel p = pool.pixel(i);
-      return "{\"row\":" + std::to_string(p.row) + ",\"col\":" + std::to_string(p.col) + "}";
-    };
-    hooks.features = [&](Index i) {
-      vision::ImagePoolOptions one;
-      const vision::Pixel p = pool.pixel(i);
-      one.bank.roi = cv::Rect(p.col, p.row, 1, 1);
-      return VectorXd(vision::ImagePool(names, VectorXd::Ones(d), standardization, one)
-                          .compute(image)
-                          .features.row(0)
-                          .transpose());
-    };
-    const std::vector<Choice> chosen = session.ask_built_pool(
-        [&](const SmoothedBeta& m) -> const RowMatrix& {
-          vision::ImagePool(m, standardization, pool_options).compute(image, pool);
-          return pool.features;
-        },
-        1, 1e-3, hooks);
-    benchmark::DoNotOptimize(chosen);
+    benchmark::DoNotOptimize(vision::ask_image(session, image, pool_options, 1, 1e-3, where));
   }
-  state.counters["pool"] = static_cast<double>(pool.size());
+  state.counters["pool"] = 320.0 * 240.0;
   state.counters["trials"] = static_cast<double>(kTrials);
   state.counters["active"] = 12;
   remove_files(path);

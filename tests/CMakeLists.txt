@@ -84,3 +84,15 @@ if(SMOOTHBETA_BUILD_APPS)
   add_test(NAME cli_session_image_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_session_image_test.sh
     $<TARGET_FILE:smoothbeta>)
 endif()
+
+# The robot loops of examples/ (robot_loop.sh through the command line, robot_loop.cpp through
+# the library), each crashed and resumed (tests/cli_session_robot_test.sh).
+if(TARGET smoothbeta::sim)
+  add_executable(robot_loop ${PROJECT_SOURCE_DIR}/examples/robot_loop.cpp)
+  target_link_libraries(robot_loop PRIVATE smoothbeta::session smoothbeta::vision smoothbeta::sim
+    smoothbeta_flags)
+  if(SMOOTHBETA_BUILD_APPS)
+    add_test(NAME cli_session_robot_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_session_robot_test.sh
+      $<TARGET_FILE:smoothbeta> $<TARGET_FILE:robot_loop> ${PROJECT_SOURCE_DIR}/examples/robot_loop.sh)
+  endif()
+endif()
