@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../test_util.hpp"
+
 #include <cmath>
 #include <filesystem>
 
@@ -29,8 +31,8 @@ RenderViewsOptions small_views() {
 class ViewTrialTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "smoothbeta_view_trial_test");
-    fs::remove_all(*dir_);
+    // A folder of this process's own: ctest runs the suite's tests as parallel processes.
+    dir_ = new fs::path(smoothbeta::testing::temp_dir("view_trial_test"));
     render_view_set("ball", dir_->string(), small_views());
   }
   static void TearDownTestSuite() {
