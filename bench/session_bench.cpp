@@ -111,16 +111,21 @@ void BM_SessionAskImage(benchmark::State& state) {
   const auto where = [](vision::Pixel p) {
     return "{\"row\":" + std::to_string(p.row) + ",\"col\":" + std::to_string(p.col) + "}";
   };
+  // Arg 1: the pool's 92 MB kept between asks (a C++ loop passing a workspace); 0: a new pool
+  // each time, as the command (one ask per process) has it.
+  vision::PixelPool workspace;
+  vision::PixelPool* reuse = state.range(0) == 1 ? &workspace : nullptr;
   for (auto _ : state) {
     Session session = Session::open(path);
-    benchmark::DoNotOptimize(vision::ask_image(session, image, pool_options, 1, 1e-3, where));
+    benchmark::DoNotOptimize(
+        vision::ask_image(session, image, pool_options, 1, 1e-3, where, reuse));
   }
   state.counters["pool"] = 320.0 * 240.0;
   state.counters["trials"] = static_cast<double>(kTrials);
   state.counters["active"] = 12;
   remove_files(path);
 }
-BENCHMARK(BM_SessionAskImage)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SessionAskImage)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace smoothbeta::bench

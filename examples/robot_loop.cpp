@@ -72,6 +72,7 @@ int main(int argc, char** argv) try {
 
   vision::ImagePoolOptions pool;
   pool.bank.stride = 2;
+  vision::PixelPool workspace;  // the pools' memory, allocated once
   while (session.model().size() < goal) {
     const int view = static_cast<int>(session.model().size() % asked_views);
     const auto where = [view](vision::Pixel p) {
@@ -80,7 +81,7 @@ int main(int argc, char** argv) try {
     };
     const vision::ImageChoice next =
         vision::ask_image(session, views[static_cast<std::size_t>(view)].image, pool, 1,
-                          std::nullopt, where)[0];
+                          std::nullopt, where, &workspace)[0];
     if (const char* die = std::getenv("ROBOT_LOOP_DIE_AFTER");
         die != nullptr && std::string(die) == "ask")
       std::raise(SIGKILL);

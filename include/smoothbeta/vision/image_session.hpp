@@ -62,12 +62,17 @@ struct ImageChoice {
 // of its pixel and where(pixel) as its `where` (JSON text). The standardisation is the
 // session's, or fitted on this image and stored with the reservations when it has none.
 // std::invalid_argument if count exceeds the candidates left.
+// `workspace`, if given, holds the pool between calls: the pool has a column per session
+// feature (those of zero precision hold 0), 92 MB for 151 features at a quarter of 640 x 480,
+// which a loop asking image after image then allocates once.
 inline std::vector<ImageChoice> ask_image(Session& session, const cv::Mat& image,
                                           const ImagePoolOptions& options, Index count,
                                           std::optional<double> lease_seconds,
-                                          const std::function<std::string(Pixel)>& where) {
+                                          const std::function<std::string(Pixel)>& where,
+                                          PixelPool* workspace = nullptr) {
   const std::vector<std::string> names = session.model().feature_names();
-  PixelPool pool;
+  PixelPool own;
+  PixelPool& pool = workspace != nullptr ? *workspace : own;
   Standardization standardization;
   const auto build = [&](const SmoothedBeta& model) -> const RowMatrix& {
     std::optional<Standardization> stored = session.standardization();
