@@ -2,7 +2,10 @@
 // features, their standardisation, and the grid of candidates laid over the image.
 #include "smoothbeta/vision/image_pool.hpp"
 
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cstdint>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -11,6 +14,24 @@
 
 namespace smoothbeta::vision {
 namespace {
+
+// A new pool is tens of MB (92 MB for 151 features at stride 2 of 640 x 480) and is written
+// once, in one pass: on Linux most of that pass is page faults, one per 4 KB. Asking for huge
+// pages (2 MB) where the kernel grants them on request (transparent_hugepage = madvise) makes
+// them 512 times fewer. Only a hint: the values are the same either way.
+void prefer_huge_pages(double* data, std::size_t count) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t last = (begin + count * sizeof(double)) & ~(kHuge - 1);
+  if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)count;
+#endif
+}
+
 
 // The bank's options for the active features, after checking every model feature is one of
 // the bank's (an error names all that are not).
@@ -128,7 +149,9 @@ void ImagePool::compute(const cv::Mat& image, PixelPool& pool) const {
   std::vector<int> channel(static_cast<std::size_t>(d), -1);
   for (std::size_t j = 0; j < active_.size(); ++j)
     channel[static_cast<std::size_t>(active_[j])] = static_cast<int>(j);
+  const bool fresh = pool.features.rows() * pool.features.cols() != n * d;
   pool.features.resize(n, d);
+  if (fresh) prefer_huge_pages(pool.features.data(), static_cast<std::size_t>(n * d));
   const int a = responses.channels();
 #pragma omp parallel for schedule(static)
   for (int gy = 0; gy < pool.grid_rows; ++gy) {
