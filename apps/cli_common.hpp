@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "smoothbeta/active.hpp"
+#include "smoothbeta/bandwidth.hpp"
 #include "smoothbeta/csv.hpp"
 #include "smoothbeta/kernel.hpp"
 #include "smoothbeta/model.hpp"
@@ -37,11 +39,11 @@ struct FitArgs {
   std::string failures = "failures";
   std::string alpha0 = "1";
   std::string beta0 = "1";
-  std::string loss = "least-squares";
+  std::string loss = to_string(BandwidthOptions{}.loss);  // defaults are the Options structs'
   std::string precision;
   bool precision_given = false;  // set when --precision appears (even with an empty value)
-  std::string seed = "0";
-  std::string restarts = "0";
+  std::string seed = std::to_string(BandwidthOptions{}.seed);
+  std::string restarts = std::to_string(BandwidthOptions{}.restarts);
   std::string max_evaluations;  // empty: BandwidthOptions' default
 };
 
@@ -84,9 +86,9 @@ struct SelectArgs {
   ImageArgs image;
   std::string criterion;
   std::string out;
-  std::string count = "1";
-  std::string batch = "greedy";
-  std::string seed = "0";
+  std::string count = std::to_string(SelectOptions{}.count);
+  std::string batch = "greedy";  // SelectOptions{}.batch
+  std::string seed = std::to_string(SelectOptions{}.seed);
 };
 
 struct RenderArgs {
