@@ -51,6 +51,15 @@ void KernelSumOptions::validate() const {
 }
 
 namespace internal {
+namespace {
+
+double ordered_squared_norm(const double* z, Index count) {
+  double s = 0.0;
+  for (Index j = 0; j < count; ++j) s += z[j] * z[j];
+  return s;
+}
+
+}  // namespace
 
 ScaledTrials::ScaledTrials(const Eigen::Ref<const RowMatrix>& trials, const VectorXd& precision)
     : active(active_features(precision)) {
@@ -60,12 +69,18 @@ ScaledTrials::ScaledTrials(const Eigen::Ref<const RowMatrix>& trials, const Vect
   center.resize(a);
   for (Index j = 0; j < a; ++j) {
     scale(j) = std::sqrt(precision(active[j]));
-    center(j) = n > 0 ? trials.col(active[j]).mean() : 0.0;
+    // Sums in index order, here and for the norms below, not Eigen's reductions: those add in
+    // packets as wide as the instruction set, and a kernel would then differ in its last bits
+    // between an AVX2 and an AVX-512 machine.
+    double sum = 0.0;
+    for (Index i = 0; i < n; ++i) sum += trials(i, active[j]);
+    center(j) = n > 0 ? sum / static_cast<double>(n) : 0.0;
   }
   z.resize(n, a);
   for (Index i = 0; i < n; ++i)
     for (Index j = 0; j < a; ++j) z(i, j) = scale(j) * (trials(i, active[j]) - center(j));
-  half_norm = 0.5 * z.rowwise().squaredNorm();
+  half_norm.resize(n);
+  for (Index i = 0; i < n; ++i) half_norm(i) = 0.5 * ordered_squared_norm(z.row(i).data(), a);
 }
 
 Index ScaledTrials::project(const Eigen::Ref<const RowMatrix>& points, Index first, Index count,
@@ -80,24 +95,9 @@ Index ScaledTrials::project(const Eigen::Ref<const RowMatrix>& points, Index fir
       zq(r, j) = scale(j) * (v - center(j));
     }
   }
-  half_norm_q = 0.5 * zq.rowwise().squaredNorm();
+  half_norm_q.resize(count);
+  for (Index r = 0; r < count; ++r) half_norm_q(r) = 0.5 * ordered_squared_norm(zq.row(r).data(), a);
   return -1;
-}
-
-void kernel_block(const Eigen::Ref<const RowMatrix>& zq,
-                  const Eigen::Ref<const VectorXd>& half_norm_q, const ScaledTrials& st,
-                  Index first, Index count, RowMatrix& k) {
-  // -1/2 |zq - zx|^2 = zq.zx - |zq|^2/2 - |zx|^2/2: one matrix product for the whole block.
-  // Coordinates are centred on the trials' mean, which keeps the cancellation error of the
-  // expansion near machine precision for points near the data, where kernels are not tiny.
-  k.noalias() = zq * st.z.middleRows(first, count).transpose();
-  const double* hx = st.half_norm.data() + first;
-  for (Index r = 0; r < k.rows(); ++r) {
-    double* row = k.row(r).data();
-    const double hq = half_norm_q(r);
-    for (Index c = 0; c < count; ++c)  // the exact exponent is <= 0; rounding may exceed it
-      row[c] = exp_nonpositive(std::min(row[c] - hq - hx[c], 0.0));
-  }
 }
 
 namespace {

@@ -27,12 +27,6 @@ struct ScaledTrials {
   VectorXd half_norm;  // |z_i|^2 / 2
 };
 
-// k(r, c) = K(query r, trial first + c) for the projected queries zq and trials
-// [first, first + count); k is resized to zq.rows() x count.
-void kernel_block(const Eigen::Ref<const RowMatrix>& zq,
-                  const Eigen::Ref<const VectorXd>& half_norm_q, const ScaledTrials& st,
-                  Index first, Index count, RowMatrix& k);
-
 // Where weighted_sums writes: the value of query r, column j goes to column[j][r * stride],
 // plus offset[j] if offsets are given (the prior, so that a posterior needs no second pass).
 struct OutputColumns {

@@ -42,12 +42,129 @@ Index row_tile(Index n) {
 // held at once stay at kWave x n whatever n is.
 constexpr Index kWave = 32;
 
+// Every sum below is written out in a fixed order, not left to Eigen's products and reductions:
+// Eigen splits a product's inner dimension into blocks sized from the CPU's cache sizes, read at
+// run time, and its reductions add in the order of its packets (4 or 8 doubles by instruction
+// set), so the same trials learned other precisions, in their last bits, on another CPU; a later
+// selection then went another way (issue 10: EI 17 instead of 18 on a run of Table 2). Here a
+// sum over a long index runs over kLanes logical lanes combined in one tree, and every other
+// sum runs in index order, so the compiler may vectorise across independent sums but never
+// reorders one.
+constexpr Index kLanes = 8;
+// Query rows whose kernel rows (and products with the features) are computed together, so that
+// each trial coordinate read serves all of them.
+constexpr int kRowBlock = 4;
+
+Index padded(Index n) { return (n + kLanes - 1) / kLanes * kLanes; }
+
+}  // namespace
+
+// The scaled trial coordinates of one evaluation, transposed to one padded row per active
+// feature, read by every tile.
+struct TrialLanes {
+  explicit TrialLanes(const ScaledTrials& st)
+      : n(st.z.rows()),
+        padded(internal::padded(n)),
+        active(st.z.cols()),
+        zt(static_cast<std::size_t>(active * padded), 0.0),
+        half_norm(static_cast<std::size_t>(padded), 0.0),
+        z(st.z.data()) {
+    for (Index i = 0; i < n; ++i) {
+      for (Index f = 0; f < active; ++f) zt[static_cast<std::size_t>(f * padded + i)] = st.z(i, f);
+      half_norm[static_cast<std::size_t>(i)] = st.half_norm(i);
+    }
+  }
+  Index n, padded, active;
+  std::vector<double> zt;         // active x padded
+  std::vector<double> half_norm;  // |z_i|^2 / 2, padded
+  const double* z;                // n x active, row-major
+};
+
+namespace {
+
+
+double combine_lanes(const double* acc) {
+  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
+// sum_i x_i y_i over len entries, len a multiple of kLanes.
+double lane_dot(const double* x, const double* y, Index len) {
+  double acc[kLanes] = {};
+  for (Index i = 0; i < len; i += kLanes)
+    for (Index l = 0; l < kLanes; ++l) acc[l] += x[i + l] * y[i + l];
+  return combine_lanes(acc);
+}
+
+double lane_sum(const double* x, Index len) {
+  double acc[kLanes] = {};
+  for (Index i = 0; i < len; i += kLanes)
+    for (Index l = 0; l < kLanes; ++l) acc[l] += x[i + l];
+  return combine_lanes(acc);
+}
+
+// kLanes doubles as whole vectors of the target's width: 1 (AVX-512), 2 (AVX2) or 4 (SSE2).
+// Each logical lane does the same operations in the same order at every width.
+constexpr int kVecs = static_cast<int>(kLanes) / kVecWidth;
+static_assert(kLanes % kVecWidth == 0, "a lane group must be whole vectors");
+
+// Kernel rows of Q trials (rows `zq` of the scaled coordinates, stride `active`) against all
+// n trials: k[q * np + c] = exp(z_q . z_c - |z_q|^2/2 - |z_c|^2/2), 0 in the padding c >= n.
+// The dot products run over the features in order, kLanes trials at a time. Coordinates are
+// centred on the trials' mean, which keeps the cancellation error of expanding the square near
+// machine precision for pairs near the data, where kernels are not tiny.
+template <int Q>
+void kernel_rows(const double* zq, const double* hq, const TrialLanes& lanes, double* k) {
+  const Index np = lanes.padded, a = lanes.active;
+  for (Index c0 = 0; c0 < np; c0 += kLanes) {
+    Vec acc[Q][kVecs] = {};
+    for (Index f = 0; f < a; ++f) {
+      const double* zt = lanes.zt.data() + f * np + c0;
+      Vec t[kVecs];
+      for (int v = 0; v < kVecs; ++v) t[v] = load_vec(zt + v * kVecWidth);
+      for (int q = 0; q < Q; ++q) {
+        const double s = zq[q * a + f];
+        for (int v = 0; v < kVecs; ++v) acc[q][v] += s * t[v];
+      }
+    }
+    for (int q = 0; q < Q; ++q)
+      for (int v = 0; v < kVecs; ++v) {
+        const Index c = c0 + v * kVecWidth;
+        // The exact exponent is <= 0; rounding may exceed it.
+        const Vec e = (acc[q][v] - hq[q]) - load_vec(lanes.half_norm.data() + c);
+        store_vec(k + q * np + c, exp_nonpositive(min_zero(e)));
+      }
+  }
+  for (int q = 0; q < Q; ++q)
+    for (Index c = lanes.n; c < np; ++c) k[q * np + c] = 0.0;
+}
+
+// out[q * dp + f] = sum_c k[q * np + c] x[c * dp + f] for Q kernel rows, summed over c in order.
+template <int Q>
+void rows_times_features(const double* k, Index np, const double* x, Index n, Index dp,
+                         double* out) {
+  for (Index f0 = 0; f0 < dp; f0 += kLanes) {
+    Vec acc[Q][kVecs] = {};
+    for (Index c = 0; c < n; ++c) {
+      const double* xc = x + c * dp + f0;
+      Vec t[kVecs];
+      for (int v = 0; v < kVecs; ++v) t[v] = load_vec(xc + v * kVecWidth);
+      for (int q = 0; q < Q; ++q) {
+        const double s = k[q * np + c];
+        for (int v = 0; v < kVecs; ++v) acc[q][v] += s * t[v];
+      }
+    }
+    for (int q = 0; q < Q; ++q)
+      for (int v = 0; v < kVecs; ++v) store_vec(out + q * dp + f0 + v * kVecWidth, acc[q][v]);
+  }
+}
+
 }  // namespace
 
 struct LooProblem::TileResult {
   double value = 0.0;
-  VectorXd gradient;    // -2 x the tile's part of sum_ij c_ij (x_ik - x_jk)^2 without column terms
-  VectorXd column_sum;  // sum over the tile's rows i of c_ij, for every j
+  VectorXd gradient;                 // -2 x the tile's part of sum_ij c_ij (x_ik - x_jk)^2
+                                     // without column terms
+  std::vector<double> column_sum;    // sum over the tile's rows i of c_ij, for every j (padded)
 };
 
 LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary)
@@ -58,21 +175,35 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary)
   if (n < 2)
     throw std::invalid_argument("the leave-one-out loss needs at least 2 trials, the model has " +
                                 std::to_string(n));
+  n_ = n;
+  n_padded_ = padded(n);
+  d_padded_ = padded(d);
   xs_.resize(n, d);
   spread_.resize(d);
   for (Index k = 0; k < d; ++k) {
-    const double mean = x.col(k).mean();
-    const double sd = std::sqrt((x.col(k).array() - mean).square().mean());
+    double sum = 0.0;
+    for (Index i = 0; i < n; ++i) sum += x(i, k);
+    const double mean = sum / static_cast<double>(n);
+    double square = 0.0;
+    for (Index i = 0; i < n; ++i) square += (x(i, k) - mean) * (x(i, k) - mean);
+    const double sd = std::sqrt(square / static_cast<double>(n));
     spread_(k) = sd;
-    if (sd > 0.0)
-      xs_.col(k) = (x.col(k).array() - mean) / sd;
-    else
-      xs_.col(k).setZero();
+    for (Index i = 0; i < n; ++i) xs_(i, k) = sd > 0.0 ? (x(i, k) - mean) / sd : 0.0;
   }
+  xs_padded_.assign(static_cast<std::size_t>(n * d_padded_), 0.0);
+  for (Index i = 0; i < n; ++i)
+    for (Index k = 0; k < d; ++k) xs_padded_[static_cast<std::size_t>(i * d_padded_ + k)] = xs_(i, k);
+  const Index classes = counts_.cols();
+  counts_t_.assign(static_cast<std::size_t>(classes * n_padded_), 0.0);
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < classes; ++j)
+      counts_t_[static_cast<std::size_t>(j * n_padded_ + i)] = counts_(i, j);
   log_coefficient_.resize(n);
   for (Index i = 0; i < n; ++i) {
-    double c = boost::math::lgamma(counts_.row(i).sum() + 1.0);
-    for (Index j = 0; j < counts_.cols(); ++j) c -= boost::math::lgamma(counts_(i, j) + 1.0);
+    double total = 0.0;
+    for (Index j = 0; j < classes; ++j) total += counts_(i, j);
+    double c = boost::math::lgamma(total + 1.0);
+    for (Index j = 0; j < classes; ++j) c -= boost::math::lgamma(counts_(i, j) + 1.0);
     log_coefficient_(i) = c;
   }
 }
@@ -126,52 +257,88 @@ double LooProblem::row_loss(Index i, const double* a, double* partial) const {
   return -log_p;
 }
 
-void LooProblem::evaluate_tile(Index r0, Index rn, const ScaledTrials& st, bool with_gradient,
+void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes, bool with_gradient,
                                TileResult& out) const {
-  const Index n = size();
+  const Index n = n_, np = n_padded_, dp = d_padded_, d = dims();
   const Index classes = counts_.cols();
-  RowMatrix k;
-  kernel_block(st.z.middleRows(r0, rn), st.half_norm.segment(r0, rn), st, 0, n, k);
-  for (Index r = 0; r < rn; ++r) k(r, r0 + r) = 0.0;  // leave trial r0 + r out of its own sum
+  const Index a = lanes.active;
+  const std::size_t rnp = static_cast<std::size_t>(np);
+  std::vector<double> k(static_cast<std::size_t>(rn) * rnp);
+  Index r = 0;
+  for (; r + kRowBlock <= rn; r += kRowBlock)
+    kernel_rows<kRowBlock>(lanes.z + (r0 + r) * a, lanes.half_norm.data() + r0 + r, lanes,
+                           k.data() + r * np);
+  for (; r < rn; ++r)
+    kernel_rows<1>(lanes.z + (r0 + r) * a, lanes.half_norm.data() + r0 + r, lanes, k.data() + r * np);
+  for (r = 0; r < rn; ++r) k[r * rnp + r0 + r] = 0.0;  // leave trial r0 + r out of its own sum
 
-  RowMatrix a = k * counts_;
-  a.rowwise() += prior_.transpose();
-  RowMatrix partial(rn, classes);
+  // a_i = prior + sum_j k_ij y_j (Eq. 7 without trial i) and the loss of each row.
+  std::vector<double> alpha(static_cast<std::size_t>(classes)),
+      partial(static_cast<std::size_t>(rn * classes));
   out.value = 0.0;
-  for (Index r = 0; r < rn; ++r)
-    out.value += row_loss(r0 + r, a.row(r).data(), partial.row(r).data());
+  for (r = 0; r < rn; ++r) {
+    for (Index j = 0; j < classes; ++j)
+      alpha[j] = lane_dot(k.data() + r * np, counts_t_.data() + j * np, np) + prior_(j);
+    out.value += row_loss(r0 + r, alpha.data(), partial.data() + r * classes);
+  }
   if (!with_gradient) return;
 
   // dk_ij / dv_k = -1/2 (x_ik - x_jk)^2 k_ij, so d loss / dv_k = -1/2 sum_ij c_ij (x_ik - x_jk)^2
   // with c_ij = k_ij sum_c partial_ic y_jc. Expanding the square turns the triple sum into row
-  // sums, column sums and one product C X: O(n^2 d), no n x n x d array.
-  RowMatrix c = (partial * counts_.transpose()).cwiseProduct(k);
-  const auto xt = xs_.middleRows(r0, rn);
-  const VectorXd row_sum = c.rowwise().sum();
-  const RowMatrix cx = c * xs_;
-  out.gradient = (xt.array().square().colwise() * row_sum.array()).colwise().sum().transpose() -
-                 2.0 * (xt.array() * cx.array()).colwise().sum().transpose();
-  out.column_sum = c.colwise().sum().transpose();
+  // sums, column sums and one product C X: O(n^2 d), no n x n x d array. C overwrites k.
+  std::vector<double> weight(rnp), row_sum(static_cast<std::size_t>(rn));
+  out.column_sum.assign(rnp, 0.0);
+  for (r = 0; r < rn; ++r) {
+    std::fill(weight.begin(), weight.end(), 0.0);
+    for (Index j = 0; j < classes; ++j) {
+      const double p = partial[r * classes + j];
+      const double* y = counts_t_.data() + j * np;
+      for (Index c = 0; c < np; ++c) weight[c] += p * y[c];
+    }
+    double* row = k.data() + r * np;
+    for (Index c = 0; c < np; ++c) row[c] *= weight[c];
+    row_sum[r] = lane_sum(row, np);
+    for (Index c = 0; c < np; ++c) out.column_sum[c] += row[c];
+  }
+  std::vector<double> cx(static_cast<std::size_t>(rn * dp));
+  for (r = 0; r + kRowBlock <= rn; r += kRowBlock)
+    rows_times_features<kRowBlock>(k.data() + r * np, np, xs_padded_.data(), n, dp,
+                                   cx.data() + r * dp);
+  for (; r < rn; ++r)
+    rows_times_features<1>(k.data() + r * np, np, xs_padded_.data(), n, dp, cx.data() + r * dp);
+  std::vector<double> squares(static_cast<std::size_t>(dp), 0.0),
+      cross(static_cast<std::size_t>(dp), 0.0);
+  for (r = 0; r < rn; ++r) {
+    const double* xt = xs_padded_.data() + (r0 + r) * dp;
+    const double* cxr = cx.data() + r * dp;
+    for (Index f = 0; f < dp; ++f) {
+      squares[f] += xt[f] * xt[f] * row_sum[r];
+      cross[f] += xt[f] * cxr[f];
+    }
+  }
+  out.gradient.resize(d);
+  for (Index f = 0; f < d; ++f) out.gradient(f) = squares[f] - 2.0 * cross[f];
 }
 
 double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient) const {
   const Index n = size();
   const Index d = dims();
   const ScaledTrials st(xs_, v);
+  const TrialLanes lanes(st);
   const Index rows = row_tile(n);
   const Index tiles = (n + rows - 1) / rows;
   const bool with_gradient = gradient != nullptr;
 
   double value = 0.0;
   VectorXd g = VectorXd::Zero(d);
-  VectorXd column_sum = VectorXd::Zero(n);
+  std::vector<double> column_sum(static_cast<std::size_t>(n_padded_), 0.0);
   std::vector<TileResult> results(static_cast<std::size_t>(std::min(tiles, kWave)));
   for (Index w0 = 0; w0 < tiles; w0 += kWave) {
     const Index wn = std::min(kWave, tiles - w0);
 #pragma omp parallel for schedule(static)
     for (Index t = 0; t < wn; ++t) {
       const Index r0 = (w0 + t) * rows;
-      evaluate_tile(r0, std::min(rows, n - r0), st, with_gradient,
+      evaluate_tile(r0, std::min(rows, n - r0), lanes, with_gradient,
                     results[static_cast<std::size_t>(t)]);
     }
     for (Index t = 0; t < wn; ++t) {
@@ -179,12 +346,15 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient) const {
       value += r.value;
       if (with_gradient) {
         g += r.gradient;
-        column_sum += r.column_sum;
+        for (std::size_t c = 0; c < column_sum.size(); ++c) column_sum[c] += r.column_sum[c];
       }
     }
   }
   if (with_gradient) {
-    g += (xs_.array().square().colwise() * column_sum.array()).colwise().sum().transpose().matrix();
+    for (Index c = 0; c < n; ++c) {
+      const double* xc = xs_padded_.data() + c * d_padded_;
+      for (Index f = 0; f < d; ++f) g(f) += xc[f] * xc[f] * column_sum[c];
+    }
     *gradient = (-0.5 / static_cast<double>(n)) * g;
     for (Index k = 0; k < d; ++k)
       if (spread_(k) == 0.0) (*gradient)(k) = 0.0;

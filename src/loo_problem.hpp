@@ -13,6 +13,8 @@
 
 namespace smoothbeta::internal {
 
+struct TrialLanes;
+
 class LooProblem {
  public:
   // binary: the engine is a beta model, whose least-squares loss is Eq. 10 on the success
@@ -32,7 +34,7 @@ class LooProblem {
 
  private:
   struct TileResult;
-  void evaluate_tile(Index r0, Index rn, const ScaledTrials& st, bool with_gradient,
+  void evaluate_tile(Index r0, Index rn, const TrialLanes& lanes, bool with_gradient,
                      TileResult& out) const;
   // Loss of row i given its leave-one-out parameters a (size M); fills d loss / d a.
   double row_loss(Index i, const double* a, double* partial) const;
@@ -44,6 +46,11 @@ class LooProblem {
   VectorXd prior_;
   VectorXd spread_;           // sd of each feature over the trials
   VectorXd log_coefficient_;  // per row: log of the multinomial coefficient (pseudo-likelihood)
+  // The same in the padded layouts of the fixed-order sums (loo_loss.cpp): n_padded_ and
+  // d_padded_ are n and d rounded up to a whole number of lanes, the padding zeros.
+  Index n_ = 0, n_padded_ = 0, d_padded_ = 0;
+  std::vector<double> xs_padded_;  // n x d_padded_
+  std::vector<double> counts_t_;   // M x n_padded_
 };
 
 }  // namespace smoothbeta::internal

@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "test_util.hpp"
 
@@ -166,6 +169,29 @@ TEST(LooLoss, SameResultWhateverTheThreadCount) {
   omp_set_num_threads(threads);
   EXPECT_EQ(one.value, many.value);
   EXPECT_TRUE(one.gradient == many.gradient);
+}
+
+// Eigen sizes the blocks of its matrix products from the CPU's cache sizes; a loss computed with
+// them learned other precisions, in the last bits, on CPUs with other caches (issue 10). The loss
+// is now summed in a fixed order, so telling Eigen other cache sizes must change no bit.
+TEST(LooLoss, SameBitsWhateverTheCacheSizes) {
+  const Problem p = random_problem(301, 37, 2, 9);  // neither a whole number of lanes
+  const SmoothedBeta model = as_beta(p);
+  VectorXd w = VectorXd::Constant(37, 0.2);
+  w.segment(3, 5).setZero();
+  std::ptrdiff_t l1 = 0, l2 = 0, l3 = 0;
+  Eigen::internal::manage_caching_sizes(Eigen::GetAction, &l1, &l2, &l3);
+  std::vector<LossValue> runs;
+  for (std::ptrdiff_t scale : {1, 8})
+    for (Loss loss : {Loss::kLeastSquares, Loss::kPseudoLikelihood}) {
+      Eigen::setCpuCacheSizes(l1 / scale, l2 / scale, l3);
+      runs.push_back(loo_loss(model, w, loss));
+    }
+  Eigen::setCpuCacheSizes(l1, l2, l3);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(runs[i].value, runs[i + 2].value);
+    EXPECT_TRUE(runs[i].gradient == runs[i + 2].gradient);
+  }
 }
 
 TEST(LooLoss, ConstantFeatureHasZeroGradient) {
