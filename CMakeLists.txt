@@ -78,12 +78,15 @@ target_link_libraries(smoothbeta_session
 # The descriptor bank (paper Sec. 5.2) and the view folder (docs/DATASET.md): the only part of
 # the core's users that needs OpenCV.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+# PNG images are also read with libpng directly (vision/png.hpp), so that a program that reads
+# only PNG need not load OpenCV's image codecs.
+find_package(PNG REQUIRED)
 # views.json is read and written with nlohmann-json (header-only), inside src/ only.
 find_package(nlohmann_json 3 REQUIRED)
 add_library(smoothbeta_vision src/vision/filter_bank.cpp src/vision/filter_bank_compute.cpp
   src/vision/filter_bank_recursive.cpp src/vision/recursive_gaussian.cpp
   src/vision/feature_scaler.cpp src/vision/image_pool.cpp src/vision/camera.cpp
-  src/vision/dataset.cpp)
+  src/vision/dataset.cpp src/vision/png.cpp)
 add_library(smoothbeta::vision ALIAS smoothbeta_vision)
 set_target_properties(smoothbeta_vision PROPERTIES EXPORT_NAME vision OUTPUT_NAME smoothbeta_vision)
 target_include_directories(smoothbeta_vision PUBLIC
@@ -92,7 +95,7 @@ target_include_directories(smoothbeta_vision PUBLIC
   ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(smoothbeta_vision
   PUBLIC smoothbeta_core ${OpenCV_LIBS}
-  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:smoothbeta_flags>
+  PRIVATE OpenMP::OpenMP_CXX PNG::PNG $<BUILD_INTERFACE:smoothbeta_flags>
   # Header-only and used by no installed header: a build-time need only, so the installed
   # package does not ask downstream projects for it.
   $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

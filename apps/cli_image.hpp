@@ -1,7 +1,8 @@
 // The command line's images: reading them (with the decoders' complaints on one line), the
 // --roi syntax, and an image turned into a pool for a model (vision/image_pool.hpp), shared by
-// features, predict, score, select and fit. Only smoothbeta-full links this (cli_heavy.hpp);
-// what the light program needs of images (the options, their syntax) is in cli_pool.hpp.
+// features, predict, score, select and fit. smoothbeta-image and smoothbeta-full link this
+// (cli_heavy.hpp); what the light program needs of images (the options, their syntax) is in
+// cli_pool.hpp.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -22,8 +23,13 @@ cv::Rect parse_roi(const std::string& text);
 // The region must lie inside the image; otherwise say which side sticks out.
 void check_roi(const cv::Rect& roi, const std::string& text, const cv::Mat& image,
                const std::string& path);
+// FileError if the path is a folder or cannot be opened for reading.
+void check_image_file(const std::string& path);
 // An 8-bit BGR image; FileError saying whether the file is missing, unreadable, of an unknown
-// format or damaged.
+// format or damaged. Each program has its own: smoothbeta-full decodes every format OpenCV's
+// codecs read (cli_image_read.cpp); smoothbeta-image decodes plain PNG with libpng and hands
+// the command over to smoothbeta-full for any other image (cli_image_read_png.cpp), so a
+// command must read its images before it writes anything.
 cv::Mat read_image(const std::string& path);
 // A cv::Exception as one line naming the image.
 std::string opencv_message(const cv::Exception& e, const std::string& path);

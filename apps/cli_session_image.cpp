@@ -55,11 +55,13 @@ void session_ask_image(const SessionArgs& args) {
   const AskSettings settings = ask_settings(args);
   const vision::ImagePoolOptions options = image_pool_options(args.image);
   const std::string& path = args.image.image;
+  // The image first: smoothbeta-image hands over to smoothbeta-full an image it cannot read
+  // (cli_image.hpp), which must happen before the session is opened.
+  const cv::Mat image = read_image(path);
+  if (args.image.roi_given) check_roi(options.bank.roi, args.image.roi, image, path);
   Session session = open_session(args, true);
   const std::vector<std::string> names = session.model().feature_names();
   check_bank_features(names, args.db);
-  const cv::Mat image = read_image(path);
-  if (args.image.roi_given) check_roi(options.bank.roi, args.image.roi, image, path);
 
   const cv::Rect roi =
       options.bank.roi.area() > 0 ? options.bank.roi : cv::Rect(0, 0, image.cols, image.rows);
@@ -86,6 +88,7 @@ void session_tell_pixel(const SessionArgs& args) {
   const auto [successes, failures] = tell_outcome(args);
   const auto [row, col] = pixel_option(args.pixel);
   const std::string& path = args.image.image;
+  const cv::Mat image = read_image(path);  // first, as in session_ask_image
   Session session = open_session(args, true);
   const std::vector<std::string> names = session.model().feature_names();
   check_bank_features(names, args.db);
@@ -96,7 +99,6 @@ void session_tell_pixel(const SessionArgs& args) {
         " has no standardisation yet, so the features at a pixel cannot be scaled: ask about an "
         "image first ('session ask --image' takes it from the first image), or begin the "
         "session from a model file that carries one ('session init --model')");
-  const cv::Mat image = read_image(path);
   if (row >= image.rows || col >= image.cols)
     throw std::invalid_argument("--pixel " + args.pixel + " is outside " + path + " (" +
                                 std::to_string(image.cols) + " x " + std::to_string(image.rows) +

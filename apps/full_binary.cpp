@@ -16,27 +16,30 @@ namespace {
 
 std::vector<char*> saved_argv;
 
-// The full program beside this one (in the build tree and where both are installed).
-std::filesystem::path full_binary_path() {
+// The program `name` beside this one (in the build tree and where they are installed).
+std::filesystem::path program_path(const char* name, const char* what) {
   std::error_code error;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
   if (error) throw std::runtime_error("cannot find the running program (/proc/self/exe)");
-  const std::filesystem::path full = self.parent_path() / kFullBinaryName;
-  if (::access(full.c_str(), X_OK) == 0) return full;
-  throw std::runtime_error(std::string("this command needs ") + kFullBinaryName +
-                           " (OpenCV and the simulator), which is not installed beside " +
-                           self.string());
+  const std::filesystem::path program = self.parent_path() / name;
+  if (::access(program.c_str(), X_OK) == 0) return program;
+  throw std::runtime_error(std::string("this command needs ") + name + " (" + what +
+                           "), which is not installed beside " + self.string());
+}
+
+[[noreturn]] void run_program(const char* name, const char* what) {
+  const std::filesystem::path program = program_path(name, what);
+  std::cout.flush();
+  ::execv(program.c_str(), saved_argv.data());
+  throw std::runtime_error("cannot start " + program.string() + ": " + std::strerror(errno));
 }
 
 }  // namespace
 
 void save_command_line(int argc, char** argv) { saved_argv.assign(argv, argv + argc + 1); }
 
-[[noreturn]] void run_full_binary() {
-  const std::filesystem::path full = full_binary_path();
-  std::cout.flush();
-  ::execv(full.c_str(), saved_argv.data());
-  throw std::runtime_error("cannot start " + full.string() + ": " + std::strerror(errno));
-}
+[[noreturn]] void run_full_binary() { run_program(kFullBinaryName, "OpenCV and the simulator"); }
+
+[[noreturn]] void run_image_binary() { run_program(kImageBinaryName, "OpenCV's image filters"); }
 
 }  // namespace smoothbeta::cli

@@ -1,16 +1,20 @@
-// Handing a command over from the light `smoothbeta` to `smoothbeta-full` (cli_heavy.hpp).
+// Handing a command over from one program of the command line to another (cli_heavy.hpp):
+// from smoothbeta to smoothbeta-image or smoothbeta-full, from smoothbeta-image to
+// smoothbeta-full.
 #pragma once
 
 namespace smoothbeta::cli {
 
 inline constexpr const char* kFullBinaryName = "smoothbeta-full";
+inline constexpr const char* kImageBinaryName = "smoothbeta-image";
 
-// Keeps argv for run_full_binary (main calls it first).
+// Keeps argv for the hand-over (main calls it first).
 void save_command_line(int argc, char** argv);
 
-// Replaces this process by smoothbeta-full with the same arguments, found beside this program
-// (the build tree's bin/, or the installed bin/). Returns only by throwing (std::runtime_error)
-// when it cannot be started.
+// Replace this process by smoothbeta-full (or smoothbeta-image) with the same arguments, found
+// beside this program (the build tree's bin/, or the installed bin/). Return only by throwing
+// (std::runtime_error) when it cannot be started.
 [[noreturn]] void run_full_binary();
+[[noreturn]] void run_image_binary();
 
 }  // namespace smoothbeta::cli

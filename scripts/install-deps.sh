@@ -21,6 +21,7 @@ packages=(
   libqhull-dev           # its CMake package names qhull's headers, which it does not depend on
   libosmesa6-dev         # OSMesa: off-screen OpenGL in software, no display needed
   libsqlite3-dev         # SQLite: the durable trial log of `smoothbeta session`
+  libpng-dev             # libpng: PNG images read without OpenCV's image codecs (smoothbeta-image)
   sqlite3                # its command line: tests/cli_session_test.sh checks the files with it
 )
 

@@ -216,6 +216,51 @@ for (t, r, c, _), row in zip(asked, rows):
     assert np.allclose(x, want, rtol=1e-6, atol=1e-6), (x, want)
 ' "$WORK/mask.csv" "$WORK/mtrials.csv" "$WORK/b_raw.npy" "$WORK/m.json" "$NAMES" "$SUB"
 
+# --- the three programs: PNG is read by smoothbeta-image, other images by smoothbeta-full -------
+# The same pixels as a PNG (libpng, in smoothbeta-image) and as the PPM (OpenCV, handed over
+# to smoothbeta-full), and as 8- and 16-bit grey PNGs (the 16-bit one is OpenCV's too): each
+# pair gives the same answer to the same ask of identical sessions.
+"$PY" - "$WORK" <<'EOF2' || fail "cannot write the PNG copies"
+import sys
+import numpy as np
+from PIL import Image
+w = sys.argv[1]
+data = open(w + "/a.ppm", "rb").read()
+rgb = np.frombuffer(data[len(b"P6\n64 48\n255\n"):], np.uint8).reshape(48, 64, 3)
+Image.fromarray(rgb).save(w + "/a.png")
+grey = rgb[:, :, 1]
+Image.fromarray(grey).save(w + "/grey8.png")
+Image.fromarray(grey.astype(np.uint16) * 257).save(w + "/grey16.png")  # v * 257 >> 8 == v
+EOF2
+same_ask() {  # same_ask IMAGE1 IMAGE2
+  local one two
+  for image in "$1" "$2"; do
+    rm -f "$WORK/pair.db"*
+    "$BIN" session init --db "$WORK/pair.db" --features "$NAMES" --criterion variance \
+      --relearn 0 >/dev/null || fail "init for $image"
+    expect_ok "ask $image" session ask --db "$WORK/pair.db" --image "$image" --stride 4 --count 3
+    if [ -z "${one:-}" ]; then one=$(cat "$OUT"); else two=$(cat "$OUT"); fi
+  done
+  checks=$((checks + 1))
+  [ "$one" = "$two" ] || fail "the asks on $1 and $2 differ: $one / $two"
+}
+same_ask "$WORK/a.png" "$A"
+same_ask "$WORK/grey8.png" "$WORK/grey16.png"
+# Without smoothbeta-full beside them, smoothbeta and smoothbeta-image still ask about a PNG,
+# and say what is missing for any other image.
+mkdir -p "$WORK/partial"
+cp "$BIN" "$(dirname "$BIN")/smoothbeta-image" "$WORK/partial/"
+rm -f "$WORK/pair.db"*
+"$WORK/partial/smoothbeta" session init --db "$WORK/pair.db" --features "$NAMES" >/dev/null ||
+  fail "init with the partial install"
+"$WORK/partial/smoothbeta" session ask --db "$WORK/pair.db" --image "$WORK/a.png" >/dev/null ||
+  fail "a PNG needs smoothbeta-full"
+checks=$((checks + 1))
+if "$WORK/partial/smoothbeta" session ask --db "$WORK/pair.db" --image "$A" >/dev/null 2>"$WORK/err"; then
+  fail "a PPM was read without smoothbeta-full"
+fi
+grep -q "needs smoothbeta-full" "$WORK/err" || fail "the message does not name smoothbeta-full: $(cat "$WORK/err")"
+
 # --- bad input: exit 2, one line, the database byte for byte as it was ---------------------------
 # refused DESCRIPTION DB FRAGMENT ARGS...
 refused() {

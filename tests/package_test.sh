@@ -71,7 +71,20 @@ mkdir -p "$work/folder"
 # SMOOTHBETA_PLOT_DIR unset and from another working directory, and still does when the whole
 # prefix is moved: nothing of the checkout or the build tree is needed.
 if [ -e "$build/bin/smoothbeta" ]; then
-  [ -x "$work/prefix/bin/smoothbeta" ] || { echo "package_test: bin/smoothbeta not installed"; exit 1; }
+  for program in smoothbeta smoothbeta-image smoothbeta-full; do
+    [ -x "$work/prefix/bin/$program" ] || { echo "package_test: bin/$program not installed"; exit 1; }
+  done
+  # What each program loads at start-up (cli_heavy.hpp): smoothbeta neither OpenCV nor the
+  # simulator, smoothbeta-image OpenCV's core and filters but not its image codecs.
+  needed() { readelf -d "$work/prefix/bin/$1" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'; }
+  if needed smoothbeta | grep -E 'opencv|mujoco|OSMesa'; then
+    echo "package_test: smoothbeta loads the libraries above"; exit 1
+  fi
+  if needed smoothbeta-image | grep -E 'imgcodecs|mujoco|OSMesa|gdal'; then
+    echo "package_test: smoothbeta-image loads the libraries above"; exit 1
+  fi
+  needed smoothbeta-image | grep -q opencv_imgproc ||
+    { echo "package_test: smoothbeta-image does not link OpenCV's filters"; exit 1; }
   [ -f "$work/prefix/share/smoothbeta/plots/sine.py" ] ||
     { echo "package_test: the plotting scripts are not installed in share/smoothbeta/plots"; exit 1; }
   draws() {  # draws PREFIX OUT: a short sine experiment with figures

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Regenerates every file of docs/results/ with the commands docs/RESULTS.md states, in a work
+# folder, and copies what docs/results/ keeps. Finished runs in the work folder are not run again
+# (table2_seeds.sh and table3_seeds.sh skip them), so an interrupted regeneration resumes.
+#   usage: experiments/regenerate_results.sh [path to smoothbeta] [work dir]
+#          (defaults: build/bin/smoothbeta, out/regenerate)
+# About 2 hours on 2 cores the first time (the ground truths of the objects are then cached in
+# ~/.cache/smoothbeta); docs/RESULTS.md gives each experiment's own time.
+set -euo pipefail
+BIN=${1:-build/bin/smoothbeta}
+WORK=${2:-out/regenerate}
+DOCS=docs/results
+PY=/usr/bin/python3
+mkdir -p "$WORK"
+say() { echo "regenerate_results: $*" >&2; }
+copy() {  # copy FROM TO: fails loudly if the experiment did not write FROM
+  mkdir -p "$(dirname "$2")"
+  cp "$1" "$2"
+}
+
+# Sec. 6.1: the one-dimensional example.
+say "sine"
+"$BIN" experiment sine --out "$WORK/sine" >/dev/null
+"$BIN" experiment sine --relearn 10 --out "$WORK/sine-relearn" >/dev/null
+for f in fig1.png fig2.png fig5.png fig6.png summary.csv; do copy "$WORK/sine/$f" "$DOCS/sine/$f"; done
+for f in fig5.png fig6.png summary.csv; do copy "$WORK/sine-relearn/$f" "$DOCS/sine-relearn/$f"; done
+
+# Sec. 6.2: controller parameters.
+say "controller"
+"$BIN" experiment controller --out "$WORK/controller" >/dev/null
+"$BIN" experiment controller --relearn 0 --out "$WORK/controller-fixed" >/dev/null
+for f in fig7.csv fig7.png summary.csv; do copy "$WORK/controller/$f" "$DOCS/controller/$f"; done
+
+# Sec. 6.3.1: Table 2 over 5 seeds, and the Fig. 8 panels shown in docs/RESULTS.md.
+say "Table 2"
+experiments/table2_seeds.sh "$BIN" 5 "$WORK/table2_seeds"
+for f in runs.csv summary.csv table2.md; do
+  copy "$WORK/table2_seeds/$f" "$DOCS/grasp-active/$f"
+done
+panel() {  # panel OBJECT SEED VIEW NAME
+  local run=$WORK/table2_seeds/$1/seed$2
+  [ -s "$run/panels/view$3.png" ] || "$PY" experiments/plots/grasp_active.py "$run" >/dev/null
+  copy "$run/panels/view$3.png" "$DOCS/grasp-active/$4.png"
+}
+panel martini_glass 1 1 martini_glass_view1
+panel martini_glass 1 10 martini_glass_view10
+panel cereal_bowl 1 2 cereal_bowl_view2
+panel plain_bowl 1 2 plain_bowl_view2
+panel mug 4 1 mug_seed4_view1
+
+# Sec. 6.3.2: active learning on one object (Fig. 10).
+say "Fig. 10"
+[ -s "$WORK/box/map_error.csv" ] || "$BIN" experiment grasp-single --object box --out "$WORK/box" >/dev/null
+for f in accumulated_mean.csv map_error.csv fig10.png; do copy "$WORK/box/$f" "$DOCS/grasp-single/$f"; done
+
+# Sec. 6.3.2: novel objects (Table 3) over 3 seeds.
+say "Table 3"
+experiments/table3_seeds.sh "$BIN" 3 "$WORK/transfer_seeds"
+copy "$WORK/transfer_seeds/table3.md" "$DOCS/grasp-transfer/table3.md"
+for s in 1 2 3; do
+  copy "$WORK/transfer_seeds/seed$s/table3.csv" "$DOCS/grasp-transfer/table3_seed$s.csv"
+  copy "$WORK/transfer_seeds/seed$s/starts.csv" "$DOCS/grasp-transfer/starts_seed$s.csv"
+done
+for f in features.csv:features_seed1.csv fig9.png:fig9.png fig12.png:fig12.png; do
+  copy "$WORK/transfer_seeds/seed1/${f%%:*}" "$DOCS/grasp-transfer/${f##*:}"
+done
+
+# The demo: its Fig. 8 panel and its model applied to a view the experiment never saw.
+say "demo"
+scripts/demo.sh "$BIN" >"$WORK/demo.log"
+copy out/demo/panels/view1.png "$DOCS/demo_martini_view1.png"
+copy out/demo_new_view/map/grasp_map.png "$DOCS/demo_new_view_martini.png"
+say "done; compare with: git status docs/results"
