@@ -47,6 +47,12 @@ add_library(smoothbeta_core
   src/learner.cpp
 )
 add_library(smoothbeta::core ALIAS smoothbeta_core)
+# The leave-one-out loss gives the same bits on every x86-64 machine, whatever its vector width
+# (src/loo_loss.cpp), so that learned precisions and the runs built on them do not depend on the
+# CPU. GCC fuses a * b + c into one FMA wherever it sees fit, and it saw fit differently when
+# building for AVX2 and for AVX-512 (measured: the least-squares loss differed in its last bits
+# between -march=native and -march=native -mno-avx512f); without fusion both agree.
+set_source_files_properties(src/loo_loss.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(smoothbeta_core PROPERTIES EXPORT_NAME core OUTPUT_NAME smoothbeta)
 target_include_directories(smoothbeta_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

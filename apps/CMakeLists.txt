@@ -40,8 +40,8 @@ add_dependencies(smoothbeta smoothbeta-image smoothbeta-full)
 foreach(program smoothbeta smoothbeta-image smoothbeta-full)
   target_compile_definitions(${program} PRIVATE SMOOTHBETA_VERSION="${PROJECT_VERSION}")
 endforeach()
-# Both installed with the library, side by side (smoothbeta finds smoothbeta-full beside
-# itself); the plotting scripts go to share/smoothbeta/plots (experiments/CMakeLists.txt),
+# All three installed with the library, side by side (each finds the next beside itself); the
+# plotting scripts go to share/smoothbeta/plots (experiments/CMakeLists.txt),
 # where smoothbeta-full looks for them relative to itself.
 include(GNUInstallDirs)
 install(TARGETS smoothbeta smoothbeta-image smoothbeta-full RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

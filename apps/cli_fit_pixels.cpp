@@ -1,5 +1,5 @@
 // smoothbeta fit --pixels (cli_heavy.hpp): trials given as pixels of images, their features
-// the descriptor bank's responses there. Only smoothbeta-full links this.
+// the descriptor bank's responses there. smoothbeta-image and smoothbeta-full link this.
 #include <algorithm>
 #include <filesystem>
 #include <optional>

@@ -1,12 +1,14 @@
 // The parts of subcommands that need OpenCV (images, the descriptor bank) or the simulator.
 //
-// The command line is two programs (issue 10, item 5): `smoothbeta`, which links neither and so
-// starts in a few milliseconds (a `session tell` must not load the renderer's 150 libraries),
-// and `smoothbeta-full`, which links everything. In smoothbeta-full these functions are the
-// real ones (cli_image.cpp, cli_*_image.cpp, cli_fit_pixels.cpp); in smoothbeta
-// (apps/cli_light.cpp) each hands the unchanged command line over to smoothbeta-full (exec).
-// They are called only after the options were checked and before anything was read or
-// written, so the hand-over repeats nothing.
+// The command line is three programs (issue 10, item 5; docs/ARCHITECTURE.md): `smoothbeta`,
+// which links neither and so starts in a few milliseconds (a `session tell` must not load the
+// renderer's 150 libraries); `smoothbeta-image`, with OpenCV's filters and libpng, for the
+// commands that read PNG images; and `smoothbeta-full`, which links everything. In the image
+// and full programs these functions are the real ones (cli_image.cpp, cli_*_image.cpp,
+// cli_fit_pixels.cpp), except predict_image, which only smoothbeta-full has; in smoothbeta
+// (apps/cli_light.cpp) each hands the unchanged command line over to the program that has it
+// (exec). They are called only after the options were checked and before anything was
+// written, so the hand-over loses nothing.
 //
 // Every light subcommand that can take an image calls one of these when --image (or --pixels)
 // is given; it must not include an OpenCV header itself.

@@ -1,10 +1,11 @@
 // smoothbeta: the command-line tool. Parses the command line, runs the chosen subcommand and
 // turns every failure into one line "smoothbeta: error: ..." on stderr and exit status 2.
 //
-// Compiled twice (cli_heavy.hpp): as smoothbeta-full with every subcommand, and with
-// SMOOTHBETA_LIGHT as smoothbeta, which links neither OpenCV nor the simulator and hands every
-// command it cannot run itself (help, features, render, try, experiment, anything on images)
-// over to smoothbeta-full.
+// Compiled three times (cli_heavy.hpp): as smoothbeta-full with every subcommand, and with
+// SMOOTHBETA_LIGHT as smoothbeta and smoothbeta-image, which have the same subcommands (fit,
+// predict, info, score, select, session) and hand every other command line (help, features,
+// render, try, experiment) over to smoothbeta-full; smoothbeta also hands the image parts of
+// its subcommands to smoothbeta-image (apps/cli_light.cpp).
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>

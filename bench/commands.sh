@@ -65,6 +65,7 @@ row() {
   echo "| $label | $times | $(peak_mb "$@") |"
 }
 row '`smoothbeta --version`' "$BIN" --version
+row '`smoothbeta-image --version`' "$BUILD/bin/smoothbeta-image" --version
 row '`smoothbeta-full --version`' "$BUILD/bin/smoothbeta-full" --version
 "$BIN" session init --db "$WORK/s.db" --model "$WORK/model.sbm" --relearn 0 >/dev/null
 row '`session ask --image` (640 x 480, stride 2, 550 trials)' \
