@@ -46,10 +46,11 @@ constexpr Index kWave = 32;
 // Eigen splits a product's inner dimension into blocks sized from the CPU's cache sizes, read at
 // run time, and its reductions add in the order of its packets (4 or 8 doubles by instruction
 // set), so the same trials learned other precisions, in their last bits, on another CPU; a later
-// selection then went another way (issue 10: EI 17 instead of 18 on a run of Table 2). Here a
-// sum over a long index runs over kLanes logical lanes combined in one tree, and every other
-// sum runs in index order, so the compiler may vectorise across independent sums but never
-// reorders one.
+// selection then went another way (issue 10: EI 17 or 18 of 18 in the same run of Table 2).
+// Here a sum over a long index runs over kLanes logical lanes combined in one tree, and every
+// other sum runs in index order, so the compiler may vectorise across independent sums but
+// never reorders one; and this file is compiled without FMA contraction (CMakeLists.txt), which
+// GCC applied differently for AVX2 and AVX-512.
 constexpr Index kLanes = 8;
 // Query rows whose kernel rows (and products with the features) are computed together, so that
 // each trial coordinate read serves all of them.
@@ -81,7 +82,6 @@ struct TrialLanes {
 };
 
 namespace {
-
 
 double combine_lanes(const double* acc) {
   return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
@@ -162,9 +162,9 @@ void rows_times_features(const double* k, Index np, const double* x, Index n, In
 
 struct LooProblem::TileResult {
   double value = 0.0;
-  VectorXd gradient;                 // -2 x the tile's part of sum_ij c_ij (x_ik - x_jk)^2
-                                     // without column terms
-  std::vector<double> column_sum;    // sum over the tile's rows i of c_ij, for every j (padded)
+  VectorXd gradient;               // -2 x the tile's part of sum_ij c_ij (x_ik - x_jk)^2
+                                   // without column terms
+  std::vector<double> column_sum;  // sum over the tile's rows i of c_ij, for every j (padded)
 };
 
 LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary)
@@ -175,7 +175,6 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary)
   if (n < 2)
     throw std::invalid_argument("the leave-one-out loss needs at least 2 trials, the model has " +
                                 std::to_string(n));
-  n_ = n;
   n_padded_ = padded(n);
   d_padded_ = padded(d);
   xs_.resize(n, d);
@@ -192,7 +191,8 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary)
   }
   xs_padded_.assign(static_cast<std::size_t>(n * d_padded_), 0.0);
   for (Index i = 0; i < n; ++i)
-    for (Index k = 0; k < d; ++k) xs_padded_[static_cast<std::size_t>(i * d_padded_ + k)] = xs_(i, k);
+    for (Index k = 0; k < d; ++k)
+      xs_padded_[static_cast<std::size_t>(i * d_padded_ + k)] = xs_(i, k);
   const Index classes = counts_.cols();
   counts_t_.assign(static_cast<std::size_t>(classes * n_padded_), 0.0);
   for (Index i = 0; i < n; ++i)
@@ -259,7 +259,7 @@ double LooProblem::row_loss(Index i, const double* a, double* partial) const {
 
 void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes, bool with_gradient,
                                TileResult& out) const {
-  const Index n = n_, np = n_padded_, dp = d_padded_, d = dims();
+  const Index n = size(), np = n_padded_, dp = d_padded_, d = dims();
   const Index classes = counts_.cols();
   const Index a = lanes.active;
   const std::size_t rnp = static_cast<std::size_t>(np);
@@ -269,7 +269,8 @@ void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes, bool
     kernel_rows<kRowBlock>(lanes.z + (r0 + r) * a, lanes.half_norm.data() + r0 + r, lanes,
                            k.data() + r * np);
   for (; r < rn; ++r)
-    kernel_rows<1>(lanes.z + (r0 + r) * a, lanes.half_norm.data() + r0 + r, lanes, k.data() + r * np);
+    kernel_rows<1>(lanes.z + (r0 + r) * a, lanes.half_norm.data() + r0 + r, lanes,
+                   k.data() + r * np);
   for (r = 0; r < rn; ++r) k[r * rnp + r0 + r] = 0.0;  // leave trial r0 + r out of its own sum
 
   // a_i = prior + sum_j k_ij y_j (Eq. 7 without trial i) and the loss of each row.

@@ -48,7 +48,7 @@ class LooProblem {
   VectorXd log_coefficient_;  // per row: log of the multinomial coefficient (pseudo-likelihood)
   // The same in the padded layouts of the fixed-order sums (loo_loss.cpp): n_padded_ and
   // d_padded_ are n and d rounded up to a whole number of lanes, the padding zeros.
-  Index n_ = 0, n_padded_ = 0, d_padded_ = 0;
+  Index n_padded_ = 0, d_padded_ = 0;
   std::vector<double> xs_padded_;  // n x d_padded_
   std::vector<double> counts_t_;   // M x n_padded_
 };

@@ -22,8 +22,8 @@ constexpr std::size_t kSignature = 8;
 struct Reader {
   explicit Reader(const std::string& path) : file(std::fopen(path.c_str(), "rb")) {
     if (file == nullptr) return;
-    png = png_create_read_struct(PNG_LIBPNG_VER_STRING, this, &Reader::on_error,
-                                 &Reader::on_warning);
+    png =
+        png_create_read_struct(PNG_LIBPNG_VER_STRING, this, &Reader::on_error, &Reader::on_warning);
     if (png != nullptr) info = png_create_info_struct(png);
   }
   ~Reader() {
@@ -131,8 +131,8 @@ cv::Mat read_png(const std::string& path) {
                               "cv::imread");
   if (r.width > static_cast<png_uint_32>(INT32_MAX / 3) ||
       r.height > static_cast<png_uint_32>(INT32_MAX))
-    throw FileError(path, "a PNG of " + std::to_string(r.width) + " x " +
-                              std::to_string(r.height) + " pixels is too large");
+    throw FileError(path, "a PNG of " + std::to_string(r.width) + " x " + std::to_string(r.height) +
+                              " pixels is too large");
   cv::Mat image(static_cast<int>(r.height), static_cast<int>(r.width), CV_8UC3);
   r.rows.resize(r.height);
   if (!read_pixels(r, image))

@@ -62,7 +62,8 @@ void write_png(const std::string& path, const Kind& kind, int width, int height)
       alpha[i] = static_cast<png_byte>(rng());
     }
     png_set_PLTE(png, info, palette.data(), static_cast<int>(palette.size()));
-    if (kind.transparency) png_set_tRNS(png, info, alpha.data(), static_cast<int>(alpha.size()), nullptr);
+    if (kind.transparency)
+      png_set_tRNS(png, info, alpha.data(), static_cast<int>(alpha.size()), nullptr);
   } else if (kind.transparency) {
     png_color_16 colour{};
     colour.gray = colour.red = 3;
@@ -119,10 +120,10 @@ TEST(Png, SamePixelsAsOpenCv) {
 }
 
 TEST(Png, LeavesOtherKindsToOpenCv) {
-  for (const Kind& kind : {Kind{"rgb16", PNG_COLOR_TYPE_RGB, 16},
-                           Kind{"grey16", PNG_COLOR_TYPE_GRAY, 16},
-                           Kind{"rgb8_transparent", PNG_COLOR_TYPE_RGB, 8, false, true},
-                           Kind{"grey8_transparent", PNG_COLOR_TYPE_GRAY, 8, false, true}}) {
+  for (const Kind& kind :
+       {Kind{"rgb16", PNG_COLOR_TYPE_RGB, 16}, Kind{"grey16", PNG_COLOR_TYPE_GRAY, 16},
+        Kind{"rgb8_transparent", PNG_COLOR_TYPE_RGB, 8, false, true},
+        Kind{"grey8_transparent", PNG_COLOR_TYPE_GRAY, 8, false, true}}) {
     SCOPED_TRACE(kind.name);
     const std::string path = write_kind(kind);
     EXPECT_TRUE(is_png_file(path));
@@ -156,8 +157,8 @@ TEST(Png, SaysWhatIsWrongWithAFile) {
   const std::string whole = write_kind({"whole", PNG_COLOR_TYPE_RGB, 8}, 64, 48);
   std::ifstream in(whole, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (std::size_t keep : {std::size_t{8}, std::size_t{20}, std::size_t{40}, bytes.size() / 2,
-                           bytes.size() - 13}) {
+  for (std::size_t keep :
+       {std::size_t{8}, std::size_t{20}, std::size_t{40}, bytes.size() / 2, bytes.size() - 13}) {
     SCOPED_TRACE(keep);
     const std::string cut = dir + "/cut.png";
     std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(keep));
