@@ -46,7 +46,7 @@ panel martini_glass 1 1 martini_glass_view1
 panel martini_glass 1 10 martini_glass_view10
 panel cereal_bowl 1 2 cereal_bowl_view2
 panel plain_bowl 1 2 plain_bowl_view2
-panel mug 4 1 mug_seed4_view1
+panel mug 2 1 mug_seed2_view1
 
 # Sec. 6.3.2: active learning on one object (Fig. 10).
 say "Fig. 10"
