@@ -81,6 +81,13 @@ void check_output_path(const std::string& option, const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec))
     throw std::invalid_argument(option + ": " + quoted(path) + " is a folder, not a file");
+  // Refused before any work, as write_file_atomic would refuse them after it: an output is
+  // written in place only if it is a character device (/dev/null) or a pipe.
+  const fs::file_status status = fs::status(path, ec);
+  if (status.type() == fs::file_type::block || status.type() == fs::file_type::socket)
+    throw std::invalid_argument(option + ": " + quoted(path) + " is a " +
+                                (status.type() == fs::file_type::block ? "block device" : "socket") +
+                                ", not a file");
   const fs::path folder = fs::path(path).parent_path();
   if (!folder.empty() && !fs::is_directory(folder, ec))
     throw std::invalid_argument(option + ": folder " + quoted(folder.string()) + " of " +

@@ -107,13 +107,98 @@ class TempFile {
   bool committed_ = false;
 };
 
+void write_to_descriptor(int fd, const std::string& path, std::string_view contents) {
+  const char* data = contents.data();
+  std::size_t left = contents.size();
+  while (left > 0) {
+    const ssize_t written = ::write(fd, data, left);
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      const int error = errno;
+      throw FileError(path, "cannot write: " + errno_text(error));
+    }
+    data += written;
+    left -= static_cast<std::size_t>(written);
+  }
+}
+
+// The standard streams and this process's file descriptors by name (/dev/stdout, /dev/fd/3,
+// /proc/self/fd/1): the descriptor itself, written as it is, as a shell's redirection is.
+// Replacing the file behind one would drop what it held before (a `>>`, or a header the same
+// shell wrote), and opening the name again would start at its beginning. -1 for other paths.
+int descriptor_named(const std::string& path) {
+  if (path == "/dev/stdout") return STDOUT_FILENO;
+  if (path == "/dev/stderr") return STDERR_FILENO;
+  for (const char* prefix : {"/dev/fd/", "/proc/self/fd/"}) {
+    const std::size_t length = std::strlen(prefix);
+    if (path.compare(0, length, prefix) != 0 || path.size() == length || path.size() > length + 9)
+      continue;
+    int fd = 0;
+    for (std::size_t i = length; i < path.size(); ++i) {
+      if (path[i] < '0' || path[i] > '9') return -1;
+      fd = fd * 10 + (path[i] - '0');
+    }
+    return fd;
+  }
+  return -1;
+}
+
+// Writes to an existing node without creating, truncating or replacing it: a character device
+// (/dev/null; /dev/full then fails with ENOSPC) or a pipe. There is nothing to make atomic: a
+// reader sees the bytes as they come.
+void write_in_place(const std::string& path, std::string_view contents) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    const int error = errno;
+    throw FileError(path, "cannot open for writing: " + errno_text(error));
+  }
+  try {
+    write_to_descriptor(fd, path, contents);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  if (::close(fd) != 0) {
+    const int error = errno;
+    throw FileError(path, "cannot write: " + errno_text(error));
+  }
+}
+
+// The file a write to `path` replaces: through symbolic links to the file they name (as cp,
+// editors and numpy write through them), so that a link keeps pointing where it did, also
+// when what it names does not exist yet.
+std::string link_target(const std::string& path) {
+  std::filesystem::path p(path);
+  for (int hops = 0; hops < 40; ++hops) {
+    struct stat st {};
+    if (::lstat(p.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return p.string();
+    std::error_code ec;
+    const std::filesystem::path target = std::filesystem::read_symlink(p, ec);
+    if (ec) throw FileError(path, "cannot read the symbolic link: " + ec.message());
+    p = target.is_absolute() ? target : p.parent_path() / target;
+  }
+  throw FileError(path, "too many levels of symbolic links");
+}
+
 }  // namespace
 
 void write_file_atomic(const std::string& path, std::string_view contents) {
   if (path.empty()) throw FileError(path, "empty file name");
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a directory, not a file");
-  TempFile temp(path);
+  if (const int fd = descriptor_named(path); fd >= 0) {
+    if (::fcntl(fd, F_GETFD) < 0) throw FileError(path, "no such open file descriptor");
+    return write_to_descriptor(fd, path, contents);
+  }
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    // Only a regular file is replaced by the rename; anything else keeps being what it is.
+    if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) return write_in_place(path, contents);
+    if (S_ISDIR(st.st_mode)) throw FileError(path, "is a directory, not a file");
+    throw FileError(path, std::string("is a ") + (S_ISBLK(st.st_mode) ? "block device" : "socket") +
+                              ", not a file: outputs are regular files, character devices "
+                              "(/dev/null) or pipes");
+  }
+  const std::string target = link_target(path);
+  TempFile temp(target);
   temp.write_all(contents);
   temp.set_permissions();
   temp.sync_and_close();

@@ -1,10 +1,17 @@
 #include "smoothbeta/atomic_file.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/un.h>
+#include <unistd.h>
 
 #include <csignal>
+#include <cstring>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -134,6 +141,102 @@ TEST(AtomicFile, FailedWriteLeavesTheDestinationUntouched) {
   EXPECT_TRUE(threw);
   EXPECT_EQ(slurp(path), "the old, complete contents");
   EXPECT_EQ(entries_in(dir), 1u) << "the temporary file was left behind";
+}
+
+mode_t kind_of(const std::string& path) {
+  struct stat st {};
+  EXPECT_EQ(::lstat(path.c_str(), &st), 0) << path;
+  return st.st_mode & S_IFMT;
+}
+
+// The message of the FileError a write to `path` throws ("" if none).
+std::string write_error(const std::string& path, const std::string& contents) {
+  try {
+    write_file_atomic(path, contents);
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), path);
+    return e.what();
+  }
+  return "";
+}
+
+TEST(AtomicFile, WritesThroughSymbolicLinks) {
+  const std::string dir = testing::temp_dir("atomic_links");
+  std::ofstream(dir + "/target.csv") << "old\n";
+  fs::create_symlink("target.csv", dir + "/link.csv");  // relative, as ln -s makes it
+  fs::create_symlink(dir + "/link.csv", dir + "/chain.csv");
+  write_file_atomic(dir + "/chain.csv", "new\n");
+  EXPECT_EQ(kind_of(dir + "/chain.csv"), S_IFLNK);
+  EXPECT_EQ(kind_of(dir + "/link.csv"), S_IFLNK);
+  EXPECT_EQ(kind_of(dir + "/target.csv"), S_IFREG);
+  EXPECT_EQ(slurp(dir + "/target.csv"), "new\n");
+  // A link to a file that does not exist yet: the file is created where the link points.
+  fs::create_symlink("later.csv", dir + "/dangling.csv");
+  write_file_atomic(dir + "/dangling.csv", "made\n");
+  EXPECT_EQ(kind_of(dir + "/dangling.csv"), S_IFLNK);
+  EXPECT_EQ(slurp(dir + "/later.csv"), "made\n");
+  EXPECT_EQ(entries_in(dir), 5u);  // no temporary file left
+}
+
+// Device nodes are made in a temporary folder (root only), never the system's own.
+TEST(AtomicFile, CharacterDevicesAreWrittenInPlace) {
+  const std::string dir = testing::temp_dir("atomic_devices");
+  const std::string null = dir + "/null", full = dir + "/full";
+  if (::mknod(null.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0 ||
+      ::mknod(full.c_str(), S_IFCHR | 0666, makedev(1, 7)) != 0)
+    GTEST_SKIP() << "cannot make device nodes here (not root): " << std::strerror(errno);
+  write_file_atomic(null, "discarded");
+  EXPECT_EQ(kind_of(null), S_IFCHR);
+  // /dev/full refuses every byte: an error, and the node is still the device.
+  EXPECT_NE(write_error(full, "x").find("cannot write"), std::string::npos);
+  EXPECT_EQ(kind_of(full), S_IFCHR);
+  EXPECT_EQ(entries_in(dir), 2u);
+}
+
+TEST(AtomicFile, BlockDevicesAndSocketsAreRefused) {
+  const std::string dir = testing::temp_dir("atomic_refused");
+  const std::string block = dir + "/block", socket_path = dir + "/socket";
+  if (::mknod(block.c_str(), S_IFBLK | 0600, makedev(7, 0)) == 0) {
+    EXPECT_NE(write_error(block, "x").find("block device"), std::string::npos);
+    EXPECT_EQ(kind_of(block), S_IFBLK);
+  }
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  ASSERT_LT(socket_path.size(), sizeof address.sun_path);
+  std::strcpy(address.sun_path, socket_path.c_str());
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  EXPECT_NE(write_error(socket_path, "x").find("socket"), std::string::npos);
+  EXPECT_EQ(kind_of(socket_path), S_IFSOCK);
+  ::close(fd);
+}
+
+TEST(AtomicFile, PipesAreWrittenInPlace) {
+  const std::string dir = testing::temp_dir("atomic_fifo");
+  const std::string fifo = dir + "/fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string received;
+  std::thread reader([&] { received = slurp(fifo); });
+  write_file_atomic(fifo, binary_bytes());
+  reader.join();
+  EXPECT_EQ(received, binary_bytes());
+  EXPECT_EQ(kind_of(fifo), S_IFIFO);
+}
+
+// /dev/fd/N and /proc/self/fd/N name what the descriptor holds: a file opened for appending
+// keeps what it had, and gets the bytes at its end, as a shell's >> would.
+TEST(AtomicFile, StandardStreamNamesAreWrittenInPlace) {
+  const std::string dir = testing::temp_dir("atomic_streams");
+  const std::string log = dir + "/log.txt";
+  std::ofstream(log) << "header\n";
+  const int fd = ::open(log.c_str(), O_WRONLY | O_APPEND);
+  ASSERT_GE(fd, 0);
+  write_file_atomic("/proc/self/fd/" + std::to_string(fd), "first\n");
+  write_file_atomic("/dev/fd/" + std::to_string(fd), "second\n");
+  ::close(fd);
+  EXPECT_EQ(slurp(log), "header\nfirst\nsecond\n");
+  EXPECT_EQ(entries_in(dir), 1u);
 }
 
 TEST(AtomicFile, ReadErrorsNameThePath) {

@@ -207,6 +207,35 @@ expect_error "info on a corrupt model" "$WORK/none" "checksum mismatch" info --m
 expect_error "info on a missing model" "$WORK/none" "cannot open" info --model "$WORK/missing.sbm"
 expect_error "info on a folder" "$WORK/none" "$WORK" info --model "$WORK"
 
+# --- outputs that are not regular files: never replaced (issue 11, item 1) ----------------------
+# Device nodes are made here (as root; skipped otherwise), never the system's own.
+kind() { stat -c %F "$1"; }
+if mknod "$WORK/null" c 1 3 2>/dev/null && mknod "$WORK/full" c 1 7 2>/dev/null; then
+  expect_ok "a model written to a null device" fit --data "$TRAIN" --model "$WORK/null" --precision 1,1
+  [ "$(kind "$WORK/null")" = "character special file" ] || fail "fit replaced a null device"
+  run predict --model "$MODEL" --data "$QUERY" --out "$WORK/full"
+  [ "$rc" -eq 2 ] || fail "predict to a full device: exit $rc, expected 2"
+  grep -q "cannot write" "$ERR" || fail "predict to a full device: $(cat "$ERR")"
+  [ "$(kind "$WORK/full")" = "character special file" ] || fail "predict replaced a full device"
+fi
+if mknod "$WORK/block" b 7 0 2>/dev/null; then
+  run fit --data "$TRAIN" --model "$WORK/block" --precision 1,1
+  [ "$rc" -eq 2 ] && grep -q "block device" "$ERR" || fail "fit to a block device: exit $rc, $(cat "$ERR")"
+  [ "$(kind "$WORK/block")" = "block special file" ] || fail "fit replaced a block device"
+fi
+# A symbolic link is written through: the file it names changes, the link stays a link.
+printf 'old' >"$WORK/named.csv"
+ln -s named.csv "$WORK/link.csv"
+expect_ok "predict through a symbolic link" predict --model "$MODEL" --data "$QUERY" --out "$WORK/link.csv"
+[ -L "$WORK/link.csv" ] || fail "predict replaced the symbolic link"
+[ "$(head -c 3 "$WORK/named.csv")" != old ] || fail "predict did not write the link's file"
+# /dev/stdout is the command's own standard output, appended to as the shell opened it.
+{ echo "before"; "$BIN" predict --model "$MODEL" --data "$QUERY" --out /dev/stdout; } >"$WORK/stream.csv" 2>"$ERR" ||
+  fail "predict --out /dev/stdout: $(cat "$ERR")"
+checks=$((checks + 1))
+[ "$(head -n 1 "$WORK/stream.csv")" = before ] && [ "$(wc -l <"$WORK/stream.csv")" -gt 2 ] ||
+  fail "predict --out /dev/stdout did not append to the standard output"
+
 if [ "$failed" -ne 0 ]; then
   echo "cli_test: $failed checks failed ($checks runs of smoothbeta)" >&2
   exit 1
