@@ -18,6 +18,7 @@
 
 #include "cli_common.hpp"
 #include "cli_image.hpp"
+#include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/npy.hpp"
 #include "smoothbeta/vision/feature_scaler.hpp"
@@ -66,21 +67,18 @@ void run(const FeaturesArgs& args) {
     if (features.depth() != CV_32F || features.channels() != bank.size())
       throw std::logic_error("FilterBank::compute returned an unexpected matrix type");
     if (!features.isContinuous()) features = features.clone();
-    // Standardisation learned here is saved first: if the features cannot be written, the new
-    // statistics file is removed again, so a failure leaves neither.
-    if (!args.fit_standardize.empty()) {
-      scaler = vision::FeatureScaler::fit(features, bank.names());
-      scaler->save(args.fit_standardize);
-    }
+    // The features and the standardisation learned here change together or not at all: a
+    // failure writing either leaves both files as they were (AtomicFiles).
+    if (!args.fit_standardize.empty()) scaler = vision::FeatureScaler::fit(features, bank.names());
     if (scaler) scaler->apply(features);
-    try {
-      write_npy(args.out, features.ptr<float>(),
-                {static_cast<std::size_t>(features.rows), static_cast<std::size_t>(features.cols),
-                 static_cast<std::size_t>(features.channels())});
-    } catch (...) {
-      if (!args.fit_standardize.empty()) std::remove(args.fit_standardize.c_str());
-      throw;
-    }
+    AtomicFiles outputs;
+    outputs.add(args.out,
+                npy_bytes(features.ptr<float>(),
+                          {static_cast<std::size_t>(features.rows),
+                           static_cast<std::size_t>(features.cols),
+                           static_cast<std::size_t>(features.channels())}));
+    if (!args.fit_standardize.empty()) outputs.add(args.fit_standardize, scaler->csv());
+    outputs.commit();
   }
   if (args.names)
     for (const std::string& name : bank.names()) std::cout << name << "\n";

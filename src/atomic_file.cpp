@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 
 #include "smoothbeta/error.hpp"
 
@@ -182,27 +183,74 @@ std::string link_target(const std::string& path) {
 
 }  // namespace
 
-void write_file_atomic(const std::string& path, std::string_view contents) {
+// One destination of a write, prepared: either a temporary file written and flushed next to
+// the file it will replace, or, for what is written in place, the bytes to write.
+struct AtomicFiles::Staged {
+  std::unique_ptr<TempFile> temp;
+  std::string in_place;  // a device, pipe or descriptor name; empty for a replaced file
+  std::string contents;  // for in_place only
+};
+
+namespace {
+
+AtomicFiles::Staged stage(const std::string& path, std::string_view contents) {
+  AtomicFiles::Staged staged;
   if (path.empty()) throw FileError(path, "empty file name");
   if (const int fd = descriptor_named(path); fd >= 0) {
     if (::fcntl(fd, F_GETFD) < 0) throw FileError(path, "no such open file descriptor");
-    return write_to_descriptor(fd, path, contents);
-  }
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    staged.in_place = path;
+  } else if (struct stat st{}; ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
     // Only a regular file is replaced by the rename; anything else keeps being what it is.
-    if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) return write_in_place(path, contents);
     if (S_ISDIR(st.st_mode)) throw FileError(path, "is a directory, not a file");
-    throw FileError(path, std::string("is a ") + (S_ISBLK(st.st_mode) ? "block device" : "socket") +
-                              ", not a file: outputs are regular files, character devices "
-                              "(/dev/null) or pipes");
+    if (!S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode))
+      throw FileError(path, std::string("is a ") +
+                                (S_ISBLK(st.st_mode) ? "block device" : "socket") +
+                                ", not a file: outputs are regular files, character devices "
+                                "(/dev/null) or pipes");
+    staged.in_place = path;
   }
-  const std::string target = link_target(path);
-  TempFile temp(target);
-  temp.write_all(contents);
-  temp.set_permissions();
-  temp.sync_and_close();
-  temp.commit();
+  if (!staged.in_place.empty()) {
+    staged.contents.assign(contents);
+    return staged;
+  }
+  staged.temp = std::make_unique<TempFile>(link_target(path));
+  staged.temp->write_all(contents);
+  staged.temp->set_permissions();
+  staged.temp->sync_and_close();
+  return staged;
+}
+
+void write_staged_in_place(const AtomicFiles::Staged& staged) {
+  const std::string& path = staged.in_place;
+  if (const int fd = descriptor_named(path); fd >= 0)
+    write_to_descriptor(fd, path, staged.contents);
+  else
+    write_in_place(path, staged.contents);
+}
+
+}  // namespace
+
+AtomicFiles::AtomicFiles() = default;
+AtomicFiles::~AtomicFiles() = default;  // removes the temporary files of an uncommitted set
+
+void AtomicFiles::add(const std::string& path, std::string_view contents) {
+  staged_.push_back(stage(path, contents));
+}
+
+void AtomicFiles::commit() {
+  // What is written in place can fail on its own (a full device, a closed pipe): first, while
+  // every replaced file is still as it was. The renames of prepared files come last.
+  for (const Staged& s : staged_)
+    if (!s.in_place.empty()) write_staged_in_place(s);
+  for (Staged& s : staged_)
+    if (s.temp) s.temp->commit();
+  staged_.clear();
+}
+
+void write_file_atomic(const std::string& path, std::string_view contents) {
+  AtomicFiles files;
+  files.add(path, contents);
+  files.commit();
 }
 
 std::string read_file(const std::string& path) {

@@ -219,8 +219,8 @@ CsvTable read_csv(const std::string& path, const CsvReadOptions& options) {
   return table;
 }
 
-void write_csv(const std::string& path, const std::vector<std::string>& header,
-               const Eigen::Ref<const RowMatrix>& values) {
+std::string csv_text(const std::vector<std::string>& header,
+                     const Eigen::Ref<const RowMatrix>& values) {
   if (header.empty()) throw std::invalid_argument("write_csv: no columns");
   if (static_cast<Index>(header.size()) != values.cols())
     throw std::invalid_argument("write_csv: " + std::to_string(header.size()) +
@@ -245,7 +245,12 @@ void write_csv(const std::string& path, const std::vector<std::string>& header,
     }
     out += '\n';
   }
-  write_file_atomic(path, out);
+  return out;
+}
+
+void write_csv(const std::string& path, const std::vector<std::string>& header,
+               const Eigen::Ref<const RowMatrix>& values) {
+  write_file_atomic(path, csv_text(header, values));
 }
 
 }  // namespace smoothbeta

@@ -68,7 +68,7 @@ bool element_count(const std::vector<std::size_t>& shape, std::size_t item_size,
 }
 
 template <typename T>
-void write_values(const std::string& path, const T* values, const std::vector<std::size_t>& shape) {
+std::string encode_values(const T* values, const std::vector<std::size_t>& shape) {
   std::size_t count = 0;
   if (!element_count(shape, sizeof(T), count))
     throw std::invalid_argument("write_npy: shape " + shape_text(shape) + " is too large");
@@ -101,7 +101,7 @@ void write_values(const std::string& path, const T* values, const std::vector<st
     for (std::size_t b = 0; b < sizeof bits; ++b)
       *out++ = static_cast<char>((bits >> (8 * b)) & 0xFFu);
   }
-  write_file_atomic(path, bytes);
+  return bytes;
 }
 
 std::uint64_t unsigned_le(std::string_view bytes) {
@@ -275,14 +275,22 @@ class HeaderParser {
 
 }  // namespace
 
+std::string npy_bytes(const float* values, const std::vector<std::size_t>& shape) {
+  return encode_values(values, shape);
+}
+
+std::string npy_bytes(const double* values, const std::vector<std::size_t>& shape) {
+  return encode_values(values, shape);
+}
+
 void write_npy(const std::string& path, const float* values,
                const std::vector<std::size_t>& shape) {
-  write_values(path, values, shape);
+  write_file_atomic(path, npy_bytes(values, shape));
 }
 
 void write_npy(const std::string& path, const double* values,
                const std::vector<std::size_t>& shape) {
-  write_values(path, values, shape);
+  write_file_atomic(path, npy_bytes(values, shape));
 }
 
 NpyArray read_npy(const std::string& path) {

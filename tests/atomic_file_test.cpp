@@ -11,11 +11,11 @@
 
 #include <csignal>
 #include <cstring>
-#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 
 #include "smoothbeta/error.hpp"
 #include "test_util.hpp"
@@ -237,6 +237,45 @@ TEST(AtomicFile, StandardStreamNamesAreWrittenInPlace) {
   ::close(fd);
   EXPECT_EQ(slurp(log), "header\nfirst\nsecond\n");
   EXPECT_EQ(entries_in(dir), 1u);
+}
+
+TEST(AtomicFiles, ChangeTogether) {
+  const std::string dir = testing::temp_dir("atomic_set");
+  std::ofstream(dir + "/a.csv") << "old a";
+  AtomicFiles files;
+  files.add(dir + "/a.csv", "new a");
+  files.add(dir + "/b.npy", "new b");
+  EXPECT_EQ(slurp(dir + "/a.csv"), "old a");  // nothing replaced before commit
+  files.commit();
+  EXPECT_EQ(slurp(dir + "/a.csv"), "new a");
+  EXPECT_EQ(slurp(dir + "/b.npy"), "new b");
+  EXPECT_EQ(entries_in(dir), 2u);
+}
+
+// The case: the second output cannot be written, so the first, existing one must stay.
+TEST(AtomicFiles, AFailedAddChangesNoFile) {
+  const std::string dir = testing::temp_dir("atomic_set_fail");
+  std::ofstream(dir + "/scaler.csv") << "precious";
+  {
+    AtomicFiles files;
+    files.add(dir + "/scaler.csv", "replacement");
+    EXPECT_THROW(files.add(dir + "/missing/features.npy", "x"), FileError);
+  }  // destroyed uncommitted
+  EXPECT_EQ(slurp(dir + "/scaler.csv"), "precious");
+  EXPECT_EQ(entries_in(dir), 1u);  // the first file's temporary is gone too
+}
+
+TEST(AtomicFiles, AFailingDeviceIsWrittenBeforeAnyFileIsReplaced) {
+  const std::string dir = testing::temp_dir("atomic_set_device");
+  const std::string full = dir + "/full";
+  if (::mknod(full.c_str(), S_IFCHR | 0666, makedev(1, 7)) != 0)
+    GTEST_SKIP() << "cannot make device nodes here (not root): " << std::strerror(errno);
+  std::ofstream(dir + "/scaler.csv") << "precious";
+  AtomicFiles files;
+  files.add(dir + "/scaler.csv", "replacement");
+  files.add(full, "features");
+  EXPECT_THROW(files.commit(), FileError);
+  EXPECT_EQ(slurp(dir + "/scaler.csv"), "precious");
 }
 
 TEST(AtomicFile, ReadErrorsNameThePath) {

@@ -175,6 +175,23 @@ run features --image "$WORK/text.png" --out "$WORK/keep.npy"
 if [ "$rc" -ne 2 ] || [ "$(cat "$WORK/keep.npy")" != precious ]; then
   fail "a failed run touched an existing output"
 fi
+# A failed write of the features changes no existing file: the standardisation written with
+# them stays as it was (issue 11, item 2). The features go to a full device, made here (root
+# only), or, for other users, into a folder they cannot write.
+printf 'precious\n' >"$WORK/keep_scale.csv"
+blocked=
+if mknod "$WORK/full" c 1 7 2>/dev/null; then
+  blocked=$WORK/full
+elif [ "$(id -u)" -ne 0 ]; then
+  mkdir -p "$WORK/ro" && chmod a-w "$WORK/ro" && blocked=$WORK/ro/f.npy
+fi
+if [ -n "$blocked" ]; then
+  run features --image "$IMG" --out "$blocked" --fit-standardize "$WORK/keep_scale.csv"
+  [ "$rc" -eq 2 ] || fail "features into $blocked: exit $rc, expected 2"
+  [ "$(cat "$WORK/keep_scale.csv")" = precious ] ||
+    fail "a failed features command changed the existing --fit-standardize file"
+fi
+
 [ -z "$(find "$WORK" -name '.*.tmp-*')" ] || fail "left a temporary file behind"
 
 if [ "$failed" -ne 0 ]; then

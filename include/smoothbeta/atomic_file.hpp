@@ -4,6 +4,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace smoothbeta {
 
@@ -15,6 +16,30 @@ namespace smoothbeta {
 // /dev/stdout, /dev/stderr, /dev/fd/N and /proc/self/fd/N are this process's descriptors,
 // written as they are (at their offset, appending if they append).
 void write_file_atomic(const std::string& path, std::string_view contents);
+
+// Several files that change together or not at all, as a command with two outputs needs (a
+// failed command changes no existing file). add() writes each to a temporary file next to its
+// destination and flushes it, as write_file_atomic does; commit() then renames them over their
+// destinations, after writing what is written in place (devices, pipes, descriptors), which is
+// what can fail at that point. A failure in add(), or an AtomicFiles destroyed uncommitted,
+// leaves every destination as it was and no temporary file. What remains possible: a rename
+// failing after another succeeded, which a flushed file in its own folder does not meet short
+// of the disk failing.
+class AtomicFiles {
+ public:
+  AtomicFiles();
+  ~AtomicFiles();
+  AtomicFiles(const AtomicFiles&) = delete;
+  AtomicFiles& operator=(const AtomicFiles&) = delete;
+
+  void add(const std::string& path, std::string_view contents);  // FileError naming the path
+  void commit();
+
+  struct Staged;
+
+ private:
+  std::vector<Staged> staged_;
+};
 
 // The whole file as bytes; FileError if it cannot be read.
 std::string read_file(const std::string& path);

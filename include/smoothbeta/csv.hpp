@@ -42,5 +42,8 @@ bool parse_number(std::string_view text, double& value);
 // exactly (round trip), through write_file_atomic.
 void write_csv(const std::string& path, const std::vector<std::string>& header,
                const Eigen::Ref<const RowMatrix>& values);
+// The text write_csv writes, for a caller that writes several files as one (AtomicFiles).
+std::string csv_text(const std::vector<std::string>& header,
+                     const Eigen::Ref<const RowMatrix>& values);
 
 }  // namespace smoothbeta

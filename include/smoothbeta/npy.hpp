@@ -21,6 +21,9 @@ struct NpyArray {
 void write_npy(const std::string& path, const float* values, const std::vector<std::size_t>& shape);
 void write_npy(const std::string& path, const double* values,
                const std::vector<std::size_t>& shape);
+// The bytes write_npy writes, for a caller that writes several files as one (AtomicFiles).
+std::string npy_bytes(const float* values, const std::vector<std::size_t>& shape);
+std::string npy_bytes(const double* values, const std::vector<std::size_t>& shape);
 
 // Reads an .npy (format 1.0, 2.0 or 3.0) of dtype '<f4' or '<f8', C order (FileError naming the
 // file and the problem for anything else or a damaged file).

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/csv.hpp"
 #include "smoothbeta/error.hpp"
 
@@ -88,14 +89,16 @@ void FeatureScaler::apply(cv::Mat& features) const {
   }
 }
 
-void FeatureScaler::save(const std::string& path) const {
+std::string FeatureScaler::csv() const {
   RowMatrix values(2, static_cast<Index>(names_.size()));
   for (std::size_t c = 0; c < names_.size(); ++c) {
     values(0, static_cast<Index>(c)) = mean_[c];
     values(1, static_cast<Index>(c)) = sd_[c];
   }
-  write_csv(path, names_, values);
+  return csv_text(names_, values);
 }
+
+void FeatureScaler::save(const std::string& path) const { write_file_atomic(path, csv()); }
 
 FeatureScaler FeatureScaler::load(const std::string& path) {
   const CsvTable table = read_csv(path);

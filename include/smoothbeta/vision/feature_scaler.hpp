@@ -42,6 +42,8 @@ class FeatureScaler {
 
   // A CSV file with the feature names as header and two rows, mean and sd (written atomically).
   void save(const std::string& path) const;
+  // The CSV text save writes (for several files written as one, AtomicFiles).
+  std::string csv() const;
   static FeatureScaler load(const std::string& path);  // FileError if malformed
 
   // To and from the model file's form (a mean and sd per model feature, no names): the
