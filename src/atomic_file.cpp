@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <utility>
 
 #include "smoothbeta/error.hpp"
 
@@ -25,6 +26,21 @@ std::string temp_pattern(const std::string& path) {
   const std::filesystem::path folder = dest.parent_path();
   std::string pattern = "." + name + ".tmp-XXXXXX";
   return folder.empty() ? pattern : (folder / pattern).string();
+}
+
+void write_to_descriptor(int fd, const std::string& path, std::string_view contents) {
+  const char* data = contents.data();
+  std::size_t left = contents.size();
+  while (left > 0) {
+    const ssize_t written = ::write(fd, data, left);
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      const int error = errno;
+      throw FileError(path, "cannot write: " + errno_text(error));
+    }
+    data += written;
+    left -= static_cast<std::size_t>(written);
+  }
 }
 
 // Owns the temporary file until it has been renamed over the destination: if anything fails
@@ -45,19 +61,7 @@ class TempFile {
     if (!committed_) ::unlink(name_.c_str());
   }
 
-  void write_all(std::string_view contents) {
-    const char* data = contents.data();
-    std::size_t left = contents.size();
-    while (left > 0) {
-      const ssize_t written = ::write(fd_, data, left);
-      if (written < 0) {
-        if (errno == EINTR) continue;
-        fail("cannot write");
-      }
-      data += written;
-      left -= static_cast<std::size_t>(written);
-    }
-  }
+  void write_all(std::string_view contents) { write_to_descriptor(fd_, dest_, contents); }
 
   // mkstemp creates the file with mode 0600; give it the permissions an ordinary file created
   // by this process would get (0666 minus the umask), or those of the file it replaces.
@@ -107,21 +111,6 @@ class TempFile {
   int fd_ = -1;
   bool committed_ = false;
 };
-
-void write_to_descriptor(int fd, const std::string& path, std::string_view contents) {
-  const char* data = contents.data();
-  std::size_t left = contents.size();
-  while (left > 0) {
-    const ssize_t written = ::write(fd, data, left);
-    if (written < 0) {
-      if (errno == EINTR) continue;
-      const int error = errno;
-      throw FileError(path, "cannot write: " + errno_text(error));
-    }
-    data += written;
-    left -= static_cast<std::size_t>(written);
-  }
-}
 
 // The standard streams and this process's file descriptors by name (/dev/stdout, /dev/fd/3,
 // /proc/self/fd/1): the descriptor itself, written as it is, as a shell's redirection is.
@@ -193,39 +182,39 @@ struct AtomicFiles::Staged {
 
 namespace {
 
-AtomicFiles::Staged stage(const std::string& path, std::string_view contents) {
-  AtomicFiles::Staged staged;
+// Whether `path` is written in place rather than replaced: a descriptor's name, or an existing
+// node that is not a regular file (only a regular file is replaced by the rename; anything else
+// keeps being what it is). FileError for what cannot be written at all.
+bool written_in_place(const std::string& path) {
   if (path.empty()) throw FileError(path, "empty file name");
   if (const int fd = descriptor_named(path); fd >= 0) {
     if (::fcntl(fd, F_GETFD) < 0) throw FileError(path, "no such open file descriptor");
-    staged.in_place = path;
-  } else if (struct stat st{}; ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
-    // Only a regular file is replaced by the rename; anything else keeps being what it is.
-    if (S_ISDIR(st.st_mode)) throw FileError(path, "is a directory, not a file");
-    if (!S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode))
-      throw FileError(path, std::string("is a ") +
-                                (S_ISBLK(st.st_mode) ? "block device" : "socket") +
-                                ", not a file: outputs are regular files, character devices "
-                                "(/dev/null) or pipes");
-    staged.in_place = path;
+    return true;
   }
-  if (!staged.in_place.empty()) {
-    staged.contents.assign(contents);
-    return staged;
-  }
-  staged.temp = std::make_unique<TempFile>(link_target(path));
-  staged.temp->write_all(contents);
-  staged.temp->set_permissions();
-  staged.temp->sync_and_close();
-  return staged;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return false;
+  if (S_ISDIR(st.st_mode)) throw FileError(path, "is a directory, not a file");
+  if (!S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode))
+    throw FileError(path, std::string("is a ") + (S_ISBLK(st.st_mode) ? "block device" : "socket") +
+                              ", not a file: outputs are regular files, character devices "
+                              "(/dev/null) or pipes");
+  return true;
 }
 
-void write_staged_in_place(const AtomicFiles::Staged& staged) {
-  const std::string& path = staged.in_place;
+void write_to_node(const std::string& path, std::string_view contents) {
   if (const int fd = descriptor_named(path); fd >= 0)
-    write_to_descriptor(fd, path, staged.contents);
+    write_to_descriptor(fd, path, contents);
   else
-    write_in_place(path, staged.contents);
+    write_in_place(path, contents);
+}
+
+// A temporary file next to the file `path` names, written and flushed.
+std::unique_ptr<TempFile> prepared(const std::string& path, std::string_view contents) {
+  auto temp = std::make_unique<TempFile>(link_target(path));
+  temp->write_all(contents);
+  temp->set_permissions();
+  temp->sync_and_close();
+  return temp;
 }
 
 }  // namespace
@@ -234,23 +223,29 @@ AtomicFiles::AtomicFiles() = default;
 AtomicFiles::~AtomicFiles() = default;  // removes the temporary files of an uncommitted set
 
 void AtomicFiles::add(const std::string& path, std::string_view contents) {
-  staged_.push_back(stage(path, contents));
+  Staged staged;
+  if (written_in_place(path)) {
+    staged.in_place = path;
+    staged.contents.assign(contents);
+  } else {
+    staged.temp = prepared(path, contents);
+  }
+  staged_.push_back(std::move(staged));
 }
 
 void AtomicFiles::commit() {
   // What is written in place can fail on its own (a full device, a closed pipe): first, while
   // every replaced file is still as it was. The renames of prepared files come last.
   for (const Staged& s : staged_)
-    if (!s.in_place.empty()) write_staged_in_place(s);
+    if (!s.in_place.empty()) write_to_node(s.in_place, s.contents);
   for (Staged& s : staged_)
     if (s.temp) s.temp->commit();
   staged_.clear();
 }
 
 void write_file_atomic(const std::string& path, std::string_view contents) {
-  AtomicFiles files;
-  files.add(path, contents);
-  files.commit();
+  if (written_in_place(path)) return write_to_node(path, contents);  // no copy of the bytes
+  prepared(path, contents)->commit();
 }
 
 std::string read_file(const std::string& path) {
