@@ -2,6 +2,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <stdexcept>
 #include <string_view>
@@ -75,7 +77,8 @@ VectorXd parse_precision_list(const std::string& option, const std::string& text
   return Eigen::Map<const VectorXd>(values.data(), static_cast<Index>(values.size()));
 }
 
-void check_output_path(const std::string& option, const std::string& path) {
+void check_output_path(const std::string& option, const std::string& path,
+                       const std::vector<NamedPath>& inputs) {
   namespace fs = std::filesystem;
   if (path.empty()) throw std::invalid_argument(option + ": empty file name");
   std::error_code ec;
@@ -92,6 +95,16 @@ void check_output_path(const std::string& option, const std::string& path) {
   if (!folder.empty() && !fs::is_directory(folder, ec))
     throw std::invalid_argument(option + ": folder " + quoted(folder.string()) + " of " +
                                 quoted(path) + " does not exist");
+  struct stat out {};
+  if (::stat(path.c_str(), &out) != 0 || !S_ISREG(out.st_mode)) return;  // a new file, a device
+  for (const NamedPath& input : inputs) {
+    struct stat in {};
+    if (input.path.empty() || ::stat(input.path.c_str(), &in) != 0) continue;
+    if (in.st_dev == out.st_dev && in.st_ino == out.st_ino)
+      throw std::invalid_argument(option + ": " + quoted(path) + " is the same file as " +
+                                  input.option + " " + quoted(input.path) +
+                                  ", which writing it would overwrite; choose another output");
+  }
 }
 
 Index require_column(const CsvTable& table, const std::string& name, const std::string& hint) {

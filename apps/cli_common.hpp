@@ -180,9 +180,16 @@ std::uint64_t parse_unsigned_option(const std::string& option, const std::string
 // Comma-separated finite values >= 0, as --precision takes them.
 VectorXd parse_precision_list(const std::string& option, const std::string& text);
 
-// Fails early, before any work, if `path` cannot be an output file: empty, a folder, or in a
-// folder that does not exist.
-void check_output_path(const std::string& option, const std::string& path);
+// Fails early, before any work, if `path` cannot be an output file: empty, a folder, a block
+// device or socket, in a folder that does not exist, or the same file as one of `inputs`
+// (option and path; empty paths skipped), compared by device and inode, so that a link or
+// another spelling of an input is caught too: writing it would destroy the input.
+struct NamedPath {
+  const char* option;
+  const std::string& path;
+};
+void check_output_path(const std::string& option, const std::string& path,
+                       const std::vector<NamedPath>& inputs = {});
 
 // The index of column `name` of `table`; otherwise a FileError naming the file, the column,
 // `hint` (how to fix it) and the columns there are.

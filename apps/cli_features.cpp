@@ -39,13 +39,16 @@ void run(const FeaturesArgs& args) {
   if (describe) {
     if (args.image.empty()) throw std::invalid_argument("--image is required with --out");
     if (args.out.empty()) throw std::invalid_argument("--out is required with --image");
-    check_output_path("--out", args.out);
+    check_output_path("--out", args.out,
+                      {{"--image", args.image}, {"--standardize", args.standardize},
+                       {"--fit-standardize", args.fit_standardize}});
   }
   if (!args.standardize.empty() && !args.fit_standardize.empty())
     throw std::invalid_argument("--standardize and --fit-standardize exclude each other");
   if (!describe && (!args.standardize.empty() || !args.fit_standardize.empty()))
     throw std::invalid_argument("--standardize and --fit-standardize need --image and --out");
-  if (!args.fit_standardize.empty()) check_output_path("--fit-standardize", args.fit_standardize);
+  if (!args.fit_standardize.empty())
+    check_output_path("--fit-standardize", args.fit_standardize, {{"--image", args.image}});
   const vision::FilterBank bank(options);
   // Read before any work, so that a bad file costs nothing.
   std::optional<vision::FeatureScaler> scaler;

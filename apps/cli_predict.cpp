@@ -24,7 +24,7 @@ namespace {
 void predict_data(const PredictArgs& args, double level) {
   if (!args.control_sigma.empty()) throw std::invalid_argument("--control-sigma needs --image");
   check_image_options(args.image);  // --stride, --roi and --standardize need --image
-  check_output_path("--out", args.out);
+  check_output_path("--out", args.out, {{"--model", args.model}, {"--data", args.data}});
   const SmoothedBeta model = load_beta_model(args.model);
   CsvTable table;
   const RowMatrix queries = read_pool_file(args.data, model, args.model, table);

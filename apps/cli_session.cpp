@@ -117,7 +117,9 @@ AskSettings ask_settings(const SessionArgs& args) {
   AskSettings settings;
   settings.count = parse_integer_option("--count", args.count, 1, 1'000'000'000);
   if (!args.lease.empty()) settings.lease = parse_positive_option("--lease", args.lease);
-  if (!args.out.empty()) check_output_path("--out", args.out);
+  if (!args.out.empty())
+    check_output_path("--out", args.out,
+                      {{"--db", args.db}, {"--pool", args.pool}, {"--image", args.image.image}});
   return settings;
 }
 
@@ -386,7 +388,7 @@ void run_session(const SessionArgs& args) {
     std::cout << status_json(session).dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
     return;
   }
-  check_output_path("--out", args.out);
+  check_output_path("--out", args.out, {{"--db", args.db}});
   Session session = open_session(args, false);
   if (args.export_->parsed()) {
     session.export_trials(args.out);

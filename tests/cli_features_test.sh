@@ -192,6 +192,14 @@ if [ -n "$blocked" ]; then
     fail "a failed features command changed the existing --fit-standardize file"
 fi
 
+# An output that is the input image is refused, the image untouched (issue 11, item 3).
+cp "$IMG" "$WORK/self.png"
+before=$(sha256sum "$WORK/self.png" | cut -d' ' -f1)
+run features --image "$WORK/self.png" --out "$WORK/self.png"
+[ "$rc" -eq 2 ] && grep -q "is the same file as --image" "$ERR" ||
+  fail "features --out = --image: exit $rc, $(cat "$ERR")"
+[ "$(sha256sum "$WORK/self.png" | cut -d' ' -f1)" = "$before" ] || fail "features overwrote its image"
+
 [ -z "$(find "$WORK" -name '.*.tmp-*')" ] || fail "left a temporary file behind"
 
 if [ "$failed" -ne 0 ]; then

@@ -236,6 +236,35 @@ checks=$((checks + 1))
 [ "$(head -n 1 "$WORK/stream.csv")" = before ] && [ "$(wc -l <"$WORK/stream.csv")" -gt 2 ] ||
   fail "predict --out /dev/stdout did not append to the standard output"
 
+# --- an output that is one of the inputs is refused, the input untouched (issue 11, item 3) ------
+# same_file DESCRIPTION FILE FRAGMENT ARGS...: exit 2 naming the clash, FILE byte for byte as it was.
+same_file() {
+  local what=$1 file=$2 fragment=$3 before
+  shift 3
+  before=$(sha256sum "$file" | cut -d' ' -f1)
+  run "$@"
+  [ "$rc" -eq 2 ] || fail "$what: exit status $rc, expected 2"
+  grep -qF -- "$fragment" "$ERR" || fail "$what: stderr lacks '$fragment': $(cat "$ERR")"
+  [ "$(sha256sum "$file" | cut -d' ' -f1)" = "$before" ] || fail "$what: the input changed"
+}
+cp "$TRAIN" "$WORK/same.csv"
+same_file "fit --model = --data" "$WORK/same.csv" "is the same file as --data" \
+  fit --data "$WORK/same.csv" --model "$WORK/same.csv" --precision 1,1
+ln -s same.csv "$WORK/same_link.csv"
+same_file "fit --model = --data through a link" "$WORK/same.csv" "is the same file as --data" \
+  fit --data "$WORK/same.csv" --model "$WORK/same_link.csv" --precision 1,1
+same_file "fit --model = --data, another spelling" "$WORK/same.csv" "is the same file as --data" \
+  fit --data "$WORK/same.csv" --model "$WORK/./same.csv" --precision 1,1
+cp "$QUERY" "$WORK/q.csv"
+same_file "predict --out = --data" "$WORK/q.csv" "is the same file as --data" \
+  predict --model "$MODEL" --data "$WORK/q.csv" --out "$WORK/q.csv"
+same_file "predict --out = --model" "$MODEL" "is the same file as --model" \
+  predict --model "$MODEL" --data "$QUERY" --out "$MODEL"
+same_file "score --out = --pool" "$WORK/q.csv" "is the same file as --pool" \
+  score --model "$MODEL" --pool "$WORK/q.csv" --criterion ei --out "$WORK/q.csv"
+same_file "select --out = --model" "$MODEL" "is the same file as --model" \
+  select --model "$MODEL" --pool "$QUERY" --criterion ei --out "$MODEL"
+
 if [ "$failed" -ne 0 ]; then
   echo "cli_test: $failed checks failed ($checks runs of smoothbeta)" >&2
   exit 1
