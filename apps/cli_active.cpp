@@ -138,7 +138,9 @@ CLI::App* add_score_command(CLI::App& app, ScoreArgs& args) {
 
 void run_score(const ScoreArgs& args) {
   check_output_path("--out", args.out,
-                    {{"--model", args.model}, {"--pool", args.pool}, {"--image", args.image.image},
+                    {{"--model", args.model},
+                     {"--pool", args.pool},
+                     {"--image", args.image.image},
                      {"--standardize", args.image.standardize}});
   const PoolInputs in =
       read_pool_inputs(args.model, args.pool, args.image, args.criterion, args.seed);
@@ -192,7 +194,9 @@ CLI::App* add_select_command(CLI::App& app, SelectArgs& args) {
 
 void run_select(const SelectArgs& args) {
   check_output_path("--out", args.out,
-                    {{"--model", args.model}, {"--pool", args.pool}, {"--image", args.image.image},
+                    {{"--model", args.model},
+                     {"--pool", args.pool},
+                     {"--image", args.image.image},
                      {"--standardize", args.image.standardize}});
   SelectOptions options;
   options.count = parse_integer_option("--count", args.count, 1, 1'000'000'000);

@@ -1,9 +1,9 @@
 #include "cli_common.hpp"
 
-#include <charconv>
-#include <cmath>
 #include <sys/stat.h>
 
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <string_view>
@@ -88,9 +88,9 @@ void check_output_path(const std::string& option, const std::string& path,
   // written in place only if it is a character device (/dev/null) or a pipe.
   const fs::file_status status = fs::status(path, ec);
   if (status.type() == fs::file_type::block || status.type() == fs::file_type::socket)
-    throw std::invalid_argument(option + ": " + quoted(path) + " is a " +
-                                (status.type() == fs::file_type::block ? "block device" : "socket") +
-                                ", not a file");
+    throw std::invalid_argument(
+        option + ": " + quoted(path) + " is a " +
+        (status.type() == fs::file_type::block ? "block device" : "socket") + ", not a file");
   const fs::path folder = fs::path(path).parent_path();
   if (!folder.empty() && !fs::is_directory(folder, ec))
     throw std::invalid_argument(option + ": folder " + quoted(folder.string()) + " of " +

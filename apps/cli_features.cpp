@@ -40,7 +40,8 @@ void run(const FeaturesArgs& args) {
     if (args.image.empty()) throw std::invalid_argument("--image is required with --out");
     if (args.out.empty()) throw std::invalid_argument("--out is required with --image");
     check_output_path("--out", args.out,
-                      {{"--image", args.image}, {"--standardize", args.standardize},
+                      {{"--image", args.image},
+                       {"--standardize", args.standardize},
                        {"--fit-standardize", args.fit_standardize}});
   }
   if (!args.standardize.empty() && !args.fit_standardize.empty())
@@ -76,10 +77,9 @@ void run(const FeaturesArgs& args) {
     if (scaler) scaler->apply(features);
     AtomicFiles outputs;
     outputs.add(args.out,
-                npy_bytes(features.ptr<float>(),
-                          {static_cast<std::size_t>(features.rows),
-                           static_cast<std::size_t>(features.cols),
-                           static_cast<std::size_t>(features.channels())}));
+                npy_bytes(features.ptr<float>(), {static_cast<std::size_t>(features.rows),
+                                                  static_cast<std::size_t>(features.cols),
+                                                  static_cast<std::size_t>(features.channels())}));
     if (!args.fit_standardize.empty()) outputs.add(args.fit_standardize, scaler->csv());
     outputs.commit();
   }

@@ -55,9 +55,9 @@ FitSettings settings_from(const FitArgs& args) {
   if (args.successes == args.failures)
     throw std::invalid_argument("--successes and --failures both name the column '" +
                                 args.successes + "'");
-  check_output_path("--model", args.model,
-                    {{"--data", args.data}, {"--pixels", args.pixels},
-                     {"--standardize", args.standardize}});
+  check_output_path(
+      "--model", args.model,
+      {{"--data", args.data}, {"--pixels", args.pixels}, {"--standardize", args.standardize}});
   return s;
 }
 

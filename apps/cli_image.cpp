@@ -1,8 +1,6 @@
 // The command line's images (cli_image.hpp): reading, regions, pools for a model.
 #include "cli_image.hpp"
 
-#include "cli_heavy.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -13,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cli_heavy.hpp"
 #include "smoothbeta/error.hpp"
 
 namespace smoothbeta::cli {

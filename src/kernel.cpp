@@ -96,7 +96,8 @@ Index ScaledTrials::project(const Eigen::Ref<const RowMatrix>& points, Index fir
     }
   }
   half_norm_q.resize(count);
-  for (Index r = 0; r < count; ++r) half_norm_q(r) = 0.5 * ordered_squared_norm(zq.row(r).data(), a);
+  for (Index r = 0; r < count; ++r)
+    half_norm_q(r) = 0.5 * ordered_squared_norm(zq.row(r).data(), a);
   return -1;
 }
 

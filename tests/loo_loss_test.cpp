@@ -6,7 +6,6 @@
 #include <omp.h>
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
