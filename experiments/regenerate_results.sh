@@ -4,8 +4,9 @@
 # (table2_seeds.sh and table3_seeds.sh skip them), so an interrupted regeneration resumes.
 #   usage: experiments/regenerate_results.sh [path to smoothbeta] [work dir]
 #          (defaults: build/bin/smoothbeta, out/regenerate)
-# About 2 hours on 2 cores the first time (the ground truths of the objects are then cached in
-# ~/.cache/smoothbeta); docs/RESULTS.md gives each experiment's own time.
+# Measured for issue 10 on 2 cores with the objects' ground truths already cached in
+# ~/.cache/smoothbeta: 53 min for Table 2's 30 runs, about 16 min for Table 3 and Fig. 10 (run
+# beside it), a few minutes for the rest; the first run also computes the ground truths.
 set -euo pipefail
 BIN=${1:-build/bin/smoothbeta}
 WORK=${2:-out/regenerate}
