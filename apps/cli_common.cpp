@@ -81,22 +81,23 @@ void check_output_path(const std::string& option, const std::string& path,
                        const std::vector<NamedPath>& inputs) {
   namespace fs = std::filesystem;
   if (path.empty()) throw std::invalid_argument(option + ": empty file name");
-  std::error_code ec;
-  if (fs::is_directory(path, ec))
+  // One look at what is there now (following links), for every check below.
+  struct stat out {};
+  const bool exists = ::stat(path.c_str(), &out) == 0;
+  if (exists && S_ISDIR(out.st_mode))
     throw std::invalid_argument(option + ": " + quoted(path) + " is a folder, not a file");
   // Refused before any work, as write_file_atomic would refuse them after it: an output is
   // written in place only if it is a character device (/dev/null) or a pipe.
-  const fs::file_status status = fs::status(path, ec);
-  if (status.type() == fs::file_type::block || status.type() == fs::file_type::socket)
-    throw std::invalid_argument(
-        option + ": " + quoted(path) + " is a " +
-        (status.type() == fs::file_type::block ? "block device" : "socket") + ", not a file");
+  if (exists && (S_ISBLK(out.st_mode) || S_ISSOCK(out.st_mode)))
+    throw std::invalid_argument(option + ": " + quoted(path) + " is a " +
+                                (S_ISBLK(out.st_mode) ? "block device" : "socket") +
+                                ", not a file");
+  std::error_code ec;
   const fs::path folder = fs::path(path).parent_path();
   if (!folder.empty() && !fs::is_directory(folder, ec))
     throw std::invalid_argument(option + ": folder " + quoted(folder.string()) + " of " +
                                 quoted(path) + " does not exist");
-  struct stat out {};
-  if (::stat(path.c_str(), &out) != 0 || !S_ISREG(out.st_mode)) return;  // a new file, a device
+  if (!exists || !S_ISREG(out.st_mode)) return;  // a new file, a device or a pipe
   for (const NamedPath& input : inputs) {
     struct stat in {};
     if (input.path.empty() || ::stat(input.path.c_str(), &in) != 0) continue;

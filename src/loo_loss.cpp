@@ -177,7 +177,7 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary)
                                 std::to_string(n));
   n_padded_ = padded(n);
   d_padded_ = padded(d);
-  xs_.resize(n, d);
+  xs_padded_.assign(static_cast<std::size_t>(n * d_padded_), 0.0);
   spread_.resize(d);
   for (Index k = 0; k < d; ++k) {
     double sum = 0.0;
@@ -187,12 +187,9 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary)
     for (Index i = 0; i < n; ++i) square += (x(i, k) - mean) * (x(i, k) - mean);
     const double sd = std::sqrt(square / static_cast<double>(n));
     spread_(k) = sd;
-    for (Index i = 0; i < n; ++i) xs_(i, k) = sd > 0.0 ? (x(i, k) - mean) / sd : 0.0;
+    for (Index i = 0; i < n; ++i)
+      xs_padded_[static_cast<std::size_t>(i * d_padded_ + k)] = sd > 0.0 ? (x(i, k) - mean) / sd : 0.0;
   }
-  xs_padded_.assign(static_cast<std::size_t>(n * d_padded_), 0.0);
-  for (Index i = 0; i < n; ++i)
-    for (Index k = 0; k < d; ++k)
-      xs_padded_[static_cast<std::size_t>(i * d_padded_ + k)] = xs_(i, k);
   const Index classes = counts_.cols();
   counts_t_.assign(static_cast<std::size_t>(classes * n_padded_), 0.0);
   for (Index i = 0; i < n; ++i)
@@ -324,7 +321,10 @@ void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes, bool
 double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient) const {
   const Index n = size();
   const Index d = dims();
-  const ScaledTrials st(xs_, v);
+  // The padded rows seen as the n x d trials: the padding columns are never read.
+  const Eigen::Map<const RowMatrix, 0, Eigen::OuterStride<>> xs(xs_padded_.data(), n, d,
+                                                                 Eigen::OuterStride<>(d_padded_));
+  const ScaledTrials st(xs, v);
   const TrialLanes lanes(st);
   const Index rows = row_tile(n);
   const Index tiles = (n + rows - 1) / rows;

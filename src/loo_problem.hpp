@@ -22,7 +22,7 @@ class LooProblem {
   LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary);
 
   Index dims() const noexcept { return spread_.size(); }
-  Index size() const noexcept { return xs_.rows(); }
+  Index size() const noexcept { return counts_.rows(); }
   const VectorXd& spread() const noexcept { return spread_; }
 
   // Mean loss at standardised precisions v (>= 0); if gradient != nullptr, also d loss / d v.
@@ -41,7 +41,6 @@ class LooProblem {
 
   Loss loss_;
   bool binary_;
-  RowMatrix xs_;      // standardised trials, n x d (0 in zero-spread columns)
   RowMatrix counts_;  // n x M
   VectorXd prior_;
   VectorXd spread_;           // sd of each feature over the trials
@@ -49,7 +48,8 @@ class LooProblem {
   // The same in the padded layouts of the fixed-order sums (loo_loss.cpp): n_padded_ and
   // d_padded_ are n and d rounded up to a whole number of lanes, the padding zeros.
   Index n_padded_ = 0, d_padded_ = 0;
-  std::vector<double> xs_padded_;  // n x d_padded_
+  std::vector<double> xs_padded_;  // standardised trials, n x d_padded_ (0 in zero-spread
+                                   // columns and in the padding)
   std::vector<double> counts_t_;   // M x n_padded_
 };
 
