@@ -93,6 +93,12 @@ add_library(smoothbeta_vision src/vision/filter_bank.cpp src/vision/filter_bank_
   src/vision/filter_bank_recursive.cpp src/vision/recursive_gaussian.cpp
   src/vision/feature_scaler.cpp src/vision/image_pool.cpp src/vision/camera.cpp
   src/vision/dataset.cpp src/vision/png.cpp)
+# The filter bank's responses, like the leave-one-out loss above, must not depend on the vector
+# width: they are the features every grasping run learns from, and a last-bit difference between
+# an AVX2 and an AVX-512 build (measured before this flag) can change which pixel a run chooses
+# next, and so the whole run. Without FMA contraction both builds give the same bits.
+get_target_property(smoothbeta_vision_sources smoothbeta_vision SOURCES)
+set_source_files_properties(${smoothbeta_vision_sources} PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_library(smoothbeta::vision ALIAS smoothbeta_vision)
 set_target_properties(smoothbeta_vision PROPERTIES EXPORT_NAME vision OUTPUT_NAME smoothbeta_vision)
 target_include_directories(smoothbeta_vision PUBLIC
