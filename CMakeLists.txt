@@ -14,6 +14,15 @@ option(SMOOTHBETA_NATIVE "Compile for the instruction set of the build machine (
 option(SMOOTHBETA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SMOOTHBETA_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(SMOOTHBETA_BUILD_APPS "Build the smoothbeta command-line tool" ON)
+# `make sanitize` builds everything of ours (libraries, programs, tests) with these sanitizers
+# in a folder of its own; any report ends the process with an error, so it fails its test.
+set(SMOOTHBETA_SANITIZE "" CACHE STRING
+  "Sanitizers for every target of the project, e.g. address,undefined (empty: none)")
+if(SMOOTHBETA_SANITIZE)
+  add_compile_options(-fsanitize=${SMOOTHBETA_SANITIZE} -fno-sanitize-recover=all
+    -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${SMOOTHBETA_SANITIZE})
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.71 REQUIRED)
@@ -36,6 +45,7 @@ add_library(smoothbeta_core
   src/bandwidth.cpp
   src/loo_loss.cpp
   src/error.cpp
+  src/limits.cpp
   src/atomic_file.cpp
   src/csv.cpp
   src/model_file.cpp
@@ -92,7 +102,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(smoothbeta_vision src/vision/filter_bank.cpp src/vision/filter_bank_compute.cpp
   src/vision/filter_bank_recursive.cpp src/vision/recursive_gaussian.cpp
   src/vision/feature_scaler.cpp src/vision/image_pool.cpp src/vision/camera.cpp
-  src/vision/dataset.cpp src/vision/png.cpp)
+  src/vision/dataset.cpp src/vision/png.cpp src/vision/image_header.cpp)
 # The filter bank's responses, like the leave-one-out loss above, must not depend on the vector
 # width: they are the features every grasping run learns from, and a last-bit difference between
 # an AVX2 and an AVX-512 build (measured before this flag) can change which pixel a run chooses

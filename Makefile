@@ -8,7 +8,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 NATIVE ?= ON
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench sanitize clean
 
 all: build
 
@@ -26,6 +26,18 @@ test: build
 
 demo: build
 	@scripts/demo.sh $(BUILD_DIR)/bin/smoothbeta
+
+# The whole suite with AddressSanitizer and UndefinedBehaviorSanitizer, in a build folder of its
+# own; any report fails the test that made it (tests/sanitize/: what is suppressed, and why).
+SANITIZE_DIR ?= build-sanitize
+SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+sanitize: deps
+	@cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Release -DSMOOTHBETA_NATIVE=$(NATIVE) \
+	  -DSMOOTHBETA_SANITIZE=address,undefined -DSMOOTHBETA_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS) >/dev/null
+	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	@cd $(SANITIZE_DIR) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
 
 bench: build
 	@$(BUILD_DIR)/bin/smoothbeta_bench --benchmark_counters_tabular=true $(BENCH_FLAGS)

@@ -178,7 +178,8 @@ CLI::App* add_select_command(CLI::App& app, SelectArgs& args) {
               "next choice; --batch top takes the --count best of one scoring. For an image, the "
               "chosen pixels are also printed, one line each.");
   add_pool_options(cmd, args.model, args.pool, args.image, args.criterion, args.seed);
-  cmd->add_option("--count", args.count, "number of points to choose (never one twice)")
+  cmd->add_option("--count", args.count,
+                  "number of points to choose (never one twice)" + kCountBounds.help())
       ->capture_default_str()
       ->type_name("K");
   cmd->add_option("--batch", args.batch, "how a batch is chosen: greedy or top")
@@ -199,7 +200,7 @@ void run_select(const SelectArgs& args) {
                      {"--image", args.image.image},
                      {"--standardize", args.image.standardize}});
   SelectOptions options;
-  options.count = parse_integer_option("--count", args.count, 1, 1'000'000'000);
+  options.count = parse_integer_option("--count", args.count, kCountBounds);
   if (args.batch == "greedy") {
     options.batch = BatchMode::kGreedy;
   } else if (args.batch == "top") {

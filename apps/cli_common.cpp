@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/limits.hpp"
 
 namespace smoothbeta::cli {
 namespace {
@@ -48,6 +49,15 @@ std::int64_t parse_integer_option(const std::string& option, const std::string& 
   return value;
 }
 
+std::string Bounds::help() const {
+  return " (from " + std::to_string(min) + " to " + std::to_string(max) + ")";
+}
+
+std::int64_t parse_integer_option(const std::string& option, const std::string& text,
+                                  Bounds bounds) {
+  return parse_integer_option(option, text, bounds.min, bounds.max);
+}
+
 std::uint64_t parse_unsigned_option(const std::string& option, const std::string& text) {
   std::uint64_t value = 0;
   const char* end = text.data() + text.size();
@@ -57,6 +67,45 @@ std::uint64_t parse_unsigned_option(const std::string& option, const std::string
   if (text.empty() || result.ec != std::errc() || result.ptr != end)
     throw std::invalid_argument(option + ": " + quoted(text) + " is not a non-negative integer");
   return value;
+}
+
+void add_shared_options(CLI::App* command, LimitArgs& args) {
+  const std::string footer = command->get_footer();
+  command->footer(footer + (footer.empty() ? "" : "\n\n") +
+                  "Outputs are written whole or not at all: to a temporary file beside them, "
+                  "renamed over the old file at the end. A symbolic link is written through "
+                  "(the file it names is replaced, the link stays); a device or pipe "
+                  "(/dev/stdout, /dev/null) is written in place; an output that is one of the "
+                  "inputs is refused.");
+  const InputLimits defaults;
+  const auto limit = [&](const char* name, std::string& value, const char* help,
+                         const std::string& type) {
+    command->add_option(name, value, help)->type_name(type)->group("Input limits");
+  };
+  limit("--max-input-bytes", args.max_input_bytes,
+        "refuse an input file (CSV, .npy, model, views.json) larger than this; a pipe or device "
+        "is read up to it",
+        "BYTES=" + std::to_string(defaults.max_file_bytes));
+  limit("--max-pixels", args.max_pixels,
+        "refuse an image whose header declares more pixels (width x height), before decoding it",
+        "N=" + std::to_string(defaults.max_image_pixels));
+  limit("--max-image-memory", args.max_image_bytes,
+        "refuse an image whose features (the filter bank's responses and planes, or the pool's "
+        "matrix) would take more memory than this",
+        "BYTES=" + std::to_string(defaults.max_image_bytes));
+}
+
+void apply_limits(const LimitArgs& args) {
+  InputLimits limits;
+  const auto value = [](const char* option, const std::string& text, std::uint64_t& out) {
+    if (text.empty()) return;
+    out = parse_unsigned_option(option, text);
+    if (out == 0) throw std::invalid_argument(std::string(option) + " must be > 0");
+  };
+  value("--max-input-bytes", args.max_input_bytes, limits.max_file_bytes);
+  value("--max-pixels", args.max_pixels, limits.max_image_pixels);
+  value("--max-image-memory", args.max_image_bytes, limits.max_image_bytes);
+  set_input_limits(limits);
 }
 
 VectorXd parse_precision_list(const std::string& option, const std::string& text) {

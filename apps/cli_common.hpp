@@ -177,8 +177,36 @@ double parse_positive_option(const std::string& option, const std::string& text)
 std::int64_t parse_integer_option(const std::string& option, const std::string& text,
                                   std::int64_t min, std::int64_t max);
 std::uint64_t parse_unsigned_option(const std::string& option, const std::string& text);
+
+// The range of a count or size option, which its help states and parse_integer_option checks,
+// so that no option can ask for work without end (`fit --restarts 2000000000`).
+struct Bounds {
+  std::int64_t min;
+  std::int64_t max;
+  // " (from MIN to MAX)", to end an option's help text.
+  std::string help() const;
+};
+std::int64_t parse_integer_option(const std::string& option, const std::string& text,
+                                  Bounds bounds);
+// --stride of every command that samples an image: past the largest image the pixel limit
+// admits, a larger stride keeps one pixel as well.
+inline constexpr Bounds kStrideBounds{1, 100'000};
+// --count of select and session ask: candidates chosen at once.
+inline constexpr Bounds kCountBounds{1, 1'000'000'000};
 // Comma-separated finite values >= 0, as --precision takes them.
 VectorXd parse_precision_list(const std::string& option, const std::string& text);
+
+// --max-input-bytes, --max-pixels and --max-image-memory, which every subcommand takes: the
+// input limits of limits.hpp, whose defaults they show. add_shared_options also ends the
+// command's help with how its outputs are written (links, devices, atomicity).
+struct LimitArgs {
+  std::string max_input_bytes;
+  std::string max_pixels;
+  std::string max_image_bytes;
+};
+void add_shared_options(CLI::App* command, LimitArgs& args);
+// Sets the process's input limits from the options given (the others keep their defaults).
+void apply_limits(const LimitArgs& args);
 
 // Fails early, before any work, if `path` cannot be an output file: empty, a folder, a block
 // device or socket, in a folder that does not exist, or the same file as one of `inputs`

@@ -47,10 +47,12 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
                   "sine, controller, grasp-active, grasp-single or grasp-transfer")
       ->required()
       ->type_name("NAME");
-  cmd->add_option("--runs", args.runs, "independent runs (default: the experiment's)")
+  cmd->add_option("--runs", args.runs,
+                  "independent runs (default: the experiment's)" + kRunsBounds.help())
       ->type_name("R");
-  cmd->add_option("--queries", args.queries,
-                  "actively chosen trials per run (default: the experiment's)")
+  cmd->add_option(
+         "--queries", args.queries,
+         "actively chosen trials per run (default: the experiment's)" + kQueriesBounds.help())
       ->type_name("Q");
   cmd->add_option("--seed", args.seed, "seed of every random choice")
       ->capture_default_str()
@@ -70,7 +72,7 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
                   "learn the precisions by leave-one-out (Eq. 10) every K trials; 0 keeps "
                   "--precision throughout (sine default " +
                       std::to_string(sine.relearn_every) + ", controller " +
-                      std::to_string(controller.relearn_every) + ")")
+                      std::to_string(controller.relearn_every) + ")" + kRelearnBounds.help())
       ->type_name("K");
   return cmd;
 }
@@ -78,10 +80,10 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
 void run_experiment(const ExperimentArgs& args) {
   experiments::ExperimentOptions options;
   if (!args.runs.empty())
-    options.runs = static_cast<int>(parse_integer_option("--runs", args.runs, 1, 100000));
+    options.runs = static_cast<int>(parse_integer_option("--runs", args.runs, kRunsBounds));
   if (!args.queries.empty())
     options.queries =
-        static_cast<int>(parse_integer_option("--queries", args.queries, 1, 1000000));
+        static_cast<int>(parse_integer_option("--queries", args.queries, kQueriesBounds));
   options.seed = parse_unsigned_option("--seed", args.seed);
   options.out_dir = args.out.empty() ? "results/" + args.name : args.out;
   options.plots = !args.no_plots;
@@ -92,7 +94,8 @@ void run_experiment(const ExperimentArgs& args) {
     if (!args.c.empty()) sine.c = parse_positive_option("--c", args.c);
     if (!args.precision.empty()) sine.precision = parse_positive_option("--precision", args.precision);
     if (!args.relearn.empty())
-      sine.relearn_every = static_cast<int>(parse_integer_option("--relearn", args.relearn, 0, 1000000));
+      sine.relearn_every =
+          static_cast<int>(parse_integer_option("--relearn", args.relearn, kRelearnBounds));
     experiments::run_sine(options, sine);
   } else if (args.name == "controller") {
     if (!args.c.empty()) throw std::invalid_argument("--c applies to the sine experiment only");
@@ -101,7 +104,7 @@ void run_experiment(const ExperimentArgs& args) {
       controller.precision = parse_positive_option("--precision", args.precision);
     if (!args.relearn.empty())
       controller.relearn_every =
-          static_cast<int>(parse_integer_option("--relearn", args.relearn, 0, 1000000));
+          static_cast<int>(parse_integer_option("--relearn", args.relearn, kRelearnBounds));
     experiments::run_controller(options, controller);
   } else if (is_grasp_experiment(args.name)) {
     if (!args.c.empty() || !args.queries.empty())

@@ -31,7 +31,7 @@ constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
 
 void run(const FeaturesArgs& args) {
   vision::FilterBankOptions options;
-  options.stride = static_cast<int>(parse_integer_option("--stride", args.stride, 1, kIntMax));
+  options.stride = static_cast<int>(parse_integer_option("--stride", args.stride, kStrideBounds));
   if (args.roi_given) options.roi = parse_roi(args.roi);
   const bool describe = !args.image.empty() || !args.out.empty();
   if (!describe && !args.names)
@@ -105,7 +105,7 @@ CLI::App* add_features_command(CLI::App& app, FeaturesArgs& args) {
   cmd->add_option("--image", args.image, "image to describe (any format OpenCV reads)")
       ->type_name("IMG");
   cmd->add_option("--out", args.out, ".npy file to write")->type_name("FEATS.npy");
-  cmd->add_option("--stride", args.stride, "keep every K-th row and column, K >= 1")
+  cmd->add_option("--stride", args.stride, "keep every K-th row and column" + kStrideBounds.help())
       ->capture_default_str()
       ->type_name("K");
   cmd->add_option("--roi", args.roi, "region of interest (default: the whole image)")

@@ -30,10 +30,20 @@ struct FitSettings {
   BandwidthOptions bandwidth;
 };
 
+// Each start of the search is a whole L-BFGS run: a thousand of them is far more than a search
+// needs, and a bound that a mistyped number cannot pass by orders of magnitude.
+constexpr Bounds kRestarts{0, 1000};
+constexpr Bounds kMaxEvaluations{1, 1'000'000};
+
 FitSettings settings_from(const FitArgs& args) {
   FitSettings s;
   s.alpha0 = parse_positive_option("--alpha0", args.alpha0);
   s.beta0 = parse_positive_option("--beta0", args.beta0);
+  for (const auto& [option, value] :
+       {std::pair{"--alpha0", s.alpha0}, std::pair{"--beta0", s.beta0}})
+    if (value > kMaxCount)
+      throw std::invalid_argument(std::string(option) +
+                                  " must be at most 2^53 = 9007199254740992 (a count of trials)");
   try {
     s.bandwidth.loss = parse_loss(args.loss);
   } catch (const std::invalid_argument& e) {
@@ -42,12 +52,11 @@ FitSettings settings_from(const FitArgs& args) {
   s.learn = !args.precision_given;
   if (!s.learn) s.precision = parse_precision_list("--precision", args.precision);
   s.bandwidth.seed = parse_unsigned_option("--seed", args.seed);
-  constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
   s.bandwidth.restarts =
-      static_cast<int>(parse_integer_option("--restarts", args.restarts, 0, kIntMax));
+      static_cast<int>(parse_integer_option("--restarts", args.restarts, kRestarts));
   if (!args.max_evaluations.empty())
     s.bandwidth.max_evaluations = static_cast<int>(
-        parse_integer_option("--max-evaluations", args.max_evaluations, 1, kIntMax));
+        parse_integer_option("--max-evaluations", args.max_evaluations, kMaxEvaluations));
   if (args.data.empty() == args.pixels.empty())
     throw std::invalid_argument("give either --data or --pixels");
   if (args.pixels.empty() && (!args.features.empty() || !args.standardize.empty()))
@@ -88,11 +97,13 @@ TrainingSet training_set(const CsvTable& table, const FitArgs& args) {
   for (Index i = 0; i < n; ++i) {
     const std::size_t line = table.row_lines[static_cast<std::size_t>(i)];
     for (const Index c : {s_col, f_col}) {
-      if (table.values(i, c) < 0.0)
+      const double count = table.values(i, c);
+      if (count < 0.0 || count > kMaxCount)
         throw FileError(table.path,
                         "column '" + table.header[static_cast<std::size_t>(c)] +
-                            "': " + format_number(table.values(i, c)) +
-                            " is negative (counts must be >= 0)",
+                            "': " + format_number(count) +
+                            (count < 0.0 ? " is negative" : " is too large") +
+                            " (counts must be >= 0 and at most 2^53 = 9007199254740992)",
                         line, static_cast<std::size_t>(c) + 1);
     }
     set.successes(i) = table.values(i, s_col);
@@ -173,11 +184,12 @@ CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
   cmd->add_option("--seed", args.seed, "seed of the random restarts")
       ->capture_default_str()
       ->type_name("N");
-  cmd->add_option("--restarts", args.restarts, "extra random starts of the search")
+  cmd->add_option("--restarts", args.restarts,
+                  "extra random starts of the search" + kRestarts.help())
       ->capture_default_str()
       ->type_name("K");
   cmd->add_option("--max-evaluations", args.max_evaluations,
-                  "loss evaluations per start of the search")
+                  "loss evaluations per start of the search" + kMaxEvaluations.help())
       ->default_str(std::to_string(BandwidthOptions{}.max_evaluations))
       ->type_name("N");
   return cmd;

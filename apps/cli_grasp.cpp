@@ -84,8 +84,8 @@ std::vector<vision::ViewSet> read_view_sets(const std::string& option,
   return sets;
 }
 
-int integer(const std::string& option, const std::string& text, int min, int max) {
-  return static_cast<int>(parse_integer_option(option, text, min, max));
+int integer(const std::string& option, const std::string& text, Bounds bounds) {
+  return static_cast<int>(parse_integer_option(option, text, bounds));
 }
 
 void print_table2(const std::string& object,
@@ -138,20 +138,24 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
   const experiments::GraspTransferOptions transfer;
   const RenderArgs render;
   const auto list = [](const std::vector<std::string>& names) { return join(names, ","); };
-  cmd->add_option("--width", args.width, "rendered views' width (" + render.width + ")")
+  cmd->add_option("--width", args.width,
+                  "rendered views' width (" + render.width + ")" + kImageSideBounds.help())
       ->type_name("PX");
-  cmd->add_option("--height", args.height, "rendered views' height (" + render.height + ")")
+  cmd->add_option("--height", args.height,
+                  "rendered views' height (" + render.height + ")" + kImageSideBounds.help())
       ->type_name("PX");
   cmd->add_option("--epochs", args.epochs,
                   "grasp-active: epochs, one trial per view each (" +
-                      std::to_string(active.epochs) + ")")
+                      std::to_string(active.epochs) + ")" + kEpochsBounds.help())
       ->type_name("N");
   cmd->add_option("--trials", args.trials,
-                  "grasp-single: active grasps (" + std::to_string(single.trials) +
-                      "); grasp-transfer: batch trials (" + std::to_string(transfer.trials) + ")")
+                  "grasp-single: active grasps (" + std::to_string(single.trials) + ")" +
+                      kSingleTrialsBounds.help() + "; grasp-transfer: batch trials (" +
+                      std::to_string(transfer.trials) + ")" + kTransferTrialsBounds.help())
       ->type_name("N");
   cmd->add_option("--stride", args.stride,
-                  "grasp-*: candidates every K-th pixel (" + std::to_string(active.stride) + ")")
+                  "grasp-*: candidates every K-th pixel (" + std::to_string(active.stride) + ")" +
+                      kGraspStrideBounds.help())
       ->type_name("K");
   cmd->add_option("--criteria", args.criteria,
                   "grasp-active (" + list(active.criteria) + "), grasp-single (" +
@@ -172,8 +176,9 @@ void run_grasp_experiment(const ExperimentArgs& args,
 #endif
   // Unless given, each experiment keeps its Options struct's stride.
   const std::optional<int> stride =
-      args.stride.empty() ? std::nullopt
-                          : std::optional<int>(integer("--stride", args.stride, 1, 4096));
+      args.stride.empty()
+          ? std::nullopt
+          : std::optional<int>(integer("--stride", args.stride, kGraspStrideBounds));
   if (args.name == "grasp-active" || args.name == "grasp-single") {
     if (!args.train.empty() || !args.test.empty() || !args.control_sigma.empty())
       throw std::invalid_argument("--train, --test and --control-sigma apply to grasp-transfer");
@@ -187,8 +192,8 @@ void run_grasp_experiment(const ExperimentArgs& args,
       throw std::invalid_argument("--runs and --trials do not apply to grasp-active");
     experiments::GraspActiveOptions g;
     if (stride) g.stride = *stride;
-    if (!args.epochs.empty()) g.epochs = integer("--epochs", args.epochs, 1, 100000);
-    if (!args.relearn.empty()) g.relearn_every = integer("--relearn", args.relearn, 0, 100000);
+    if (!args.epochs.empty()) g.epochs = integer("--epochs", args.epochs, kEpochsBounds);
+    if (!args.relearn.empty()) g.relearn_every = integer("--relearn", args.relearn, kRelearnBounds);
     if (!args.criteria.empty()) g.criteria = parse_criteria(args.criteria);
     const vision::ViewSet views = view_set_of(source, args, options);
     print_table2(views.object.empty() ? args.views : views.object,
@@ -198,8 +203,8 @@ void run_grasp_experiment(const ExperimentArgs& args,
       throw std::invalid_argument("--epochs and --relearn do not apply to grasp-single");
     experiments::GraspSingleOptions g;
     if (stride) g.stride = *stride;
-    if (!args.trials.empty()) g.trials = integer("--trials", args.trials, 1, 100000);
-    if (!args.runs.empty()) g.runs = integer("--runs", args.runs, 1, 100000);
+    if (!args.trials.empty()) g.trials = integer("--trials", args.trials, kSingleTrialsBounds);
+    if (!args.runs.empty()) g.runs = integer("--runs", args.runs, kRunsBounds);
     if (!args.criteria.empty()) g.criteria = parse_criteria(args.criteria);
     experiments::run_grasp_single(view_set_of(source, args, options), oracle, options, g);
   } else {
@@ -210,7 +215,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
           "--criteria, --relearn or --runs");
     experiments::GraspTransferOptions g;
     if (stride) g.stride = *stride;
-    if (!args.trials.empty()) g.trials = integer("--trials", args.trials, 2, 10000000);
+    if (!args.trials.empty()) g.trials = integer("--trials", args.trials, kTransferTrialsBounds);
     if (!args.control_sigma.empty()) {
       g.control_sigma = parse_double_option("--control-sigma", args.control_sigma);
       if (g.control_sigma < 0.0) throw std::invalid_argument("--control-sigma must be >= 0");

@@ -69,7 +69,7 @@ vision::ImagePoolOptions image_pool_options(const ImageArgs& args) {
   check_image_options(args);
   vision::ImagePoolOptions options;
   options.bank.stride =
-      static_cast<int>(parse_integer_option("--stride", args.stride, 1, kIntMax));
+      static_cast<int>(parse_integer_option("--stride", args.stride, kStrideBounds));
   if (args.roi_given) options.bank.roi = parse_roi(args.roi);
   return options;
 }

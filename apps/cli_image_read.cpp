@@ -2,12 +2,15 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
 #include "cli_image.hpp"
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/limits.hpp"
+#include "smoothbeta/vision/image_header.hpp"
 
 namespace smoothbeta::cli {
 namespace {
@@ -76,6 +79,12 @@ cv::Mat read_image(const std::string& path) {
   check_image_file(path);
   if (!cv::haveImageReader(path))
     throw FileError(path, "not an image format OpenCV can read (PNG, JPEG, TIFF, BMP, ...)");
+  // The size the header declares, against the pixel limit, before decoding (PNG, JPEG, BMP,
+  // PNM). For the other formats OpenCV's own limit is set to the same number; OpenCV reads it
+  // once, at its first decode, which in a command is this one.
+  vision::check_declared_size(path);
+  ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(input_limits().max_image_pixels).c_str(),
+           0);
   StderrCapture capture;
   cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
   const std::string complaints = capture.finish();
@@ -85,6 +94,13 @@ cv::Mat read_image(const std::string& path) {
                               (reason.empty() ? std::string("damaged or truncated?") : reason) +
                               ")");
   }
+  // libjpeg takes a file that ends early, or data it cannot make sense of, as a warning and
+  // fills the rest of the image with grey: features of a partly made-up image. These are
+  // libjpeg's own warning texts (jerror.h: JWRN_JPEG_EOF, JWRN_HIT_MARKER, JWRN_EXTRANEOUS_DATA,
+  // JWRN_MUST_RESYNC, ...); libpng's "damaged" cases are errors already.
+  for (const char* damage : {"Premature end of JPEG file", "Corrupt JPEG data"})
+    if (complaints.find(damage) != std::string::npos)
+      throw FileError(path, "the image is damaged or truncated (" + one_line(complaints) + ")");
   std::cerr << complaints;  // warnings of a successful decode, e.g. about colour profiles
   return image;
 }

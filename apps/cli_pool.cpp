@@ -37,7 +37,7 @@ std::array<int, 4> parse_roi_numbers(const std::string& text) {
 }
 
 void check_image_options(const ImageArgs& args) {
-  parse_integer_option("--stride", args.stride, 1, kIntMax);
+  parse_integer_option("--stride", args.stride, kStrideBounds);
   if (args.roi_given) parse_roi_numbers(args.roi);
   if (args.image.empty() && (args.roi_given || args.stride != "1" || !args.standardize.empty()))
     throw std::invalid_argument("--stride, --roi and --standardize need --image");
@@ -59,7 +59,8 @@ void add_image_options(CLI::App* cmd, ImageArgs& args, CLI::Option* pool) {
                       "bank's responses there, standardised as the model says")
           ->type_name("IMG");
   if (pool != nullptr) image->excludes(pool);
-  cmd->add_option("--stride", args.stride, "with --image: keep every K-th row and column, K >= 1")
+  cmd->add_option("--stride", args.stride,
+                  "with --image: keep every K-th row and column" + kStrideBounds.help())
       ->capture_default_str()
       ->type_name("K");
   cmd->add_option("--roi", args.roi, "with --image: region of interest (default: the whole image)")

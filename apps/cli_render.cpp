@@ -31,14 +31,22 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
                   "object name (see --list), or an MJCF file of your own (.xml, docs/SIM_OBJECTS.md)")
       ->type_name("NAME|FILE");
   cmd->add_option("--out", args.out, "output folder")->type_name("DIR");
-  cmd->add_option("--views", args.views, "number of views")->capture_default_str()->type_name("N");
-  cmd->add_option("--hidden", args.hidden, "of them, views with the object outside the frame")
+  cmd->add_option("--views", args.views, "number of views" + kViewsBounds.help())
+      ->capture_default_str()
+      ->type_name("N");
+  cmd->add_option("--hidden", args.hidden,
+                  "of them, views with the object outside the frame" + kHiddenBounds.help())
       ->capture_default_str()
       ->type_name("N");
   cmd->add_option("--seed", args.seed, "seed of the cameras' jitter")->capture_default_str()->type_name("S");
-  cmd->add_option("--width", args.width, "image width")->capture_default_str()->type_name("PX");
-  cmd->add_option("--height", args.height, "image height")->capture_default_str()->type_name("PX");
-  cmd->add_option("--trials", args.trials, "ground truth: simulated grasps per grid point")
+  cmd->add_option("--width", args.width, "image width" + kImageSideBounds.help())
+      ->capture_default_str()
+      ->type_name("PX");
+  cmd->add_option("--height", args.height, "image height" + kImageSideBounds.help())
+      ->capture_default_str()
+      ->type_name("PX");
+  cmd->add_option("--trials", args.trials,
+                  "ground truth: simulated grasps per grid point" + kTruthTrialsBounds.help())
       ->capture_default_str()
       ->type_name("N");
   cmd->add_option("--spacing", args.spacing, "ground truth: grid spacing, metres")
@@ -54,9 +62,10 @@ sim::RenderViewsOptions render_options(const std::string& width,
                                                const std::string& height,
                                                const std::string& cache) {
   sim::RenderViewsOptions o;
-  if (!width.empty()) o.width = static_cast<int>(parse_integer_option("--width", width, 8, 8192));
+  if (!width.empty())
+    o.width = static_cast<int>(parse_integer_option("--width", width, kImageSideBounds));
   if (!height.empty())
-    o.height = static_cast<int>(parse_integer_option("--height", height, 8, 8192));
+    o.height = static_cast<int>(parse_integer_option("--height", height, kImageSideBounds));
   o.truth.cache_dir = cache.empty() ? sim::default_cache_dir() : cache;
   return o;
 }
@@ -70,10 +79,11 @@ void run_render(const RenderArgs& args) {
   if (args.object.empty()) throw std::invalid_argument("render needs --object NAME (or --list)");
   if (args.out.empty()) throw std::invalid_argument("render needs --out DIR");
   sim::RenderViewsOptions o = render_options(args.width, args.height, args.cache);
-  o.views = static_cast<int>(parse_integer_option("--views", args.views, 1, 10000));
-  o.hidden = static_cast<int>(parse_integer_option("--hidden", args.hidden, 0, 10000));
+  o.views = static_cast<int>(parse_integer_option("--views", args.views, kViewsBounds));
+  o.hidden = static_cast<int>(parse_integer_option("--hidden", args.hidden, kHiddenBounds));
   o.seed = parse_unsigned_option("--seed", args.seed);
-  o.truth.trials = static_cast<int>(parse_integer_option("--trials", args.trials, 1, 100000));
+  o.truth.trials =
+      static_cast<int>(parse_integer_option("--trials", args.trials, kTruthTrialsBounds));
   o.truth.spacing = parse_positive_option("--spacing", args.spacing);
   // An unknown name or a bad file is reported before any work.
   if (!sim::is_object_file(args.object)) sim::make_object(args.object);

@@ -5,11 +5,19 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "cli_common.hpp"
+
 #ifdef SMOOTHBETA_HAVE_SIM
 #include "smoothbeta/sim/view_set.hpp"
 #endif
 
 namespace smoothbeta::cli {
+
+// The rendered views' sizes and counts (the help states them).
+inline constexpr Bounds kImageSideBounds{8, 8192};
+inline constexpr Bounds kViewsBounds{1, 10'000};
+inline constexpr Bounds kHiddenBounds{0, 10'000};
+inline constexpr Bounds kTruthTrialsBounds{1, 100'000};
 
 struct TryArgs {
   std::string views;   // the view folder

@@ -25,6 +25,8 @@
 namespace smoothbeta::cli {
 namespace {
 
+constexpr Bounds kSessionRelearnBounds{0, 1'000'000'000};
+
 using Json = nlohmann::ordered_json;
 
 CLI::Option* add_db(CLI::App* cmd, SessionArgs& args, const std::string& what) {
@@ -99,9 +101,10 @@ std::pair<double, double> tell_outcome(const SessionArgs& args) {
   if (args.success) return {1.0, 0.0};
   if (args.failure) return {0.0, 1.0};
   const std::vector<double> c = number_list("--counts", args.counts);
-  if (c.size() != 2 || c[0] < 0.0 || c[1] < 0.0 || !(c[0] + c[1] > 0.0))
+  if (c.size() != 2 || c[0] < 0.0 || c[1] < 0.0 || !(c[0] + c[1] > 0.0) || c[0] > kMaxCount ||
+      c[1] > kMaxCount)
     throw std::invalid_argument("--counts " + args.counts +
-                                ": two counts S,F, both >= 0 and not both 0");
+                                ": two counts S,F, both >= 0, at most 2^53 and not both 0");
   return {c[0], c[1]};
 }
 
@@ -115,7 +118,7 @@ void write_or_print(const std::string& out, const std::string& text) {
 
 AskSettings ask_settings(const SessionArgs& args) {
   AskSettings settings;
-  settings.count = parse_integer_option("--count", args.count, 1, 1'000'000'000);
+  settings.count = parse_integer_option("--count", args.count, kCountBounds);
   if (!args.lease.empty()) settings.lease = parse_positive_option("--lease", args.lease);
   if (!args.out.empty())
     check_output_path("--out", args.out,
@@ -145,7 +148,7 @@ namespace {
 // --stride and --roi are checked here already, so that the image half (which may be another
 // program, cli_heavy.hpp) is reached only with options that parse.
 void check_image_options(const SessionArgs& args) {
-  parse_integer_option("--stride", args.image.stride, 1, std::numeric_limits<int>::max());
+  parse_integer_option("--stride", args.image.stride, kStrideBounds);
   if (!args.image.roi_given) return;
   const std::vector<std::string> parts = split_commas(args.image.roi);
   if (parts.size() != 4)
@@ -161,7 +164,7 @@ void run_init(const SessionArgs& args) {
   SessionOptions options;
   options.criterion = args.criterion.empty() ? options.criterion : args.criterion;
   if (!args.relearn.empty())
-    options.relearn_every = parse_integer_option("--relearn", args.relearn, 0, 1'000'000'000);
+    options.relearn_every = parse_integer_option("--relearn", args.relearn, kSessionRelearnBounds);
   if (!args.seed.empty()) options.seed = parse_unsigned_option("--seed", args.seed);
   if (!args.lease.empty()) options.lease_seconds = parse_positive_option("--lease", args.lease);
   try {
@@ -293,8 +296,10 @@ CLI::App* add_session_command(CLI::App& app, SessionArgs& args) {
   args.init->add_option("--criterion", args.criterion, "active-learning criterion (as select's)")
       ->default_str(defaults.criterion)
       ->type_name("NAME");
-  args.init->add_option("--relearn", args.relearn,
-                        "learn the precisions again after this many new trials (0: never)")
+  args.init
+      ->add_option("--relearn", args.relearn,
+                   "learn the precisions again after this many new trials (0: never)" +
+                       kSessionRelearnBounds.help())
       ->default_str(std::to_string(defaults.relearn_every))
       ->type_name("K");
   args.init->add_option("--seed", args.seed, "seed of the selections and searches")
@@ -320,7 +325,9 @@ CLI::App* add_session_command(CLI::App& app, SessionArgs& args) {
                    "descriptor bank and standardised as the session says")
       ->type_name("IMG")
       ->excludes(pool);
-  args.ask->add_option("--stride", args.image.stride, "with --image: keep every K-th row and column")
+  args.ask
+      ->add_option("--stride", args.image.stride,
+                   "with --image: keep every K-th row and column" + kStrideBounds.help())
       ->capture_default_str()
       ->type_name("K");
   args.ask
@@ -335,7 +342,8 @@ CLI::App* add_session_command(CLI::App& app, SessionArgs& args) {
       "takes it from the first image it is asked about: the mean and sd of each feature over "
       "every pixel of that image, stored with the first reservation. Rows and columns are "
       "full-resolution pixels; the reservation records the image and the pixel.");
-  args.ask->add_option("--count", args.count, "candidates to choose and reserve")
+  args.ask
+      ->add_option("--count", args.count, "candidates to choose and reserve" + kCountBounds.help())
       ->capture_default_str()
       ->type_name("K");
   args.ask->add_option("--lease", args.lease, "seconds the candidates stay reserved")

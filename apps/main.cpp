@@ -9,10 +9,12 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "cli_common.hpp"
+#include "smoothbeta/error.hpp"
 #ifdef SMOOTHBETA_LIGHT
 #include <cstring>
 
@@ -25,8 +27,9 @@ namespace {
 
 constexpr int kErrorStatus = 2;
 
+// One line whatever the message holds (a file's bytes quoted in it, a name with a line break).
 int report_error(const std::string& message) {
-  std::cerr << "smoothbeta: error: " << message << std::endl;
+  std::cerr << "smoothbeta: error: " << smoothbeta::printable(message) << std::endl;
   return kErrorStatus;
 }
 
@@ -109,6 +112,18 @@ int main(int argc, char** argv) {
 #endif
   CLI::App* session = cli::add_session_command(app, session_args);
 
+  // Every command that runs (the leaves: `session ask`, not `session`) takes the input limits.
+  cli::LimitArgs limit_args;
+  const auto all = [](const CLI::App*) { return true; };
+  std::vector<CLI::App*> open{&app};
+  while (!open.empty()) {
+    CLI::App* command = open.back();
+    open.pop_back();
+    const std::vector<CLI::App*> children = command->get_subcommands(all);
+    if (children.empty() && command != &app) cli::add_shared_options(command, limit_args);
+    open.insert(open.end(), children.begin(), children.end());
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -118,6 +133,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    cli::apply_limits(limit_args);
     if (fit->parsed()) cli::run_fit(fit_args);
     if (predict->parsed()) cli::run_predict(predict_args);
     if (info->parsed()) cli::run_info(info_args);
@@ -132,6 +148,10 @@ int main(int argc, char** argv) {
     if (try_cmd && try_cmd->parsed()) cli::run_try(try_args);
 #endif
     if (session->parsed()) cli::run_session(session_args);
+  } catch (const std::bad_alloc&) {
+    return report_error(
+        "out of memory: the input needs more memory than this machine has (the input limits, "
+        "--max-input-bytes, --max-pixels and --max-image-memory, can refuse it sooner)");
   } catch (const std::exception& e) {
     return report_error(e.what());
   } catch (...) {

@@ -17,6 +17,7 @@ packages=(
   python3                # /usr/bin/python3: tests/cli_test.sh checks JSON and recomputes Eq. 7
   python3-numpy          # tests check that numpy reads our .npy files
   python3-matplotlib     # the figures of `smoothbeta experiment` (experiments/plots/*.py)
+  python3-pil            # tests write JPEG and PNG files of every kind with it
   libmujoco-dev          # MuJoCo 2.2.2: the simulated grasping world's physics and rendering
   libqhull-dev           # its CMake package names qhull's headers, which it does not depend on
   libosmesa6-dev         # OSMesa: off-screen OpenGL in software, no display needed

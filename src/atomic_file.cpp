@@ -1,17 +1,20 @@
 #include "smoothbeta/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
 #include <utility>
 
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/limits.hpp"
 
 namespace smoothbeta {
 namespace {
@@ -19,13 +22,54 @@ namespace {
 std::string errno_text(int error) { return std::strerror(error); }
 
 // The temporary file must live in the destination's folder: rename() is only atomic within
-// one file system, and a temp file elsewhere (e.g. /tmp) may be on another one.
-std::string temp_pattern(const std::string& path) {
+// one file system, and a temp file elsewhere (e.g. /tmp) may be on another one. Its name is
+// ".<name>.tmp-<pid>-XXXXXX": hidden, telling whose it is, and, with <name> shortened where
+// needed, within the 255 bytes a file name may have (a destination's name may use them all).
+struct TempName {
+  std::filesystem::path folder;
+  std::string prefix;   // ".<name>.tmp-", shared by every writer of the destination
+  std::string pattern;  // the path given to mkstemp
+};
+
+constexpr std::size_t kNameMax = 255;  // NAME_MAX of Linux's file systems
+
+TempName temp_name(const std::string& path) {
   const std::filesystem::path dest(path);
-  const std::string name = dest.filename().string();
-  const std::filesystem::path folder = dest.parent_path();
-  std::string pattern = "." + name + ".tmp-XXXXXX";
-  return folder.empty() ? pattern : (folder / pattern).string();
+  TempName t;
+  t.folder = dest.parent_path();
+  const std::string own = std::to_string(::getpid()) + "-XXXXXX";
+  std::string name = dest.filename().string();
+  const std::size_t room = kNameMax - (1 + 5 + 20 + 1 + 6);  // ".", ".tmp-", a pid, "-", XXXXXX
+  if (name.size() > room) name.resize(room);
+  t.prefix = "." + name + ".tmp-";
+  const std::string file = t.prefix + own;
+  t.pattern = t.folder.empty() ? file : (t.folder / file).string();
+  return t;
+}
+
+// Temporary files of the same destination left by a writer that was killed (SIGKILL, a power
+// cut) before it could remove its own: those whose process no longer exists are removed, so a
+// later write cleans up after a crashed one. A live writer's file is left alone. (The process
+// id means nothing to another machine: on a folder that several machines share, a file of a
+// writer elsewhere whose id is free here would be removed; docs/RELIABILITY.md.)
+void remove_stale_temps(const TempName& t) {
+  std::error_code ec;
+  const std::filesystem::path folder = t.folder.empty() ? "." : t.folder;
+  for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::string file = it->path().filename().string();
+    if (file.compare(0, t.prefix.size(), t.prefix) != 0) continue;
+    // What follows the prefix must be "<pid>-" and six characters, as mkstemp makes them.
+    const std::string rest = file.substr(t.prefix.size());
+    const std::size_t dash = rest.find('-');
+    if (dash == 0 || dash == std::string::npos || rest.size() != dash + 7) continue;
+    if (rest.find_first_not_of("0123456789") != dash) continue;
+    const long pid = std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+      std::filesystem::remove(it->path(), ec);
+    ec.clear();
+  }
 }
 
 void write_to_descriptor(int fd, const std::string& path, std::string_view contents) {
@@ -47,7 +91,10 @@ void write_to_descriptor(int fd, const std::string& path, std::string_view conte
 // on the way, the destructor closes and removes it, so no stray temp file is left behind.
 class TempFile {
  public:
-  explicit TempFile(const std::string& dest) : dest_(dest), name_(temp_pattern(dest)) {
+  explicit TempFile(const std::string& dest) : dest_(dest) {
+    const TempName t = temp_name(dest);
+    remove_stale_temps(t);
+    name_ = t.pattern;
     fd_ = ::mkstemp(name_.data());
     if (fd_ < 0) {
       const int error = errno;
@@ -249,11 +296,23 @@ void write_file_atomic(const std::string& path, std::string_view contents) {
 }
 
 std::string read_file(const std::string& path) {
+  const std::uint64_t limit = input_limits().max_file_bytes;
+  const auto too_large = [&](const std::string& what) {
+    return FileError(path, what + " the input limit of " + size_text(limit) +
+                               " (InputLimits::max_file_bytes; --max-input-bytes)");
+  };
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     const int error = errno;
     throw FileError(path, "cannot open: " + errno_text(error));
   }
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+      static_cast<std::uint64_t>(st.st_size) > limit) {
+    ::close(fd);
+    throw too_large("is " + size_text(static_cast<std::uint64_t>(st.st_size)) + ", more than");
+  }
+  // A pipe or a device has no size to check first: it is read until it ends or passes the limit.
   std::string contents;
   char chunk[1 << 16];
   for (;;) {
@@ -264,6 +323,10 @@ std::string read_file(const std::string& path) {
       const int error = errno;  // e.g. EISDIR for a folder
       ::close(fd);
       throw FileError(path, "cannot read: " + errno_text(error));
+    }
+    if (contents.size() + static_cast<std::size_t>(got) > limit) {
+      ::close(fd);
+      throw too_large("is longer than");
     }
     contents.append(chunk, static_cast<std::size_t>(got));
   }

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "bandwidth_snap.hpp"
 #include "loo_problem.hpp"
 
 namespace smoothbeta {
@@ -149,26 +150,10 @@ StartResult run_start(const internal::LooProblem& problem, const std::vector<Ind
   result.evaluations = search.evaluations;
   result.termination = describe(status);
 
-  // A precision that L-BFGS left at a tiny positive value, where its best is the bound 0, is
-  // set to exactly 0 if that does not raise the loss: Sec. 3.3's positivity constraint is then
-  // active, the feature is switched off, and prediction skips it.
-  const double vmax = result.v.maxCoeff();
-  VectorXd snapped = result.v;
-  bool changed = false;
-  for (Index k : free) {
-    if (snapped(k) > lower(k) && snapped(k) <= 1e-6 * vmax && lower(k) == 0.0) {
-      snapped(k) = 0.0;
-      changed = true;
-    }
-  }
-  if (changed) {
-    const double snapped_value = problem.evaluate(snapped, nullptr);
-    ++result.evaluations;
-    if (snapped_value <= result.value + 1e-12 * std::abs(result.value)) {
-      result.v = snapped;
-      result.value = std::min(result.value, snapped_value);
-    }
-  }
+  // Precisions left just above the bound 0 become exactly 0 (Sec. 3.3; bandwidth_snap.hpp).
+  result.evaluations +=
+      internal::snap_to_zero(result.v, result.value, lower, free,
+                             [&](const VectorXd& v) { return problem.evaluate(v, nullptr); });
   return result;
 }
 

@@ -33,6 +33,7 @@ constexpr int kVecBytes = 16;
 #endif
 typedef double Vec __attribute__((vector_size(kVecBytes)));
 typedef std::int64_t VecI __attribute__((vector_size(kVecBytes)));
+typedef std::uint64_t VecU __attribute__((vector_size(kVecBytes)));
 constexpr int kVecWidth = kVecBytes / 8;
 
 template <class To, class From>
@@ -61,7 +62,7 @@ SMOOTHBETA_INLINE Vec keep_where(VecI keep, Vec v) {
 // min(e, 0), the same bits as std::min(e, 0.0) lane by lane.
 SMOOTHBETA_INLINE Vec min_zero(Vec e) { return keep_where(~(e > Vec{}), e); }
 
-// exp(x) for x <= 0 (Real = double with Int = int64_t, or Vec with VecI).
+// exp(x) for x <= 0 (Real = double with UInt = uint64_t, or Vec with VecU).
 // exp(x) = 2^n exp(r), n = round(x / ln 2), |r| <= ln(2)/2, with ln 2 split in two parts so
 // that r is exact; exp(r) from a polynomial of degree 11 whose own error, 4e-18 relative, is
 // far below double rounding; n is rounded by adding 1.5 * 2^52, which leaves it in the low
@@ -69,8 +70,11 @@ SMOOTHBETA_INLINE Vec min_zero(Vec e) { return keep_where(~(e > Vec{}), e); }
 // vscalefpd, which gives the same exact product in one instruction). Within a few ulp of exp.
 // Below x = -708 the true value is under 3.3e-308 and the result is exactly 0: a kernel that
 // small cannot change a posterior whose prior is representable. What is computed for such x
-// (possibly garbage, since 2^n is then out of range) is discarded by that last selection.
-template <class Real, class Int>
+// (possibly garbage, since 2^n is then out of range) is discarded by that last selection. The
+// exponent field is built in unsigned arithmetic: for such x (down to -inf) it would be negative
+// or overflow in signed arithmetic, which is undefined behaviour (UBSan reported it), while
+// unsigned arithmetic wraps; for every other x the bits are those of the signed form.
+template <class Real, class UInt>
 SMOOTHBETA_INLINE Real exp_nonpositive(Real x) {
   constexpr double kLog2e = 1.4426950408889634;
   constexpr double kLn2Hi = 6.93147180369123816490e-01;
@@ -98,13 +102,13 @@ SMOOTHBETA_INLINE Real exp_nonpositive(Real x) {
     return _mm512_maskz_scalef_pd(_mm512_cmp_pd_mask(x, lowest, _CMP_GE_OQ), p, n);
   }
 #endif
-  const Int exponent = bit_cast<Int>(shifted) - bit_cast<std::int64_t>(kShift) + 1023;
-  return keep_where(x >= lowest, p * bit_cast<Real>(Int(exponent << 52)));
+  const UInt exponent = bit_cast<UInt>(shifted) - bit_cast<std::uint64_t>(kShift) + 1023u;
+  return keep_where(x >= lowest, p * bit_cast<Real>(UInt(exponent << 52)));
 }
 
 SMOOTHBETA_INLINE double exp_nonpositive(double x) {
-  return exp_nonpositive<double, std::int64_t>(x);
+  return exp_nonpositive<double, std::uint64_t>(x);
 }
-SMOOTHBETA_INLINE Vec exp_nonpositive(Vec x) { return exp_nonpositive<Vec, VecI>(x); }
+SMOOTHBETA_INLINE Vec exp_nonpositive(Vec x) { return exp_nonpositive<Vec, VecU>(x); }
 
 }  // namespace smoothbeta::internal

@@ -14,9 +14,9 @@ namespace {
 void validate_prior(const VectorXd& prior) {
   if (prior.size() < 2) throw std::invalid_argument("prior: needs at least 2 classes");
   for (Index j = 0; j < prior.size(); ++j) {
-    if (!std::isfinite(prior(j)) || prior(j) <= 0.0) {
+    if (!std::isfinite(prior(j)) || prior(j) <= 0.0 || prior(j) > kMaxCount) {
       std::ostringstream msg;
-      msg << "prior[" << j << "] = " << prior(j) << ": must be finite and > 0";
+      msg << "prior[" << j << "] = " << prior(j) << ": must be > 0 and at most 2^53";
       throw std::invalid_argument(msg.str());
     }
   }
@@ -51,10 +51,10 @@ void validate_trials(const Eigen::Ref<const RowMatrix>& x,
     double total = 0.0;
     for (Index j = 0; j < classes; ++j) {
       const double c = counts(i, j);
-      if (!std::isfinite(c) || c < 0.0) {
+      if (!std::isfinite(c) || c < 0.0 || c > kMaxCount) {
         std::ostringstream msg;
         msg << "trial row " << i << ", count column " << j << ": " << c
-            << " (counts must be finite and >= 0)";
+            << " (counts must be >= 0 and at most 2^53)";
         throw std::invalid_argument(msg.str());
       }
       total += c;

@@ -122,15 +122,8 @@ void read_values(std::string_view data, std::vector<double>& values) {
   }
 }
 
-// Text from a header made fit for an error message: the message must stay one line, and a
-// damaged header may be long binary junk.
-std::string printable(std::string_view text) {
-  constexpr std::size_t kShown = 120;
-  std::string out;
-  for (const char c : text.substr(0, kShown)) out += (c >= ' ' && c <= '~') ? c : '?';
-  if (text.size() > kShown) out += "...";
-  return out;
-}
+// A damaged header may be long binary junk: only its start goes into a message.
+constexpr std::size_t kHeaderShown = 120;
 
 struct Header {
   std::string descr;
@@ -265,7 +258,7 @@ class HeaderParser {
   // The header goes into the message so the user sees what is wrong.
   [[noreturn]] void fail(std::size_t at, const std::string& message) const {
     throw FileError(path_, "malformed .npy header at character " + std::to_string(at + 1) + ": " +
-                               printable(message) + " (header: " + printable(text_) + ")");
+                               message + " (header: " + printable(text_, kHeaderShown) + ")");
   }
 
   std::string_view text_;
@@ -328,7 +321,7 @@ NpyArray read_npy(const std::string& path) {
   } else if (header.descr == "<f8") {
     array.is_float32 = false;
   } else {
-    throw FileError(path, "unsupported dtype '" + printable(header.descr) +
+    throw FileError(path, "unsupported dtype '" + printable(header.descr, kHeaderShown) +
                               "': only little-endian float32 ('<f4') and float64 ('<f8') are read");
   }
   if (header.fortran_order)

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "smoothbeta/model.hpp"
+
 namespace smoothbeta {
 
 double store_clock_now() {
@@ -17,9 +19,11 @@ namespace {
 
 void check_counts(const char* what, double successes, double failures) {
   if (!(std::isfinite(successes) && std::isfinite(failures) && successes >= 0.0 &&
-        failures >= 0.0 && successes + failures > 0.0))
+        failures >= 0.0 && successes + failures > 0.0 && successes <= kMaxCount &&
+        failures <= kMaxCount))
     throw std::invalid_argument(std::string(what) +
-                                ": the counts must be finite, >= 0 and sum to > 0");
+                                ": the counts must be >= 0, at most 2^53 (model.hpp: "
+                                "kMaxCount) and sum to > 0");
 }
 
 void check_features(const char* what, const VectorXd& x, Index dims) {

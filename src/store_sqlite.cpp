@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/model.hpp"
 
 namespace smoothbeta {
 namespace {
@@ -70,11 +71,11 @@ std::string format_counts(double successes, double failures) {
 }
 
 void check_outcome(TrialId id, double successes, double failures) {
-  if (!std::isfinite(successes) || !std::isfinite(failures) || successes < 0.0 ||
-      failures < 0.0 || !(successes + failures > 0.0))
+  if (!std::isfinite(successes) || !std::isfinite(failures) || successes < 0.0 || failures < 0.0 ||
+      !(successes + failures > 0.0) || successes > kMaxCount || failures > kMaxCount)
     throw std::invalid_argument("trial " + std::to_string(id) + ": " +
                                 format_counts(successes, failures) +
-                                ": counts must be finite, >= 0 and not both 0");
+                                ": counts must be >= 0, at most 2^53 and not both 0");
 }
 
 void check_x(const VectorXd& x, Index dims, const std::string& what) {

@@ -39,6 +39,12 @@ if(SMOOTHBETA_BUILD_APPS)
     $<TARGET_FILE:smoothbeta> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 endif()
 
+# Commands killed at random moments leave whole files (tests/crash_safety_test.sh).
+if(SMOOTHBETA_BUILD_APPS)
+  add_test(NAME crash_safety_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/crash_safety_test.sh
+    $<TARGET_FILE:smoothbeta> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+endif()
+
 # The paper's experiments, short runs (tests/experiment_test.sh).
 if(SMOOTHBETA_BUILD_APPS)
   add_test(NAME experiment_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_test.sh
@@ -53,6 +59,10 @@ add_test(NAME example_test COMMAND library_example)
 # The installed CMake package, used by a downstream project (examples/downstream).
 add_test(NAME package_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR}
   ${PROJECT_SOURCE_DIR}/examples/downstream ${CMAKE_COMMAND})
+if(SMOOTHBETA_SANITIZE)  # the installed libraries need the sanitizers' runtimes downstream too
+  set_tests_properties(package_test PROPERTIES ENVIRONMENT
+    "CXXFLAGS=-fsanitize=${SMOOTHBETA_SANITIZE};LDFLAGS=-fsanitize=${SMOOTHBETA_SANITIZE}")
+endif()
 
 # The descriptor bank's contact sheet (docs/FEATURES.md); running it is a smoke test.
 add_executable(contact_sheet ${PROJECT_SOURCE_DIR}/examples/contact_sheet.cpp)

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/un.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -288,6 +289,49 @@ TEST(AtomicFile, ReadErrorsNameThePath) {
     EXPECT_EQ(std::string(e.what()), missing + ": cannot open: No such file or directory");
   }
   EXPECT_THROW(read_file(dir), FileError);  // a folder is not a file
+}
+
+TEST(AtomicFile, TheLongestFileNameIsWritable) {
+  // 255 bytes is what Linux allows; the temporary name once added 12 to it and was refused.
+  const std::string dir = testing::temp_dir("atomic");
+  const std::string path = dir + "/" + std::string(255, 'n');
+  write_file_atomic(path, "long");
+  EXPECT_EQ(slurp(path), "long");
+  write_file_atomic(path, "again");
+  EXPECT_EQ(slurp(path), "again");
+  EXPECT_EQ(entries_in(dir), 1u);
+}
+
+TEST(AtomicFile, TemporaryFilesOfKilledWritersAreRemovedByTheNextWrite) {
+  const std::string dir = testing::temp_dir("atomic");
+  // A process that has ended: its id is free (and not reused within this test in practice).
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+  const std::string dead = dir + "/.out.csv.tmp-" + std::to_string(child) + "-a1B2c3";
+  const std::string live = dir + "/.out.csv.tmp-" + std::to_string(::getppid()) + "-a1B2c3";
+  const std::string other = dir + "/.out.csv.tmp-notes";  // not of the form: kept
+  const std::string elsewhere = dir + "/.in.csv.tmp-" + std::to_string(child) + "-a1B2c3";
+  for (const std::string& f : {dead, live, other, elsewhere}) std::ofstream(f) << "x";
+  write_file_atomic(dir + "/out.csv", "new");
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));  // a writer that is still running
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_TRUE(fs::exists(elsewhere));  // another destination's: its own next write cleans it
+  EXPECT_EQ(slurp(dir + "/out.csv"), "new");
+}
+
+TEST(FileErrorFormat, MessagesAreOnePrintableLine) {
+  using namespace std::string_literals;
+  EXPECT_EQ(printable("a\nb\r\n\tc"), "a b c");
+  EXPECT_EQ(printable("nul\0here"s), "nul\\x00here");  // a NUL no longer cuts the message
+  EXPECT_EQ(printable("\x01\x7f\xff\xc3"), "\\x01\\x7f\\xff\\xc3");
+  EXPECT_EQ(printable("caf\xc3\xa9 \xe2\x82\xac"), "caf\xc3\xa9 \xe2\x82\xac");  // UTF-8 stays
+  EXPECT_EQ(printable("\xc0\xaf\xed\xa0\x80"), "\\xc0\\xaf\\xed\\xa0\\x80");  // overlong, surrogate
+  EXPECT_EQ(printable("abcdef", 3), "abc...");
+  EXPECT_STREQ(FileError("bin\n.csv", "bad byte \x02"s + '\0', 1, 2).what(),
+               "bin .csv:1:2: bad byte \\x02\\x00");
 }
 
 TEST(FileErrorFormat, PathLineColumn) {

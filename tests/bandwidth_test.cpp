@@ -7,7 +7,9 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
+#include "bandwidth_snap.hpp"  // white-box: the snap step
 #include "test_util.hpp"
 
 namespace smoothbeta {
@@ -65,6 +67,44 @@ TEST(Bandwidth, IrrelevantFeaturesSwitchOff) {
   test2.x = test.x.leftCols(2);
   const double full_brier = brier(full, test), oracle_brier = brier(oracle, test2);
   EXPECT_LT(full_brier, 1.1 * oracle_brier) << full_brier << " vs " << oracle_brier;
+}
+
+// The snap step alone (bandwidth_snap.hpp): which precisions become exactly 0, and only when
+// the loss does not rise. A threshold moved from 1e-6 to 1e-1 of the largest went unnoticed
+// by the whole suite before this test.
+TEST(Bandwidth, SnapSetsOnlyTinyPrecisionsToZero) {
+  const std::vector<Index> free = {0, 1, 2, 3, 4};
+  const VectorXd lower = (VectorXd(5) << 0, 0, 0, 0.5e-6, 0).finished();
+  VectorXd v = (VectorXd(5) << 2.0, 2e-6, 2.1e-6, 1e-6, 1e-3).finished();
+  double value = 0.25;
+  std::vector<VectorXd> asked;
+  const auto flat = [&](const VectorXd& x) {
+    asked.push_back(x);
+    return 0.25;
+  };
+  EXPECT_EQ(internal::snap_to_zero(v, value, lower, free, flat), 1);
+  ASSERT_EQ(asked.size(), 1u);
+  // At most 1e-6 of the largest (2.0) with the bound 0: feature 1 only. Feature 2 is just
+  // above the threshold, feature 3's bound is not 0, feature 4 is far above.
+  EXPECT_EQ(v, (VectorXd(5) << 2.0, 0.0, 2.1e-6, 1e-6, 1e-3).finished());
+  EXPECT_EQ(value, 0.25);
+  // Fixed features (not free) are left alone.
+  v = (VectorXd(2) << 1.0, 1e-9).finished();
+  EXPECT_EQ(internal::snap_to_zero(v, value, VectorXd::Zero(2), {0}, flat), 0);
+  EXPECT_EQ(v(1), 1e-9);
+  // A snap that raises the loss is undone; one that lowers it keeps the lower loss.
+  v = (VectorXd(2) << 1.0, 1e-9).finished();
+  value = 0.25;
+  EXPECT_EQ(internal::snap_to_zero(v, value, VectorXd::Zero(2), {0, 1},
+                                   [](const VectorXd&) { return 0.2500001; }),
+            1);
+  EXPECT_EQ(v(1), 1e-9);
+  EXPECT_EQ(value, 0.25);
+  EXPECT_EQ(internal::snap_to_zero(v, value, VectorXd::Zero(2), {0, 1},
+                                   [](const VectorXd&) { return 0.2; }),
+            1);
+  EXPECT_EQ(v(1), 0.0);
+  EXPECT_EQ(value, 0.2);
 }
 
 TEST(Bandwidth, ReachesTheBkpLoss) {

@@ -119,11 +119,43 @@ expect_error "empty file" "$FEATS" "empty.png: not an image format" \
 expect_error "truncated PNG" "$FEATS" "truncated.png: cannot decode" \
   features --image "$WORK/truncated.png" --out "$FEATS"
 expect_error "folder as image" "$FEATS" "is a folder" features --image "$WORK" --out "$FEATS"
-# A PNG header claiming 100000 x 100000 pixels: OpenCV refuses it with an exception, which
-# must become an ordinary error message.
+# Decompression bombs: headers that declare far more pixels than the file holds. They are
+# refused from the header, before decoding, by the pixel limit (100 megapixels by default); a
+# 30000 x 30000 one grew features to 9.5 GB and ran for 145 s with --stride 1000.
 make_png "$WORK/huge.png" 100000 100000 100
-expect_error "image too large for OpenCV" "$FEATS" "huge.png: OpenCV failed" \
+expect_error "image too large" "$FEATS" "huge.png: the image declares 100000 x 100000 pixels" \
   features --image "$WORK/huge.png" --out "$FEATS"
+make_png "$WORK/bomb.png" 30000 30000 1000
+expect_error "decompression bomb, --stride 1000" "$FEATS" "more than the limit of 100000000 pixels" \
+  features --image "$WORK/bomb.png" --out "$FEATS" --stride 1000
+"$PY" - "$WORK" <<'EOF' || fail "cannot write the JPEG files"
+import sys
+from PIL import Image
+w = sys.argv[1]
+import numpy as np
+# Large enough (with noise, which compresses poorly) that half the file is well into the scan.
+rgb = np.random.default_rng(1).integers(0, 256, (120, 160, 3), dtype=np.uint8)
+Image.fromarray(rgb).save(w + "/x.jpg", quality=90)
+data = open(w + "/x.jpg", "rb").read()
+open(w + "/half.jpg", "wb").write(data[: len(data) // 2])
+# A JPEG bomb: the frame header (SOF0) made to declare 65500 x 65500 pixels.
+i = data.index(b"\xff\xc0")
+open(w + "/bomb.jpg", "wb").write(data[: i + 5] + bytes([0xff, 0xdc, 0xff, 0xdc]) + data[i + 9:])
+EOF
+expect_ok "a whole JPEG" features --image "$WORK/x.jpg" --out "$FEATS"
+# libjpeg only warns about a file that ends early and fills the rest with grey.
+expect_error "truncated JPEG" "$FEATS" "half.jpg: the image is damaged or truncated" \
+  features --image "$WORK/half.jpg" --out "$FEATS"
+expect_error "JPEG bomb" "$FEATS" "bomb.jpg: the image declares 65500 x 65500 pixels" \
+  features --image "$WORK/bomb.jpg" --out "$FEATS"
+# The limits are options: 40 x 30 is 1200 pixels.
+expect_ok "--max-pixels at the size" features --image "$IMG" --out "$FEATS" --max-pixels 1200
+expect_error "--max-pixels below the size" "$FEATS" "more than the limit of 1199 pixels" \
+  features --image "$IMG" --out "$FEATS" --max-pixels 1199
+expect_error "--max-image-memory" "$FEATS" "40 x 30 image (stride 1, 151 features) needs" \
+  features --image "$IMG" --out "$FEATS" --max-image-memory 100000
+expect_error "--max-pixels 0" "$FEATS" "--max-pixels must be > 0" \
+  features --image "$IMG" --out "$FEATS" --max-pixels 0
 
 # --- bad options --------------------------------------------------------------------------------
 for stride in 0 -1 abc 1.5 "" 2x 99999999999; do

@@ -134,6 +134,25 @@ bad_fit no_successes "u,v,wins,failures\n0,0,1,1\n1,1,1,1\n" "no column named 's
 bad_fit no_failures "u,v,successes,losses\n0,0,1,1\n1,1,1,1\n" "no column named 'failures'"
 bad_fit one_trial "$H\n0,0,1,1\n" "needs at least 2"
 bad_fit wrong_count_column "$H\n0,0,1,1\n1,1,1,1\n" "no column named 'wins'" --successes wins
+# Counts past 2^53 are not counts of trials; 1e308 gave Boost's "lgamma: numeric overflow"
+# without a file or line.
+bad_fit huge_count "$H\n0,0,1e308,0\n1,1,0,1\n0.5,0.5,1,1\n" "huge_count.csv:2:3: column 'successes': 1e+308 is too large"
+# A binary file as CSV: the message quotes the bytes escaped, on one printable line.
+printf 'u,v\001\002,\377\376\000x\n\033[31m,1\n' >"$WORK/binary.csv"
+expect_error "fit on a binary file" "$WORK/out.sbm" "binary.csv" fit --data "$WORK/binary.csv" --model "$WORK/out.sbm"
+LC_ALL=C grep -q '[^[:print:]]' "$ERR" && fail "fit on a binary file: the message holds raw bytes: $(od -c "$ERR" | head -5)"
+# Input limits: an endless input ends with a message naming the limit.
+expect_error "fit --data /dev/zero" "$WORK/out.sbm" "/dev/zero: is longer than the input limit of 1.0 MiB" \
+  fit --data /dev/zero --model "$WORK/out.sbm" --max-input-bytes 1048576
+expect_error "--max-input-bytes below the file" "$WORK/out.sbm" "more than the input limit of 10 bytes" \
+  fit --data "$TRAIN" --model "$WORK/out.sbm" --max-input-bytes 10
+expect_error "--max-input-bytes text" "$WORK/out.sbm" "--max-input-bytes: '1G' is not a non-negative integer" \
+  fit --data "$TRAIN" --model "$WORK/out.sbm" --max-input-bytes 1G
+# A name of 255 bytes, the most Linux allows: the temporary file's name must fit too.
+LONG=$WORK/$(printf 'n%.0s' $(seq 251)).sbm
+expect_ok "fit --model with a 255-byte name" fit --data "$TRAIN" --model "$LONG" --precision 1,1
+[ -s "$LONG" ] || fail "fit --model with a 255-byte name wrote nothing"
+rm -f "$LONG"
 
 fit_args=(fit --data "$TRAIN" --model "$WORK/out.sbm")
 expect_error "missing training file" "$WORK/out.sbm" "missing.csv: cannot open" \
@@ -150,6 +169,16 @@ expect_error "--precision nan" "$WORK/out.sbm" "not a finite number" "${fit_args
 expect_error "--loss" "$WORK/out.sbm" "--loss" "${fit_args[@]}" --loss squares
 expect_error "--seed -1" "$WORK/out.sbm" "--seed" "${fit_args[@]}" --seed -1
 expect_error "--restarts -1" "$WORK/out.sbm" "--restarts" "${fit_args[@]}" --restarts=-1
+# Every count has an upper bound, stated in the help: 2e9 restarts ran on for ever.
+expect_error "--restarts 2000000000" "$WORK/out.sbm" "--restarts must be in [0, 1000]" \
+  "${fit_args[@]}" --restarts 2000000000
+expect_error "--max-evaluations 1e9" "$WORK/out.sbm" "--max-evaluations must be in [1, 1000000]" \
+  "${fit_args[@]}" --max-evaluations 1000000000
+expect_ok "fit --help" fit --help
+grep -q "extra random starts of the search (from 0 to 1000)" "$OUT" || fail "fit --help does not state --restarts' bound"
+grep -q -- "--max-input-bytes BYTES=4294967296" "$OUT" || fail "fit --help does not show the input limit"
+grep -q "A symbolic link is written through" "$OUT" || fail "fit --help does not say how links are written"
+expect_error "--alpha0 1e308" "$WORK/out.sbm" "--alpha0 must be at most 2^53" "${fit_args[@]}" --alpha0 1e308
 expect_error "--max-evaluations 0" "$WORK/out.sbm" "--max-evaluations" "${fit_args[@]}" --max-evaluations 0
 expect_error "same count column" "$WORK/out.sbm" "both name" "${fit_args[@]}" --successes u --failures u
 expect_error "unknown option" "$WORK/out.sbm" "--bogus" "${fit_args[@]}" --bogus

@@ -255,6 +255,16 @@ PYEOF
   expect_error "render a missing MJCF file" "$WORK/none" "$WORK/missing.xml" \
     render --object "$WORK/missing.xml" --out "$WORK/none"
   expect_error "render unknown object" "$WORK/none" "unknown" render --object teapot --out "$WORK/none"
+  # A mesh that is an empty file or a folder: MuJoCo's own handler asked to "Press Enter" and
+  # ended the process with status 1 (the stdin of run() is the terminal's or /dev/null).
+  : >"$WORK/empty.stl"
+  mkdir -p "$WORK/folder.stl"
+  for mesh in empty.stl folder.stl; do
+    printf '<mujoco><asset><mesh name="object_shell" file="%s"/></asset><worldbody><body name="object"><geom type="mesh" mesh="object_shell"/></body></worldbody></mujoco>\n' \
+      "$mesh" >"$WORK/bad_mesh.xml"
+    expect_error "render with the mesh $mesh" "$WORK/none" "$mesh" \
+      render --object "$WORK/bad_mesh.xml" --out "$WORK/none" </dev/null
+  done
   expect_error "render --hidden" "$WORK/none" "hidden" render --object ball --views 2 --hidden 2 --out "$WORK/none"
 fi
 

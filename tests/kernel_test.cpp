@@ -118,6 +118,15 @@ TEST(FastExp, CloseToStdExpOverTheWholeRange) {
   EXPECT_EQ(internal::exp_nonpositive(0.0), 1.0);
   EXPECT_EQ(internal::exp_nonpositive(-708.5), 0.0);
   EXPECT_EQ(internal::exp_nonpositive(-1e300), 0.0);
+  // Far below -708 the exponent field cannot be formed; under UBSan (make sanitize) these
+  // showed a left shift of a negative value until it was built in unsigned arithmetic.
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(internal::exp_nonpositive(-inf), 0.0);
+  EXPECT_EQ(internal::exp_nonpositive(-std::numeric_limits<double>::max()), 0.0);
+  double in[internal::kVecWidth], out[internal::kVecWidth];
+  for (int l = 0; l < internal::kVecWidth; ++l) in[l] = l % 2 ? -inf : -1e300 * (l + 1);
+  internal::store_vec(out, internal::exp_nonpositive(internal::load_vec(in)));
+  for (int l = 0; l < internal::kVecWidth; ++l) EXPECT_EQ(out[l], 0.0) << "x = " << in[l];
 }
 
 TEST(FastExp, VectorGivesTheSameBitsAsScalar) {

@@ -306,11 +306,12 @@ TEST_F(NpyTest, MalformedHeaders) {
   // The header must end in a newline (the hand-made padding would add one: build it directly).
   expect_error(std::string("\x93NUMPY\x01\x00\x06\x00", 10) + "{}    ",
                "does not end with a newline");
-  // Binary junk in the header is shown printable, so the message stays one line.
-  expect_error(npy_bytes("{\n\x01\x02", ""), "(header: {???");
-  expect_error(npy_bytes("{'de\nscr': '<f4'}", ""), "unexpected key 'de?scr'");
+  // Binary junk in the header is shown printable (error.hpp: line breaks as spaces, other
+  // control bytes as \xNN), so the message stays one line.
+  expect_error(npy_bytes("{\n\x01\x02", ""), "(header: { \\x01\\x02");
+  expect_error(npy_bytes("{'de\nscr': '<f4'}", ""), "unexpected key 'de scr'");
   expect_error(npy_bytes("{'descr': '<\nf4', 'fortran_order': False, 'shape': ()}", ""),
-               "unsupported dtype '<?f4'");
+               "unsupported dtype '< f4'");
 }
 
 TEST_F(NpyTest, DataSizeMustMatchTheShape) {

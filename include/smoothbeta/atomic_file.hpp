@@ -41,7 +41,9 @@ class AtomicFiles {
   std::vector<Staged> staged_;
 };
 
-// The whole file as bytes; FileError if it cannot be read.
+// The whole file as bytes; FileError if it cannot be read or is larger than
+// input_limits().max_file_bytes (limits.hpp), checked before reading for a regular file and
+// while reading for a pipe or device.
 std::string read_file(const std::string& path);
 
 }  // namespace smoothbeta

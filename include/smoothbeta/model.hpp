@@ -19,14 +19,19 @@
 
 namespace smoothbeta {
 
+// The largest count (and prior parameter) a model takes: 2^53, past which adding one trial no
+// longer changes a double. Larger values are refused: they are not counts of trials, and
+// log-gamma terms of the losses overflow near 1e305.
+inline constexpr double kMaxCount = 9007199254740992.0;
+
 // The Dirichlet posterior of M outcome classes over d features (Eq. 9). The binary SmoothedBeta
 // below is this model with M = 2; both share every computation.
 class SmoothedDirichlet {
  public:
   // An empty model: it predicts the prior everywhere until trials are added.
-  // precision: d values >= 0 (d >= 1); prior: M >= 2 values > 0.
+  // precision: d values >= 0 (d >= 1); prior: M >= 2 values in (0, kMaxCount].
   SmoothedDirichlet(VectorXd precision, VectorXd prior);
-  // trials: n x d finite features; counts: n x M, finite, >= 0, every row summing to > 0.
+  // trials: n x d finite features; counts: n x M in [0, kMaxCount], every row summing to > 0.
   SmoothedDirichlet(RowMatrix trials, RowMatrix counts, VectorXd precision, VectorXd prior);
 
   // Appends trials (rows of x with their counts) without refitting anything. Validates all

@@ -15,12 +15,15 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sim/mujoco_errors.hpp"
 #include "sim/objects_build.hpp"
 #include "sim/objects_xml.hpp"
 #include "smoothbeta/error.hpp"
 
 namespace smoothbeta::sim {
 namespace {
+
+using internal::install_mujoco_handlers;
 
 namespace fs = std::filesystem;
 
@@ -39,7 +42,15 @@ ModelPtr compile_on_plane(const MjcfParts& parts, std::string& error) {
       "<geom name=\"floor\" type=\"plane\" size=\"1 1 0.1\"/>\n" + parts.worldbody +
       "</worldbody>\n<contact>\n" + parts.contact + "</contact>\n<equality>\n" + parts.equality +
       "</equality>\n<sensor>\n" + parts.sensor + "</sensor>\n</mujoco>\n";
-  auto vfs = std::make_unique<mjVFS>();  // ~2 MB of name tables: not on the stack
+  // ~2 MB of name tables: not on the stack; freed with its files also when MuJoCo throws.
+  struct VfsFree {
+    void operator()(mjVFS* v) const {
+      mj_deleteVFS(v);
+      delete v;
+    }
+  };
+  install_mujoco_handlers();
+  std::unique_ptr<mjVFS, VfsFree> vfs(new mjVFS);
   mj_defaultVFS(vfs.get());
   auto add = [&](const std::string& name, const std::string& bytes) {
     if (mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(bytes.size())) != 0)
@@ -61,7 +72,6 @@ ModelPtr compile_on_plane(const MjcfParts& parts, std::string& error) {
     if (ok) model.reset(mj_loadXML("object_check.xml", vfs.get(), message, sizeof message));
     if (ok && !model) error = message;
   }
-  mj_deleteVFS(vfs.get());
   return model;
 }
 

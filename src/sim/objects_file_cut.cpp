@@ -194,12 +194,16 @@ class Cutter {
           fs::path(a.value).is_absolute()
               ? fs::path(a.value)
               : fs::path(path_).parent_path() / (dir.empty() ? assetdir_ : dir) / a.value;
+      const std::string element = "<" + e.tag + " name=\"" + name->value + "\"> refers to " +
+                                  a.name + "=\"" + a.value + "\", which ";
+      std::error_code ec;
+      if (fs::is_directory(where, ec)) fail(e, element + "is a folder (" + where.string() + ")");
       std::ifstream in(where, std::ios::binary);
-      if (!in)
-        fail(e, "<" + e.tag + " name=\"" + name->value + "\"> refers to " + a.name + "=\"" +
-                    a.value + "\", which cannot be read (looked for " + where.string() + ")");
+      if (!in) fail(e, element + "cannot be read (looked for " + where.string() + ")");
       std::ostringstream bytes;
       bytes << in.rdbuf();
+      // MuJoCo cannot hold an empty file in memory, and no asset format is empty.
+      if (bytes.str().empty()) fail(e, element + "is empty (" + where.string() + ")");
       const std::string renamed =
           "object_file" + std::to_string(files_.size()) + "_" + where.filename().string();
       files_.push_back({renamed, bytes.str()});

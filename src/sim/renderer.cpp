@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sim/mjcf_text.hpp"
+#include "sim/mujoco_errors.hpp"
 
 namespace smoothbeta::sim {
 namespace {
@@ -180,6 +181,7 @@ struct Renderer::State {
 
 Renderer::Renderer(const RendererOptions& options) {
   options.validate();
+  internal::install_mujoco_handlers();
   state_ = std::make_unique<State>(options);
 }
 

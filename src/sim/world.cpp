@@ -11,6 +11,8 @@
 #include <utility>
 
 #include "sim/mjcf_text.hpp"
+#include "sim/mujoco_errors.hpp"
+#include "smoothbeta/error.hpp"
 
 namespace smoothbeta::sim {
 namespace {
@@ -181,6 +183,7 @@ std::string compose_mjcf(const std::vector<MjcfParts>& pieces, const WorldOption
 World::World(const std::vector<MjcfParts>& pieces, const WorldOptions& options)
     : options_(options) {
   options_.validate();
+  internal::install_mujoco_handlers();
   xml_ = compose_mjcf(pieces, options_);
 
   VfsPtr vfs(new mjVFS);
@@ -197,22 +200,28 @@ World::World(const std::vector<MjcfParts>& pieces, const WorldOptions& options)
   char error[1024] = "";
   model_ = mj_loadXML(kDocumentName, vfs.get(), error, sizeof(error));
   if (model_ == nullptr) {
-    throw std::runtime_error(std::string("sim::World: MuJoCo could not compile the scene: ") +
-                             error + " (line numbers refer to the composed document, " +
+    // MuJoCo's message has several lines (the error, then the element): folded into one.
+    throw std::runtime_error("sim::World: MuJoCo could not compile the scene: " + printable(error) +
+                             " (line numbers refer to the composed document, " +
                              "sim::compose_mjcf)");
   }
-  data_ = mj_makeData(model_);
-  if (data_ == nullptr) {
-    release();
-    throw std::runtime_error("sim::World: MuJoCo could not allocate the simulation data");
-  }
-  uid_ = next_uid.fetch_add(1);
-  object_body_ = find_body("object");
+  // A constructor that throws runs no destructor: what MuJoCo allocated is freed here, also when
+  // MuJoCo itself throws (mujoco_errors.hpp).
+  try {
+    data_ = mj_makeData(model_);
+    if (data_ == nullptr)
+      throw std::runtime_error("sim::World: MuJoCo could not allocate the simulation data");
+    uid_ = next_uid.fetch_add(1);
+    object_body_ = find_body("object");
 
-  mj_forward(model_, data_);
-  step(static_cast<int>(std::llround(options_.settle_time / options_.timestep)));
-  store_reset_state();
-  reset();
+    mj_forward(model_, data_);
+    step(static_cast<int>(std::llround(options_.settle_time / options_.timestep)));
+    store_reset_state();
+    reset();
+  } catch (...) {
+    release();
+    throw;
+  }
 }
 
 World::~World() { release(); }

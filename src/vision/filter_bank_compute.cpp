@@ -2,15 +2,18 @@
 // 1-D kernels along every image row, then the vertical kernels of every term, both with
 // several kernels accumulating in registers at once; then each output row from planar to
 // interleaved. Every output is a sum over taps in a fixed order, so results depend neither on
-// the thread count nor on the vector width.
+// the thread count nor, with FMA contraction off (CMakeLists.txt), on the vector width.
 #include <algorithm>
+#include <cstdint>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "filter_bank_passes.hpp"
 #include "filter_bank_plan.hpp"
+#include "smoothbeta/limits.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
 namespace smoothbeta::vision {
@@ -34,7 +37,42 @@ cv::Mat FilterBank::compute(const cv::Mat& image) const {
   return features;
 }
 
+std::uint64_t FilterBank::memory_for(int rows, int cols) const {
+  if (rows <= 0 || cols <= 0) return 0;
+  const cv::Rect roi = options_.roi.area() > 0 ? options_.roi : cv::Rect(0, 0, cols, rows);
+  const std::uint64_t stride = static_cast<std::uint64_t>(options_.stride);
+  const std::uint64_t chunk = static_cast<std::uint64_t>(kChunkVecs * kFloatLanes);
+  const auto up = [&](std::uint64_t v) { return (v + chunk - 1) / chunk * chunk; };
+  const std::uint64_t r = static_cast<std::uint64_t>(rows), c = static_cast<std::uint64_t>(cols);
+  const std::uint64_t out_rows = (static_cast<std::uint64_t>(roi.height) + stride - 1) / stride;
+  const std::uint64_t out_cols = (static_cast<std::uint64_t>(roi.width) + stride - 1) / stride;
+  const std::uint64_t f = sizeof(float);
+  // The saturation: HSV (3 bytes a pixel), its S channel (1) and that as float (4).
+  std::uint64_t bytes = r * c * 8;
+  bytes += out_rows * out_cols * static_cast<std::uint64_t>(size()) * f;  // the responses
+  if (options_.large_scale == LargeScaleMethod::kRecursive) {
+    const detail::RecursivePlan& rp = plan_->recursive;
+    bytes += rp.row_kernel.size() * r * up(out_cols) * f;
+    bytes += (rp.column_filter.size() + 1) * r * up(c) * f;  // and the padded image
+  } else {
+    bytes += plan_->kernels.size() * r * up(out_cols) * f;
+  }
+  return bytes;
+}
+
 void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
+  if (!image.empty()) {
+    const std::uint64_t needed = memory_for(image.rows, image.cols);
+    const std::uint64_t limit = input_limits().max_image_bytes;
+    if (needed > limit)
+      throw LimitError("FilterBank: filtering this " + std::to_string(image.cols) + " x " +
+                       std::to_string(image.rows) + " image (stride " +
+                       std::to_string(options_.stride) + ", " + std::to_string(size()) +
+                       " features) needs " + size_text(needed) + ", more than the limit of " +
+                       size_text(limit) +
+                       " (InputLimits::max_image_bytes; --max-image-memory): use a larger "
+                       "stride, a region or fewer features, or raise the limit");
+  }
   const cv::Mat sat = saturation(image);
   const int rows = sat.rows, cols = sat.cols;
   const cv::Rect roi = options_.roi.area() > 0 ? options_.roi : cv::Rect(0, 0, cols, rows);

@@ -8,9 +8,11 @@
 #include <cstdint>
 #include <set>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "smoothbeta/kernel.hpp"
+#include "smoothbeta/limits.hpp"
 
 namespace smoothbeta::vision {
 namespace {
@@ -133,6 +135,13 @@ void ImagePool::compute(const cv::Mat& image, PixelPool& pool) const {
   pool.grid_cols = (pool.roi.width + o.stride - 1) / o.stride;
   const Index n = static_cast<Index>(pool.grid_rows) * pool.grid_cols;
   const Index d = static_cast<Index>(names_.size());
+  const std::uint64_t bytes = static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>(d) * 8;
+  if (bytes > input_limits().max_image_bytes)
+    throw LimitError("ImagePool: the " + std::to_string(n) + " candidates x " + std::to_string(d) +
+                     " features of this image need " + size_text(bytes) +
+                     ", more than the limit of " + size_text(input_limits().max_image_bytes) +
+                     " (InputLimits::max_image_bytes; --max-image-memory): use a larger stride "
+                     "or a region, or raise the limit");
   // No active feature: nothing to filter (and a bank of no features would mean all of them).
   if (active_.empty()) {
     FilterBank::saturation(image);  // the same checks of the image as with features

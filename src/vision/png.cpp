@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/vision/image_header.hpp"
 
 namespace smoothbeta::vision {
 namespace {
@@ -129,6 +130,7 @@ cv::Mat read_png(const std::string& path) {
     throw FileError(path, "a PNG with " + std::to_string(r.depth) +
                               "-bit samples or a transparent colour, which read_png leaves to "
                               "cv::imread");
+  check_image_pixels(path, {r.width, r.height});  // before a byte of the pixels is decoded
   if (r.width > static_cast<png_uint_32>(INT32_MAX / 3) ||
       r.height > static_cast<png_uint_32>(INT32_MAX))
     throw FileError(path, "a PNG of " + std::to_string(r.width) + " x " + std::to_string(r.height) +

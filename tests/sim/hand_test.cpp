@@ -123,11 +123,41 @@ TEST(Grasp, GraspingTheTableBesideTheObjectFails) {
   EXPECT_NE(r.reason.find("not lifted"), std::string::npos) << r.reason;
 }
 
+TEST(Grasp, TooFewFingersOnALiftedObjectIsAFailure) {
+  // The "fingers lost" outcome: the object rose with the hand, but fewer fingers than
+  // min_fingers touch it at the end. With a two-finger hand and min_fingers = 3 the box that
+  // fits (held with the default of 2) ends there, and that must count as a failure.
+  World world = box_world(0.02, 0.02, 0.03);
+  GraspOptions o = exact();
+  o.min_fingers = 3;
+  const GraspResult r = try_grasp(world, Eigen::Vector3d(0, 0, 0.06), o, 1);
+  EXPECT_EQ(r.outcome, GraspOutcome::kFingersLost) << r.reason;
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.fingers_in_contact, 2);
+  EXPECT_NEAR(r.object_lift, r.hand_lift, 0.01);
+  EXPECT_NE(r.reason.find("fingers lost"), std::string::npos) << r.reason;
+}
+
+TEST(Grasp, ASimulationThatDivergesIsAFailure) {
+  // The "unstable" outcome: a grip of 1e10 N on a 1 g box makes MuJoCo's accelerations blow up
+  // (its warning "Nan, Inf or huge value in QACC"), MuJoCo resets the state, and the trial
+  // must count as a failure, whatever the state after the reset looks like.
+  HandOptions hand;
+  hand.grip_force = 1e10;
+  MjcfParts light = box_piece(0.02, 0.02, 0.03, 0.001);
+  World world({light, hand_mjcf(hand)});
+  const GraspResult r = try_grasp(world, Eigen::Vector3d(0, 0, 0.06), exact(), 1);
+  EXPECT_EQ(r.outcome, GraspOutcome::kUnstable) << r.reason;
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.reason.find("diverged"), std::string::npos) << r.reason;
+}
+
 TEST(Grasp, AHeavyObjectSlipsOut) {
   // 5 kg: 49 N of weight against 2 x 5 N of grip with friction 0.8.
   World world({box_piece(0.02, 0.02, 0.03, 5.0), hand_mjcf()});
   const GraspResult r = try_grasp(world, Eigen::Vector3d(0, 0, 0.06), exact(), 1);
   EXPECT_FALSE(r.success) << r.reason;
+  EXPECT_EQ(r.outcome, GraspOutcome::kNotLifted) << r.reason;
 }
 
 TEST(Grasp, TheSameSeedGivesTheSameTrial) {

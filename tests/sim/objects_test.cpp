@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -473,6 +474,18 @@ TEST(LoadObjectFile, BadFilesSayWhatIsWrong) {
                "<mujoco><worldbody><body name=\"object\"><geom type=\"box\" size=\"0.1\"/>"
                "</body></worldbody></mujoco>",
                "MuJoCo cannot compile");
+  // A mesh that is an empty file or a folder: MuJoCo's own handler ended the process here
+  // ("Press Enter to exit", exit 1) before the cutter checked for them.
+  write(dir, "empty.stl", "");
+  std::filesystem::create_directories(dir + "/folder.stl");
+  for (const std::string mesh : {"empty.stl", "folder.stl"}) {
+    const std::string text = "<mujoco><asset>\n<mesh name=\"object_shell\" file=\"" + mesh +
+                             "\"/></asset><worldbody><body name=\"object\"><geom type=\"mesh\" "
+                             "mesh=\"object_shell\"/></body></worldbody></mujoco>";
+    expect_error("mesh_" + mesh + ".xml", text, mesh);
+    expect_error("mesh_" + mesh + ".xml", text, mesh == "empty.stl" ? "is empty" : "is a folder");
+    expect_error("mesh_" + mesh + ".xml", text, ":2:");  // the <mesh> element's line
+  }
 }
 
 }  // namespace

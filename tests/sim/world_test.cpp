@@ -2,11 +2,15 @@
 #include "smoothbeta/sim/world.hpp"
 
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "sim/mujoco_errors.hpp"  // white-box: the handlers
 
 namespace smoothbeta::sim {
 namespace {
@@ -29,6 +33,20 @@ void expect_throw_with(F call, const std::string& fragment) {
   } catch (const E& e) {
     EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
   }
+}
+
+TEST(MujocoErrors, BecomeExceptionsOnOneLine) {
+  // MuJoCo's default handler prints "Press Enter to exit" and ends the process; before the
+  // handlers, this test ended the test program.
+  internal::install_mujoco_handlers();
+  expect_throw_with<std::runtime_error>([] { mju_error("first line\nsecond\tline"); },
+                                        "MuJoCo: first line second line");
+  // An error raised inside MuJoCo's C code unwinds to us, and the memory it holds is ours.
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  expect_throw_with<std::runtime_error>([&] { mj_makeEmptyFileVFS(vfs.get(), "empty.stl", 0); },
+                                        "positive filesize");
+  mj_deleteVFS(vfs.get());
 }
 
 TEST(WorldOptions, DefaultsAreValid) { EXPECT_NO_THROW(WorldOptions{}.validate()); }
@@ -134,6 +152,19 @@ TEST(World, BadMjcfGivesMujocosMessage) {
   MjcfParts bad;
   bad.worldbody = "<body name=\"object\"><geom type=\"sphere\" size=\"x\"/></body>\n";
   expect_throw_with<std::runtime_error>([&] { World world({bad}); }, "MuJoCo could not compile");
+  // MuJoCo's message has a line for the element too; ours keeps it on the same line.
+  MjcfParts massless;
+  massless.worldbody =
+      "<body name=\"object\"><freejoint/><geom type=\"box\" size=\"0.02 0.02 0.03\" "
+      "mass=\"1e-12\"/></body>\n";
+  try {
+    World world({massless});
+    ADD_FAILURE() << "a body of 1e-12 kg was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    EXPECT_NE(message.find("Object name = object"), std::string::npos) << message;
+  }
   MjcfParts unknown;
   unknown.worldbody = "<banana/>\n";
   expect_throw_with<std::runtime_error>([&] { World world({unknown}); }, "banana");

@@ -2,10 +2,10 @@
 // from their formulas, responses against direct 2-D filtering, symmetries and orientations.
 #include "smoothbeta/vision/filter_bank.hpp"
 
-#include <boost/math/constants/constants.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <map>
 #include <opencv2/imgproc.hpp>
@@ -13,6 +13,8 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+
+#include "smoothbeta/limits.hpp"
 
 namespace smoothbeta::vision {
 namespace {
@@ -250,6 +252,36 @@ TEST(FilterBank, StrideAndRegionSampleTheFullResult) {
       for (int f = 0; f < 151; ++f)
         ASSERT_EQ(part.ptr<float>(oy)[ox * 151 + f],
                   full.ptr<float>(7 + 3 * oy)[(5 + 3 * ox) * 151 + f]);
+}
+
+// The memory limit (limits.hpp) is checked before anything is allocated, with the figure
+// memory_for gives, which covers at least the responses themselves.
+TEST(FilterBank, RefusesAnImageWhoseFilteringPassesTheMemoryLimit) {
+  const cv::Mat s = random_saturation(60, 80, 5);
+  for (const LargeScaleMethod method : {LargeScaleMethod::kExact, LargeScaleMethod::kRecursive}) {
+    FilterBankOptions o;
+    o.large_scale = method;
+    const FilterBank bank(o);
+    const std::uint64_t needed = bank.memory_for(s.rows, s.cols);
+    const cv::Mat responses = bank.compute(s);
+    EXPECT_GE(needed, responses.total() * responses.elemSize());
+    o.stride = 4;
+    EXPECT_LT(FilterBank(o).memory_for(s.rows, s.cols), needed);  // a stride needs less
+    InputLimits limits;
+    limits.max_image_bytes = needed;
+    set_input_limits(limits);
+    EXPECT_NO_THROW(bank.compute(s));  // at the limit
+    limits.max_image_bytes = needed - 1;
+    set_input_limits(limits);
+    try {
+      bank.compute(s);
+      ADD_FAILURE() << "filtered past the memory limit";
+    } catch (const LimitError& e) {
+      EXPECT_NE(std::string(e.what()).find("80 x 60 image"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("--max-image-memory"), std::string::npos) << e.what();
+    }
+    set_input_limits(InputLimits{});
+  }
 }
 
 // A subset of the features (FilterBankOptions::features) runs only their passes; each of its

@@ -8,6 +8,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "smoothbeta/limits.hpp"
+
 namespace smoothbeta::vision {
 namespace {
 
@@ -133,6 +135,20 @@ TEST(ImagePool, NoActiveFeatureGivesZeros) {
       ImagePool({"gauss_s0", "log_s1"}, VectorXd::Zero(2), {}).compute(random_image(9, 8, 4));
   EXPECT_EQ(pool.size(), 72);
   EXPECT_TRUE(pool.features.isZero(0.0));
+}
+
+TEST(ImagePool, RefusesAPoolPastTheMemoryLimit) {
+  // 9 x 8 candidates x 2 features x 8 bytes = 1152 bytes; no feature active, so only the pool's
+  // own matrix counts.
+  const ImagePool pool({"gauss_s0", "log_s1"}, VectorXd::Zero(2), {});
+  InputLimits limits;
+  limits.max_image_bytes = 1152;
+  set_input_limits(limits);
+  EXPECT_NO_THROW(pool.compute(random_image(9, 8, 4)));
+  limits.max_image_bytes = 1151;
+  set_input_limits(limits);
+  EXPECT_THROW(pool.compute(random_image(9, 8, 4)), LimitError);
+  set_input_limits(InputLimits{});
 }
 
 TEST(ImagePool, RejectsBadModelsAndImages) {

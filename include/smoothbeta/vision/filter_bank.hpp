@@ -11,6 +11,7 @@
 //   laplacian_h<h>          5-point Laplacian with spacing h = 1, 2                   2
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -82,7 +83,13 @@ class FilterBank {
   cv::Mat compute(const cv::Mat& image) const;
   // The same into `features`, which is reallocated only if its size or type differs: a
   // caller filtering many images of one size pays for the 185 MB of a 640 x 480 result once.
+  // smoothbeta::LimitError if memory_for the image passes input_limits().max_image_bytes.
   void compute(const cv::Mat& image, cv::Mat& features) const;
+
+  // The bytes compute() allocates for an image of rows x cols (its responses, the planes it
+  // filters through, the saturation image), the figure compute() checks against
+  // input_limits().max_image_bytes (limits.hpp) before allocating any of it.
+  std::uint64_t memory_for(int rows, int cols) const;
 
   // The explicit 2-D kernel of one feature (CV_64F, odd size, centre at the middle), so that
   // response = sum over (u, v) of kernel(v, u) * image(y + v - r, x + u - r) with the border rule
