@@ -6,7 +6,9 @@
 #          (defaults: build/bin/smoothbeta, out/regenerate)
 # Measured for issue 10 on 2 cores with the objects' ground truths already cached in
 # ~/.cache/smoothbeta: 53 min for Table 2's 30 runs, about 16 min for Table 3 and Fig. 10 (run
-# beside it), a few minutes for the rest; the first run also computes the ground truths.
+# beside it), a few minutes for the rest. On a fresh machine the first run also computes the
+# ground truths: the second regeneration took about 75 min in all, with Table 3 and Fig. 10
+# in a second shell and half of the Table 2 runs in a third, beside builds.
 set -euo pipefail
 BIN=${1:-build/bin/smoothbeta}
 WORK=${2:-out/regenerate}
@@ -47,7 +49,7 @@ panel martini_glass 1 1 martini_glass_view1
 panel martini_glass 1 10 martini_glass_view10
 panel cereal_bowl 1 2 cereal_bowl_view2
 panel plain_bowl 1 2 plain_bowl_view2
-panel mug 2 1 mug_seed2_view1
+panel mug 1 4 mug_seed1_view4
 
 # Sec. 6.3.2: active learning on one object (Fig. 10).
 say "Fig. 10"
