@@ -314,6 +314,7 @@ std::string read_file(const std::string& path) {
   }
   // A pipe or a device has no size to check first: it is read until it ends or passes the limit.
   std::string contents;
+  if (S_ISREG(st.st_mode)) contents.reserve(static_cast<std::size_t>(st.st_size));
   char chunk[1 << 16];
   for (;;) {
     const ssize_t got = ::read(fd, chunk, sizeof chunk);
