@@ -15,8 +15,8 @@ struct InputLimits {
   // regular file the size is checked before reading; a pipe or device is read up to the limit.
   std::uint64_t max_file_bytes = std::uint64_t{4} << 30;
   // Pixels (width x height) an image may declare, checked from its header before it is
-  // decoded. 100 megapixels is a 12,000 x 8,000 photograph. What filtering an admitted image
-  // needs is measured in docs/RELIABILITY.md.
+  // decoded. 100 megapixels is about a 12,000 x 8,000 photograph; what filtering one needs is
+  // max_image_bytes' business (docs/RELIABILITY.md gives FilterBank::memory_for's figures).
   std::uint64_t max_image_pixels = 100'000'000;
   // Bytes that one image's features may take: the filter bank's responses and the planes it
   // filters through (FilterBank::compute), and an image pool's feature matrix (points x model
@@ -27,8 +27,8 @@ struct InputLimits {
 };
 
 // The limits every reader of the library applies: process-wide, {} until set. Set them before
-// reading (the command line does, from --max-input-bytes and --max-pixels); setting them while
-// another thread reads is a data race.
+// reading (the command line does, from --max-input-bytes, --max-pixels and --max-image-memory);
+// setting them while another thread reads is a data race.
 const InputLimits& input_limits();
 void set_input_limits(const InputLimits& limits);
 
