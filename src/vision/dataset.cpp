@@ -7,6 +7,7 @@
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/npy.hpp"
+#include "smoothbeta/vision/image_header.hpp"
 #include "camera_json.hpp"
 
 namespace smoothbeta::vision {
@@ -111,9 +112,13 @@ void write_view_set(const ViewSet& set) {
 LoadedView load_view(const ViewSet& set, const ViewRecord& view) {
   LoadedView out;
   const std::string image_path = file_in(set.dir, view.image);
+  const std::string mask_path = file_in(set.dir, view.mask);
+  // A view folder may come from anywhere: its images' headers are checked against the pixel
+  // limit before they are decoded, as every image of the command line is (limits.hpp).
+  for (const std::string& path : {image_path, mask_path})
+    if (std::filesystem::is_regular_file(path)) check_declared_size(path);
   out.image = cv::imread(image_path, cv::IMREAD_COLOR);
   if (out.image.empty()) throw FileError(image_path, "cannot read the image");
-  const std::string mask_path = file_in(set.dir, view.mask);
   const cv::Mat mask = cv::imread(mask_path, cv::IMREAD_GRAYSCALE);
   if (mask.empty()) throw FileError(mask_path, "cannot read the mask");
   if (mask.size() != out.image.size())

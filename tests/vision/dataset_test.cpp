@@ -11,6 +11,7 @@
 
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/limits.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta::vision {
@@ -179,6 +180,25 @@ TEST(ViewSet, WrittenAndReadBack) {
   EXPECT_EQ(cv::countNonZero(data.mask), 1);
   EXPECT_EQ(data.image.at<cv::Vec3b>(0, 0), cv::Vec3b(10, 20, 31));
   EXPECT_TRUE(data.depth.empty() && data.probability.empty());
+}
+
+TEST(ViewSet, ImagesPastThePixelLimitAreRefusedBeforeDecoding) {
+  // The 8 x 6 views hold 48 pixels: a limit of 47 refuses them from their headers.
+  const std::string dir = testing::temp_dir("dataset_limit");
+  small_folder(dir);
+  const ViewSet set = read_view_set(dir);
+  InputLimits limits;
+  limits.max_image_pixels = 47;
+  set_input_limits(limits);
+  try {
+    load_view(set, set.views[0]);
+    ADD_FAILURE() << "a view past the pixel limit was decoded";
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), dir + "/v0.png");
+    EXPECT_NE(std::string(e.what()).find("8 x 6 pixels"), std::string::npos) << e.what();
+  }
+  set_input_limits(InputLimits{});
+  EXPECT_NO_THROW(load_view(set, set.views[0]));
 }
 
 TEST(ViewSet, AMalformedCameraNamesTheFileAndTheView) {
