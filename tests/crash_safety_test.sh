@@ -15,11 +15,8 @@ DATA=$2
 KILLS=${3:-100}
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/smoothbeta-crash.XXXXXX") || exit 2
 trap 'rm -rf "$WORK"' EXIT
-failed=0
-fail() {
-  echo "FAIL: $*" >&2
-  failed=$((failed + 1))
-}
+# shellcheck source=tests/cli_lib.sh
+source "$(dirname "$0")/cli_lib.sh"  # fail and its counter
 RANDOM=11  # the kill moments are the same in every run of the test
 
 # duration_ms COMMAND...: how long one complete run takes, in milliseconds (at least 20);

@@ -13,19 +13,17 @@
 
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
+#include "scoped_limits.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta {
 namespace {
 
-struct ScopedLimits {
-  explicit ScopedLimits(std::uint64_t max_file_bytes) {
-    InputLimits limits;
-    limits.max_file_bytes = max_file_bytes;
-    set_input_limits(limits);
-  }
-  ~ScopedLimits() { set_input_limits(InputLimits{}); }
-};
+InputLimits file_limit(std::uint64_t max_file_bytes) {
+  InputLimits limits;
+  limits.max_file_bytes = max_file_bytes;
+  return limits;
+}
 
 std::string error_of(const std::string& path) {
   try {
@@ -60,7 +58,7 @@ TEST(InputLimits, ARegularFileIsCheckedBeforeReading) {
   const std::string dir = testing::temp_dir("limits");
   const std::string path = dir + "/data.csv";
   std::ofstream(path) << "0123456789";
-  const ScopedLimits limits(10);
+  const testing::ScopedInputLimits limits(file_limit(10));
   EXPECT_EQ(read_file(path), "0123456789");  // at the limit
   std::ofstream(path) << "0123456789!";
   EXPECT_EQ(error_of(path), path +
@@ -69,7 +67,7 @@ TEST(InputLimits, ARegularFileIsCheckedBeforeReading) {
 }
 
 TEST(InputLimits, AnEndlessDeviceIsReadUpToTheLimit) {
-  const ScopedLimits limits(1 << 20);
+  const testing::ScopedInputLimits limits(file_limit(1 << 20));
   EXPECT_EQ(error_of("/dev/zero"),
             "/dev/zero: is longer than the input limit of 1.0 MiB (1048576 bytes) "
             "(InputLimits::max_file_bytes; --max-input-bytes)");
@@ -79,7 +77,7 @@ TEST(InputLimits, APipeIsReadUpToTheLimit) {
   const std::string dir = testing::temp_dir("limits");
   const std::string fifo = dir + "/pipe";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const ScopedLimits limits(100);
+  const testing::ScopedInputLimits limits(file_limit(100));
   // A writer that gives 100 bytes and closes (accepted), then one that gives 101 (refused).
   for (const std::size_t bytes : {std::size_t{100}, std::size_t{101}}) {
     std::thread writer([&] { std::ofstream(fifo) << std::string(bytes, 'x'); });

@@ -12,6 +12,7 @@
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/limits.hpp"
+#include "scoped_limits.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta::vision {
@@ -189,15 +190,16 @@ TEST(ViewSet, ImagesPastThePixelLimitAreRefusedBeforeDecoding) {
   const ViewSet set = read_view_set(dir);
   InputLimits limits;
   limits.max_image_pixels = 47;
-  set_input_limits(limits);
-  try {
-    load_view(set, set.views[0]);
-    ADD_FAILURE() << "a view past the pixel limit was decoded";
-  } catch (const FileError& e) {
-    EXPECT_EQ(e.path(), dir + "/v0.png");
-    EXPECT_NE(std::string(e.what()).find("8 x 6 pixels"), std::string::npos) << e.what();
+  {
+    const smoothbeta::testing::ScopedInputLimits below(limits);
+    try {
+      load_view(set, set.views[0]);
+      ADD_FAILURE() << "a view past the pixel limit was decoded";
+    } catch (const FileError& e) {
+      EXPECT_EQ(e.path(), dir + "/v0.png");
+      EXPECT_NE(std::string(e.what()).find("8 x 6 pixels"), std::string::npos) << e.what();
+    }
   }
-  set_input_limits(InputLimits{});
   EXPECT_NO_THROW(load_view(set, set.views[0]));
 }
 

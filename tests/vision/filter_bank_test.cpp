@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "smoothbeta/limits.hpp"
+#include "scoped_limits.hpp"
 
 namespace smoothbeta::vision {
 namespace {
@@ -269,10 +270,12 @@ TEST(FilterBank, RefusesAnImageWhoseFilteringPassesTheMemoryLimit) {
     EXPECT_LT(FilterBank(o).memory_for(s.rows, s.cols), needed);  // a stride needs less
     InputLimits limits;
     limits.max_image_bytes = needed;
-    set_input_limits(limits);
-    EXPECT_NO_THROW(bank.compute(s));  // at the limit
+    {
+      const smoothbeta::testing::ScopedInputLimits at_limit(limits);
+      EXPECT_NO_THROW(bank.compute(s));
+    }
     limits.max_image_bytes = needed - 1;
-    set_input_limits(limits);
+    const smoothbeta::testing::ScopedInputLimits below(limits);
     try {
       bank.compute(s);
       ADD_FAILURE() << "filtered past the memory limit";
@@ -280,7 +283,6 @@ TEST(FilterBank, RefusesAnImageWhoseFilteringPassesTheMemoryLimit) {
       EXPECT_NE(std::string(e.what()).find("80 x 60 image"), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("--max-image-memory"), std::string::npos) << e.what();
     }
-    set_input_limits(InputLimits{});
   }
 }
 

@@ -15,16 +15,11 @@
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/limits.hpp"
 #include "smoothbeta/vision/png.hpp"
+#include "scoped_limits.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta::vision {
 namespace {
-
-// Sets the process's limits for one test and puts the defaults back.
-struct ScopedLimits {
-  explicit ScopedLimits(const InputLimits& limits) { set_input_limits(limits); }
-  ~ScopedLimits() { set_input_limits(InputLimits{}); }
-};
 
 // A PNG whose header (written by libpng, with valid checksums) declares width x height, and
 // which holds no pixels at all: what a decompression bomb looks like before its data.
@@ -104,7 +99,7 @@ TEST(PixelLimit, RefusesADecompressionBombBeforeDecoding) {
   EXPECT_THROW(read_png(bomb), FileError);
   // At the limit an image is accepted; one pixel more is not.
   const std::string small = png_header_only(dir + "/small.png", 100, 50);
-  const ScopedLimits at_limit(
+  const smoothbeta::testing::ScopedInputLimits at_limit(
       InputLimits{InputLimits{}.max_file_bytes, 5000, InputLimits{}.max_image_bytes});
   EXPECT_NO_THROW(check_declared_size(small));
   set_input_limits({InputLimits{}.max_file_bytes, 4999, InputLimits{}.max_image_bytes});

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "smoothbeta/limits.hpp"
+#include "scoped_limits.hpp"
 
 namespace smoothbeta::vision {
 namespace {
@@ -143,12 +144,13 @@ TEST(ImagePool, RefusesAPoolPastTheMemoryLimit) {
   const ImagePool pool({"gauss_s0", "log_s1"}, VectorXd::Zero(2), {});
   InputLimits limits;
   limits.max_image_bytes = 1152;
-  set_input_limits(limits);
-  EXPECT_NO_THROW(pool.compute(random_image(9, 8, 4)));
+  {
+    const smoothbeta::testing::ScopedInputLimits at_limit(limits);
+    EXPECT_NO_THROW(pool.compute(random_image(9, 8, 4)));
+  }
   limits.max_image_bytes = 1151;
-  set_input_limits(limits);
+  const smoothbeta::testing::ScopedInputLimits below(limits);
   EXPECT_THROW(pool.compute(random_image(9, 8, 4)), LimitError);
-  set_input_limits(InputLimits{});
 }
 
 TEST(ImagePool, RejectsBadModelsAndImages) {
