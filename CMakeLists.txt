@@ -23,6 +23,12 @@ if(SMOOTHBETA_SANITIZE)
     -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${SMOOTHBETA_SANITIZE})
 endif()
+option(SMOOTHBETA_FUZZ "Build the libFuzzer targets of fuzz/ (clang++ only)" OFF)
+if(SMOOTHBETA_FUZZ)
+  # Coverage instrumentation in every library, so that libFuzzer is guided by the readers' code
+  # and not only by the harnesses'; it changes nothing else (the same build runs the tests).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.71 REQUIRED)
@@ -80,7 +86,7 @@ target_link_libraries(smoothbeta_core
 # stays free of SQLite for users who only fit and predict, and a later server-backed store can
 # sit beside it the same way.
 find_package(SQLite3 REQUIRED)
-add_library(smoothbeta_session src/store_sqlite.cpp src/session.cpp)
+add_library(smoothbeta_session src/store_sqlite.cpp src/write_turns.cpp src/session.cpp)
 add_library(smoothbeta::session ALIAS smoothbeta_session)
 set_target_properties(smoothbeta_session PROPERTIES EXPORT_NAME session
   OUTPUT_NAME smoothbeta_session)
@@ -149,6 +155,10 @@ if(SMOOTHBETA_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(SMOOTHBETA_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(SMOOTHBETA_BUILD_BENCHMARKS)

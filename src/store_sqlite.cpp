@@ -8,14 +8,19 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/model.hpp"
+#include "write_turns.hpp"
 
 namespace smoothbeta {
 namespace {
@@ -90,6 +95,8 @@ void check_x(const VectorXd& x, Index dims, const std::string& what) {
 void SqliteStoreOptions::validate() const {
   if (!(busy_timeout_seconds > 0.0) || !std::isfinite(busy_timeout_seconds))
     throw std::invalid_argument("busy_timeout_seconds must be finite and > 0");
+  if (!(yield_seconds >= 0.0) || !std::isfinite(yield_seconds))
+    throw std::invalid_argument("yield_seconds must be finite and >= 0");
 }
 
 // The connection, and errors turned into FileErrors that name the file.
@@ -97,6 +104,11 @@ struct detail::SqliteConnection {
   std::string path;
   sqlite3* handle = nullptr;
   bool read_only = false;
+  // Waiting for the write lock (write_turns.hpp); null when read-only.
+  std::unique_ptr<internal::WriteTurns> turns;
+  bool beginning_write = false;  // set around BEGIN IMMEDIATE: only writers queue for turns
+  double busy_timeout_seconds = 60.0;
+  std::chrono::steady_clock::time_point busy_since;
 
   ~SqliteConnection() {
     if (handle != nullptr) sqlite3_close_v2(handle);
@@ -228,18 +240,70 @@ void require_writable(const std::string& path, const struct stat& st) {
     throw FileError(path, "the database file is read-only, and this needs to write to it");
 }
 
+// A path as the path part of an SQLite URI ("file:..."): '%', '?' and '#' would otherwise end it
+// or start an escape.
+std::string uri_escaped(const std::string& path) {
+  std::string out;
+  for (const char c : path) {
+    if (c == '%' || c == '?' || c == '#') {
+      char hex[4];
+      std::snprintf(hex, sizeof hex, "%%%02X", static_cast<unsigned char>(c));
+      out += hex;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// Instead of sqlite3_busy_timeout, whose sleeps grow to 100 ms: short sleeps find a lock that is
+// free only for a moment, and a writer marks itself as waiting so that the holder lets it in
+// after its commit (write_turns.hpp). Returning 0 makes SQLite give up with SQLITE_BUSY.
+int on_busy(void* context, int count) {
+  auto& db = *static_cast<Db*>(context);
+  const auto now = std::chrono::steady_clock::now();
+  if (count == 0) {
+    db.busy_since = now;
+    if (db.turns && db.beginning_write) db.turns->start_waiting();
+  }
+  if (now - db.busy_since >= std::chrono::duration<double>(db.busy_timeout_seconds)) return 0;
+  std::this_thread::sleep_for(std::chrono::microseconds(count < 4 ? 100 << count : 1000));
+  return 1;
+}
+
 std::unique_ptr<Db> connect(const std::string& path,
                                               const SqliteStoreOptions& options) {
   auto db = std::make_unique<Db>();
   db->path = path;
   db->read_only = options.read_only;
-  const int flags = (options.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) |
-                    SQLITE_OPEN_NOMUTEX;  // the store's own mutex serialises its calls
-  const int rc = sqlite3_open_v2(path.c_str(), &db->handle, flags, nullptr);
+  int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX;  // the store's mutex serialises calls
+  std::string name = path;
+  if (options.read_only) {
+    // A read-only store refuses writes itself (write()). Where the file could be written, its
+    // connection is opened for writing all the same: the last connection to close then
+    // checkpoints and removes the -wal and -shm files, which a read-only connection leaves
+    // behind. Where it cannot, a database without a -wal file is opened as immutable, which
+    // needs no -shm file either, so that a user who may only read the folder can still read.
+    struct stat st {};
+    const std::string folder = std::filesystem::path(path).parent_path().string();
+    const bool writable = ::stat(path.c_str(), &st) == 0 &&
+                          (st.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) != 0 &&
+                          ::access(path.c_str(), W_OK) == 0 &&
+                          ::access(folder.empty() ? "." : folder.c_str(), W_OK) == 0;
+    if (!writable) {
+      flags = SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX;
+      if (::access((path + "-wal").c_str(), F_OK) != 0) {
+        flags |= SQLITE_OPEN_URI;
+        name = "file:" + uri_escaped(path) + "?immutable=1";
+      }
+    }
+  }
+  const int rc = sqlite3_open_v2(name.c_str(), &db->handle, flags, nullptr);
   if (rc != SQLITE_OK) db->fail(rc, "open the database");
   sqlite3_extended_result_codes(db->handle, 1);
-  sqlite3_busy_timeout(db->handle, static_cast<int>(std::lround(
-                                       std::min(options.busy_timeout_seconds, 2e6) * 1000.0)));
+  db->busy_timeout_seconds = options.busy_timeout_seconds;
+  if (!options.read_only) db->turns = std::make_unique<internal::WriteTurns>(path);
+  sqlite3_busy_handler(db->handle, on_busy, db.get());
   if (!options.read_only && sqlite3_db_readonly(db->handle, "main") == 1)
     throw FileError(path, "the database can only be opened read-only (a read-only file or "
                           "mount), and this needs to write to it");
@@ -324,7 +388,7 @@ std::unique_ptr<SqliteTrialStore> SqliteTrialStore::create(const std::string& pa
         .bind(1, std::to_string(dims))
         .run();
     db->exec("COMMIT", "commit the new session");
-    return std::unique_ptr<SqliteTrialStore>(new SqliteTrialStore(path, std::move(db), dims));
+    return std::unique_ptr<SqliteTrialStore>(new SqliteTrialStore(path, std::move(db), dims, options));
   } catch (...) {
     remove_database_files(path);
     throw;
@@ -345,11 +409,13 @@ std::unique_ptr<SqliteTrialStore> SqliteTrialStore::open(const std::string& path
   verify_session(*db);
   configure(*db);
   const Index dims = read_dims(*db);
-  return std::unique_ptr<SqliteTrialStore>(new SqliteTrialStore(path, std::move(db), dims));
+  return std::unique_ptr<SqliteTrialStore>(new SqliteTrialStore(path, std::move(db), dims, options));
 }
 
-SqliteTrialStore::SqliteTrialStore(std::string path, std::unique_ptr<Db> db, Index dims)
-    : path_(std::move(path)), db_(std::move(db)), dims_(dims) {}
+SqliteTrialStore::SqliteTrialStore(std::string path, std::unique_ptr<Db> db, Index dims,
+                                   const SqliteStoreOptions& options)
+    : path_(std::move(path)), db_(std::move(db)), dims_(dims),
+      yield_seconds_(options.yield_seconds) {}
 
 SqliteTrialStore::~SqliteTrialStore() = default;
 
@@ -362,7 +428,11 @@ void SqliteTrialStore::write(const char* what, const std::function<void()>& body
   const int level = depth_;
   const std::string savepoint = "s" + std::to_string(level);
   if (level == 0) {
-    db_->exec("BEGIN IMMEDIATE", std::string("begin a transaction to ") + what);
+    db_->beginning_write = true;
+    const int rc = sqlite3_exec(db_->handle, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    db_->beginning_write = false;
+    if (db_->turns) db_->turns->stop_waiting();
+    if (rc != SQLITE_OK) db_->fail(rc, std::string("begin a transaction to ") + what);
   } else {
     db_->exec(("SAVEPOINT " + savepoint).c_str(), what);
   }
@@ -377,8 +447,15 @@ void SqliteTrialStore::write(const char* what, const std::function<void()>& body
         level == 0 ? "ROLLBACK" : "ROLLBACK TO " + savepoint + "; RELEASE " + savepoint;
     if (sqlite3_get_autocommit(db_->handle) == 0)
       sqlite3_exec(db_->handle, undo.c_str(), nullptr, nullptr, nullptr);
+    if (level == 0 && db_->turns) db_->turns->let_waiters_in(yield_seconds_);
     throw;
   }
+  if (level == 0 && db_->turns) db_->turns->let_waiters_in(yield_seconds_);
+}
+
+bool SqliteTrialStore::others_waiting() const {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  return db_->turns && db_->turns->others_waiting();
 }
 
 std::vector<Reservation> SqliteTrialStore::reserve(const std::vector<Reservation>& candidates,

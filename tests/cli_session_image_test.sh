@@ -153,6 +153,7 @@ assert j["standardization"]["sd"] == [float(l[2]) for l in lines]' "$OUT" "$WORK
 cp "$DB" "$WORK/t1.db"
 cp "$DB" "$WORK/t2.db"
 [ ! -s "$DB-wal" ] || fail "the write-ahead log beside $DB is not empty after the commands"
+[ ! -e "$DB-wait" ] || fail "the waiting file beside $DB is left after the commands"
 expect_ok "tell --image --pixel" session tell --db "$WORK/t1.db" --image "$A" --pixel 17,42 --counts 2,1
 x=$("$PY" -c 'import sys, numpy as np; print(",".join(repr(float(v)) for v in np.load(sys.argv[1])[17, 42]))' "$WORK/a_z.npy")
 expect_ok "tell --features" session tell --db "$WORK/t2.db" --features "$x" --counts 2,1
@@ -270,6 +271,7 @@ refused() {
   expect_error "$what" "$WORK/no-output" "$fragment" "$@"
   [ "$(sha256sum "$db" | cut -d' ' -f1)" = "$before" ] || fail "$what: the database changed"
   [ ! -s "$db-wal" ] || fail "$what: left a write-ahead log"
+  [ ! -e "$db-wait" ] || fail "$what: left the waiting file (store_sqlite.hpp) behind"
 }
 FRESH=$WORK/fresh.db
 expect_ok "init fresh" session init --db "$FRESH" --features "$NAMES"

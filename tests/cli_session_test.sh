@@ -94,6 +94,7 @@ expect_refused() {
   expect_error "$what" "$WORK/no-output" "$fragment" "$@"
   [ "$(digest "$db")" = "$before" ] || fail "$what: the database changed"
   [ ! -s "$db-wal" ] || fail "$what: left a write-ahead log"
+  [ ! -e "$db-wait" ] || fail "$what: left the waiting file (store_sqlite.hpp) behind"
 }
 told_id=$(head -1 "$WORK/asked" | cut -d, -f1)
 told_row=$(head -1 "$WORK/asked" | cut -d, -f2)
@@ -261,6 +262,27 @@ cmp -s "$WORK/calm.csv" "$WORK/killed.csv" || fail "the resumed run told other t
 cmp -s "$WORK/calm-pred.csv" "$WORK/killed-pred.csv" || fail "the resumed run's model differs"
 status_check "$KDB" "j[\"trials\"] == $GOAL and j[\"learned\"]"
 echo "cli_session_test: $kills kills over $restarts restarts (commands ~${cmd_ms} ms)"
+
+# An ask whose output cannot be written reserves nothing (issue 11): the reservation and the
+# output are one transaction.
+cp "$DB" "$WORK/full.db"
+pending_before=$("$BIN" session status --db "$WORK/full.db" | "$PY" -c 'import json, sys; print(json.load(sys.stdin)["pending"])')
+run session ask --db "$WORK/full.db" --pool "$POOL" --out /dev/full
+[ "$rc" -eq 2 ] || fail "ask --out /dev/full: exit status $rc, expected 2"
+pending_after=$("$BIN" session status --db "$WORK/full.db" | "$PY" -c 'import json, sys; print(json.load(sys.stdin)["pending"])')
+[ "$pending_before" = "$pending_after" ] ||
+  fail "ask --out /dev/full: pending went from $pending_before to $pending_after"
+# Reading commands leave no -wal or -shm file beside the database.
+expect_ok "status" session status --db "$WORK/full.db"
+[ ! -e "$WORK/full.db-wal" ] && [ ! -e "$WORK/full.db-shm" ] ||
+  fail "status left $(ls "$WORK"/full.db-* 2>/dev/null)"
+# A damaged setting of the learner names the database.
+cp "$DB" "$WORK/badprec.db"
+sqlite3 "$WORK/badprec.db" "UPDATE settings SET value = 'nan nan' WHERE key = 'learner.precision'"
+expect_error "damaged learner setting" "$WORK/none" "badprec.db: the store's setting" \
+  session status --db "$WORK/badprec.db"
+expect_error "init with an empty feature name" "$WORK/empty_name.db" "--features: " \
+  session init --db "$WORK/empty_name.db" --features a,,b
 
 if [ "$failed" -ne 0 ]; then
   echo "cli_session_test: $failed of $checks checks failed" >&2

@@ -4,6 +4,7 @@
 // a message that says why.
 #include "smoothbeta/store_sqlite.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
@@ -11,9 +12,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <set>
+#include <thread>
 
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
@@ -37,6 +43,10 @@ struct SqliteFactory {
 }  // namespace
 }  // namespace smoothbeta
 
+// clang warns where the macro's optional last argument is left out, as GoogleTest shows it.
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wgnu-zero-variadic-macro-arguments"
+#endif
 INSTANTIATE_TYPED_TEST_SUITE_P(Sqlite, StoreContract, ::testing::Types<smoothbeta::SqliteFactory>);
 
 namespace smoothbeta {
@@ -250,6 +260,88 @@ TEST(SqliteTrialStore, AnotherConnectionSeesEveryCommittedTrial) {
   EXPECT_EQ(writer->record(id, 1, 0), RecordStatus::kAlreadyRecorded);
   EXPECT_THROW(writer->record(id, 0, 1), std::invalid_argument);
   EXPECT_EQ(writer->told_count(), 1);
+}
+
+// A connection that has just written lets one that was already waiting go first, instead of
+// taking the lock straight back (the starvation write_turns.hpp describes). The first writer's
+// bound is long, so the order does not depend on timing: without the turn-taking its second step
+// would begin at once and come first.
+TEST(SqliteTrialStore, AWriterLetsAWaitingWriterGoFirst) {
+  const std::string path = testing::temp_dir("store_sqlite") + "/turns.db";
+  SqliteStoreOptions patient;
+  patient.yield_seconds = 600.0;
+  auto first = SqliteTrialStore::create(path, 2, patient);
+  auto second = SqliteTrialStore::open(path);
+  std::mutex mutex;
+  std::vector<std::string> order;
+  const auto note = [&](const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex);
+    order.push_back(what);
+  };
+  std::atomic<bool> first_inside{false};
+  std::thread other([&] {
+    while (!first_inside) std::this_thread::yield();
+    second->exclusive([&] { note("second"); });
+  });
+  first->exclusive([&] {
+    first_inside = true;
+    while (!first->others_waiting()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    note("first");
+  });
+  first->exclusive([&] { note("first again"); });
+  other.join();
+  EXPECT_EQ(order, (std::vector<std::string>{"first", "second", "first again"}));
+  EXPECT_FALSE(first->others_waiting());
+}
+
+// The waiting file is shared by every connection and removed by the last one to close; a
+// process that dies while waiting (its locks go with it) holds nobody up.
+TEST(SqliteTrialStore, TheWaitingFileGoesWithTheLastConnection) {
+  const std::string path = testing::temp_dir("store_sqlite") + "/wait.db";
+  struct stat st {};
+  {
+    auto a = SqliteTrialStore::create(path, 2);
+    auto b = SqliteTrialStore::open(path);
+    ASSERT_EQ(::stat((path + "-wait").c_str(), &st), 0);
+    a.reset();
+    EXPECT_EQ(::stat((path + "-wait").c_str(), &st), 0) << "removed while b has it open";
+    auto reader = SqliteTrialStore::open(path, [] {
+      SqliteStoreOptions o;
+      o.read_only = true;
+      return o;
+    }());
+    EXPECT_FALSE(reader->others_waiting());
+  }
+  EXPECT_NE(::stat((path + "-wait").c_str(), &st), 0) << "left behind by the last connection";
+
+  // A child takes the waiting lock as a waiter would and is killed; nobody waits afterwards.
+  auto store = SqliteTrialStore::open(path);
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open((path + "-wait").c_str(), O_RDWR);
+    struct flock lock {};
+    lock.l_type = F_RDLCK;
+    lock.l_whence = SEEK_SET;
+    lock.l_start = 0;
+    lock.l_len = 1;
+    const char ok = (fd >= 0 && ::fcntl(fd, F_OFD_SETLK, &lock) == 0) ? 'y' : 'n';
+    if (::write(ready[1], &ok, 1) != 1) ::_exit(1);
+    ::pause();
+    ::_exit(0);
+  }
+  char ok = 0;
+  ASSERT_EQ(::read(ready[0], &ok, 1), 1);
+  ASSERT_EQ(ok, 'y');
+  EXPECT_TRUE(store->others_waiting());
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_FALSE(store->others_waiting());
+  ::close(ready[0]);
+  ::close(ready[1]);
 }
 
 }  // namespace

@@ -226,4 +226,8 @@ struct MemoryFactory {
   std::shared_ptr<TrialStore> make(Index dims) { return std::make_shared<MemoryTrialStore>(dims); }
 };
 }  // namespace smoothbeta
+// clang warns where the macro's optional last argument is left out, as GoogleTest shows it.
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wgnu-zero-variadic-macro-arguments"
+#endif
 INSTANTIATE_TYPED_TEST_SUITE_P(Memory, StoreContract, ::testing::Types<smoothbeta::MemoryFactory>);

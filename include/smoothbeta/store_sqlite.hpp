@@ -5,7 +5,10 @@
 // Durability and sharing: the file runs in WAL journal mode with synchronous=FULL, so every
 // write is on disk (fsync) before the call returns; every write is one transaction begun with
 // BEGIN IMMEDIATE (the database's write lock), and a process that finds the lock held waits up
-// to SqliteStoreOptions::busy_timeout_seconds. Ids come from an AUTOINCREMENT key, so an id is
+// to SqliteStoreOptions::busy_timeout_seconds. Processes take turns: one that has just written
+// lets a process already waiting go first (through locks on a small file "<path>-wait" beside
+// the database, removed when the last connection closes), so a process writing in a tight loop
+// cannot starve the others. Ids come from an AUTOINCREMENT key, so an id is
 // never handed out twice, whichever process asks and whatever was rolled back.
 //
 // The file is recognised before use: PRAGMA application_id says it is a smoothbeta session,
@@ -36,6 +39,9 @@ inline constexpr int kSqliteSchemaVersion = 1;
 struct SqliteStoreOptions {
   // How long a write waits for another process's transaction to end before it fails (> 0).
   double busy_timeout_seconds = 60.0;
+  // After each write, how long at most to wait for a process that was waiting for the lock to
+  // take it, before this one goes on (>= 0; 0 switches the turn-taking off for this process).
+  double yield_seconds = 0.1;
   // Opened for reading only: every write throws FileError (for status and export).
   bool read_only = false;
 
@@ -69,16 +75,20 @@ class SqliteTrialStore : public TrialStore {
   void exclusive(const std::function<void()>& body) override;
 
   const std::string& path() const noexcept { return path_; }
+  // Whether another connection waits for the database's write lock right now.
+  bool others_waiting() const;
 
  private:
   using Db = detail::SqliteConnection;
-  SqliteTrialStore(std::string path, std::unique_ptr<Db> db, Index dims);
+  SqliteTrialStore(std::string path, std::unique_ptr<Db> db, Index dims,
+                   const SqliteStoreOptions& options);
   // Runs `body` as one atomic write: a transaction, or a savepoint inside the current one.
   void write(const char* what, const std::function<void()>& body);
 
   std::string path_;
   std::unique_ptr<Db> db_;
   Index dims_;
+  double yield_seconds_;
   int depth_ = 0;  // transactions and savepoints open
   mutable std::recursive_mutex mutex_;
 };
