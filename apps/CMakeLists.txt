@@ -11,7 +11,8 @@ add_library(smoothbeta_cli_light OBJECT cli_fit.cpp cli_predict.cpp cli_info.cpp
   cli_session.cpp cli_common.cpp cli_pool.cpp)
 target_link_libraries(smoothbeta_cli_light PUBLIC smoothbeta::core smoothbeta::session
   CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX smoothbeta_flags)
-add_library(smoothbeta_cli_image OBJECT cli_image.cpp cli_fit_pixels.cpp cli_session_image.cpp)
+add_library(smoothbeta_cli_image OBJECT cli_image.cpp cli_image_file.cpp cli_fit_pixels.cpp
+  cli_session_image.cpp)
 target_link_libraries(smoothbeta_cli_image PUBLIC smoothbeta_cli_light smoothbeta::vision)
 
 add_executable(smoothbeta-full main.cpp cli_features.cpp cli_experiment.cpp cli_grasp.cpp

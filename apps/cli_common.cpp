@@ -157,6 +157,17 @@ void check_output_path(const std::string& option, const std::string& path,
   }
 }
 
+void check_distinct_outputs(const NamedPath& a, const NamedPath& b) {
+  namespace fs = std::filesystem;
+  if (a.path.empty() || b.path.empty()) return;
+  std::error_code ec_a, ec_b;
+  const fs::path pa = fs::weakly_canonical(a.path, ec_a), pb = fs::weakly_canonical(b.path, ec_b);
+  if ((!ec_a && !ec_b && pa == pb) || a.path == b.path)
+    throw std::invalid_argument(std::string(a.option) + " " + quoted(a.path) + " and " +
+                                b.option + " " + quoted(b.path) +
+                                " are the same file, and each needs its own");
+}
+
 Index require_column(const CsvTable& table, const std::string& name, const std::string& hint) {
   const Index column = table.column(name);
   if (column < 0)
@@ -171,9 +182,11 @@ RowMatrix model_queries(const CsvTable& table, const SmoothedBeta& model,
   const std::string hint =
       ", a feature of the model " + model_path + " (its features are: " + join(names) + ")";
   RowMatrix queries(table.values.rows(), model.dims());
-  for (Index k = 0; k < model.dims(); ++k)
-    queries.col(k) =
-        table.values.col(require_column(table, names[static_cast<std::size_t>(k)], hint));
+  for (Index k = 0; k < model.dims(); ++k) {
+    const Index column = require_column(table, names[static_cast<std::size_t>(k)], hint);
+    // (A column of a matrix without rows offsets its null data pointer: UB, so none is taken.)
+    if (queries.rows() > 0) queries.col(k) = table.values.col(column);
+  }
   return queries;
 }
 

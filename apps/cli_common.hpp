@@ -32,7 +32,8 @@ struct ImageArgs {
 struct FitArgs {
   std::string data;
   std::string pixels;       // trials as image,row,col,successes,failures
-  std::string features;     // with --pixels: comma-separated bank features (empty: all)
+  std::string features;     // with --pixels: comma-separated bank features (not given: all)
+  bool features_given = false;  // set when --features appears, so that an empty list is refused
   std::string standardize;  // with --pixels: a scaler CSV instead of fitting one on the images
   std::string model;
   std::string successes = "successes";
@@ -116,7 +117,8 @@ struct ExperimentArgs {
   std::string views;     // a folder in the dataset layout (smoothbeta/vision/dataset.hpp)
   std::string epochs;    // empty: 24
   std::string stride;    // empty: 2
-  std::string criteria;  // empty: ei,variance,random
+  std::string criteria;  // not given: ei,variance,random
+  bool criteria_given = false;  // set when --criteria appears, so that an empty list is refused
   // grasp-single, grasp-transfer
   std::string trials;         // grasps (single) or batch trials (transfer)
   std::string train, test;    // grasp-transfer: comma-separated view folders
@@ -218,6 +220,9 @@ struct NamedPath {
 };
 void check_output_path(const std::string& option, const std::string& path,
                        const std::vector<NamedPath>& inputs = {});
+// Two outputs of one command must be two files: std::invalid_argument if `a` and `b` name the
+// same one (existing or not; links and other spellings resolved), which would keep only one.
+void check_distinct_outputs(const NamedPath& a, const NamedPath& b);
 
 // The index of column `name` of `table`; otherwise a FileError naming the file, the column,
 // `hint` (how to fix it) and the columns there are.

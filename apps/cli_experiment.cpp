@@ -77,7 +77,32 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
   return cmd;
 }
 
+namespace {
+
+// The grasping experiments' options that were given, by name (empty: none), for the two
+// experiments that take none of them.
+std::string grasp_option_given(const ExperimentArgs& args) {
+  const std::pair<const char*, const std::string*> options[] = {
+      {"--views", &args.views},   {"--object", &args.object}, {"--train", &args.train},
+      {"--test", &args.test},     {"--cache", &args.cache},   {"--width", &args.width},
+      {"--height", &args.height}, {"--epochs", &args.epochs}, {"--trials", &args.trials},
+      {"--stride", &args.stride}, {"--control-sigma", &args.control_sigma}};
+  for (const auto& [name, value] : options)
+    if (!value->empty()) return name;
+  return args.criteria_given ? "--criteria" : "";
+}
+
+}  // namespace
+
 void run_experiment(const ExperimentArgs& args) {
+  if (args.criteria_given && args.criteria.empty())
+    throw std::invalid_argument("--criteria: an empty list; name at least one criterion");
+  if (args.name == "sine" || args.name == "controller") {
+    const std::string given = grasp_option_given(args);
+    if (!given.empty())
+      throw std::invalid_argument(given + " applies to the grasping experiments only, not to " +
+                                  args.name);
+  }
   experiments::ExperimentOptions options;
   if (!args.runs.empty())
     options.runs = static_cast<int>(parse_integer_option("--runs", args.runs, kRunsBounds));

@@ -27,8 +27,6 @@
 namespace smoothbeta::cli {
 namespace {
 
-constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
-
 void run(const FeaturesArgs& args) {
   vision::FilterBankOptions options;
   options.stride = static_cast<int>(parse_integer_option("--stride", args.stride, kStrideBounds));
@@ -48,8 +46,10 @@ void run(const FeaturesArgs& args) {
     throw std::invalid_argument("--standardize and --fit-standardize exclude each other");
   if (!describe && (!args.standardize.empty() || !args.fit_standardize.empty()))
     throw std::invalid_argument("--standardize and --fit-standardize need --image and --out");
-  if (!args.fit_standardize.empty())
+  if (!args.fit_standardize.empty()) {
     check_output_path("--fit-standardize", args.fit_standardize, {{"--image", args.image}});
+    check_distinct_outputs({"--out", args.out}, {"--fit-standardize", args.fit_standardize});
+  }
   const vision::FilterBank bank(options);
   // Read before any work, so that a bad file costs nothing.
   std::optional<vision::FeatureScaler> scaler;

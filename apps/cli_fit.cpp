@@ -6,6 +6,7 @@
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -59,8 +60,12 @@ FitSettings settings_from(const FitArgs& args) {
         parse_integer_option("--max-evaluations", args.max_evaluations, kMaxEvaluations));
   if (args.data.empty() == args.pixels.empty())
     throw std::invalid_argument("give either --data or --pixels");
-  if (args.pixels.empty() && (!args.features.empty() || !args.standardize.empty()))
+  if (args.pixels.empty() && (args.features_given || !args.standardize.empty()))
     throw std::invalid_argument("--features and --standardize need --pixels");
+  if (args.features_given && args.features.empty())
+    throw std::invalid_argument("--features: an empty list; name at least one of the bank's "
+                                "features (see features --names), or leave the option out for "
+                                "all 151");
   if (args.successes == args.failures)
     throw std::invalid_argument("--successes and --failures both name the column '" +
                                 args.successes + "'");
@@ -119,16 +124,17 @@ TrainingSet training_set(const CsvTable& table, const FitArgs& args) {
   return set;
 }
 
-void print_given_precision(const SmoothedBeta& model, const ModelMetadata& metadata) {
-  std::cout << std::setprecision(6);  // as in BandwidthSummary's report
-  std::cout << "precisions given with --precision, not learned";
+void print_given_precision(std::ostream& out, const SmoothedBeta& model,
+                           const ModelMetadata& metadata) {
+  out << std::setprecision(6);  // as in BandwidthSummary's report
+  out << "precisions given with --precision, not learned";
   if (!std::isnan(metadata.loss))
-    std::cout << "; leave-one-out " << metadata.loss_name << " loss " << metadata.loss;
+    out << "; leave-one-out " << metadata.loss_name << " loss " << metadata.loss;
   else
-    std::cout << "; no leave-one-out loss (it needs at least 2 trials)";
-  std::cout << "; " << active_features(model.precision()).size() << " of " << model.dims()
-            << " features active\n"
-            << active_precision_report(model.precision(), model.feature_names());
+    out << "; no leave-one-out loss (it needs at least 2 trials)";
+  out << "; " << active_features(model.precision()).size() << " of " << model.dims()
+      << " features active\n"
+      << active_precision_report(model.precision(), model.feature_names());
 }
 
 }  // namespace
@@ -153,7 +159,8 @@ CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
   cmd->add_option("--features", args.features,
                   "with --pixels: the bank's features to use, comma-separated (default: all "
                   "151, see features --names)")
-      ->type_name("NAMES");
+      ->type_name("NAMES")
+      ->each([&args](const std::string&) { args.features_given = true; });
   cmd->add_option("--standardize", args.standardize,
                   "with --pixels: standardise with this scaler CSV (features --fit-standardize "
                   "writes one) instead of the statistics of every pixel of the file's images")
@@ -218,13 +225,15 @@ void run_fit(const FitArgs& args) {
   model.set_feature_names(set.names);
 
   ModelMetadata metadata;  // the loss stays NaN, and unnamed, if there is none
+  // Printed once the model is saved: a run whose save fails prints only its error.
+  std::ostringstream report;
   const std::string loss_name = to_string(settings.bandwidth.loss);
   if (settings.learn) {
     const BandwidthSummary summary = learn_precision(model, settings.bandwidth);
     metadata.loss = summary.loss;
     metadata.loss_name = loss_name;
     metadata.learned = true;
-    std::cout << summary.full_report(model.feature_names());
+    report << summary.full_report(model.feature_names());
   } else {
     // The loss at given precisions still tells how well they fit, in the same units as a
     // learned model's, so that `info` can compare the two.
@@ -232,11 +241,11 @@ void run_fit(const FitArgs& args) {
       metadata.loss = loo_loss(model, model.precision(), settings.bandwidth.loss, false).value;
       metadata.loss_name = loss_name;
     }
-    print_given_precision(model, metadata);
+    print_given_precision(report, model, metadata);
   }
   metadata.standardization = set.standardization;
   save_model(args.model, model, metadata);
-  std::cout << "saved " << args.model << ": " << count_of(n, "trial") << ", "
+  std::cout << report.str() << "saved " << args.model << ": " << count_of(n, "trial") << ", "
             << count_of(d, "feature") << "\n";
 }
 

@@ -128,6 +128,14 @@ TrainingSet pixel_training_set(const FitArgs& args) {
   Standardization standardization;
   if (!args.standardize.empty()) {
     given = vision::FeatureScaler::load(args.standardize);
+    // As features --standardize: a scaler of columns that are not the bank's is not one of its
+    // files (it may hold more of the bank's features than --features uses).
+    const std::vector<std::string> all = vision::FilterBank().names();
+    for (const std::string& name : given->names())
+      if (std::find(all.begin(), all.end(), name) == all.end())
+        throw FileError(args.standardize, "column '" + name +
+                                              "' is not a feature of the descriptor bank, so "
+                                              "this is not a scaler that features wrote");
     try {
       standardization = given->standardization(bank.names());
     } catch (const std::invalid_argument& e) {
@@ -135,6 +143,9 @@ TrainingSet pixel_training_set(const FitArgs& args) {
     }
   }
   const std::vector<PixelTrial> trials = read_pixel_trials(args);
+  // The images are inputs too: the model may not overwrite one of them.
+  for (const PixelTrial& t : trials)
+    check_output_path("--model", args.model, {{"an image of --pixels", t.path}});
   const int d = bank.size();
   const Index n = static_cast<Index>(trials.size());
   cv::Mat raw(1, static_cast<int>(n), CV_32FC(d));  // the trials' responses, as one image row

@@ -80,7 +80,15 @@ std::vector<vision::ViewSet> read_view_sets(const std::string& option,
   if (text.empty())
     throw std::invalid_argument(option + ": give one or more view folders or object names");
   std::vector<vision::ViewSet> sets;
-  for (const std::string& item : split_list(text)) sets.push_back(view_set_of(item, args, options));
+  for (const std::string& item : split_list(text)) {
+    if (item.empty())
+      throw std::invalid_argument(option + " " + text + ": an empty name in the list");
+    try {
+      sets.push_back(view_set_of(item, args, options));
+    } catch (const std::invalid_argument& e) {  // say which option named it
+      throw std::invalid_argument(option + ": " + e.what());
+    }
+  }
   return sets;
 }
 
@@ -160,7 +168,8 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
   cmd->add_option("--criteria", args.criteria,
                   "grasp-active (" + list(active.criteria) + "), grasp-single (" +
                       list(single.criteria) + "): criteria")
-      ->type_name("LIST");
+      ->type_name("LIST")
+      ->each([&args](const std::string&) { args.criteria_given = true; });
   cmd->add_option("--control-sigma", args.control_sigma,
                   "grasp-transfer: the robot's positioning error in pixels (" +
                       format_number(transfer.control_sigma) + ")")

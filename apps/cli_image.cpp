@@ -15,11 +15,6 @@
 #include "smoothbeta/error.hpp"
 
 namespace smoothbeta::cli {
-namespace {
-
-constexpr std::int64_t kIntMax = std::numeric_limits<int>::max();
-
-}  // namespace
 
 // "x,y,w,h": exactly four integers, the corner non-negative and the size positive. Whether it
 // fits in the image is checked once the image is read.
@@ -43,17 +38,6 @@ void check_roi(const cv::Rect& roi, const std::string& text, const cv::Mat& imag
     throw std::invalid_argument(
         where + "y + h = " + std::to_string(static_cast<std::int64_t>(roi.y) + roi.height) +
         " > height " + std::to_string(image.rows));
-}
-
-// Before a decoder sees the file: whether it is there and readable at all, so that the message
-// can say so rather than that the image cannot be decoded.
-void check_image_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a folder, not an image");
-  if (!std::ifstream(path, std::ios::binary)) {
-    const int error = errno;
-    throw FileError(path, std::string("cannot open: ") + std::strerror(error));
-  }
 }
 
 // cv::Exception's what() spans several lines and names OpenCV's own source file; the user

@@ -1,10 +1,12 @@
 // smoothbeta render: an object of the simulated world rendered from many cameras into a view
 // folder (docs/DATASET.md), with its true grasp probability per pixel from the ground truth.
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
 #include "cli_common.hpp"
 #include "cli_render.hpp"
+
 #ifdef SMOOTHBETA_HAVE_SIM
 #include "smoothbeta/sim/view_set.hpp"
 #include "smoothbeta/sim/objects.hpp"
@@ -49,7 +51,9 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
                   "ground truth: simulated grasps per grid point" + kTruthTrialsBounds.help())
       ->capture_default_str()
       ->type_name("N");
-  cmd->add_option("--spacing", args.spacing, "ground truth: grid spacing, metres")
+  cmd->add_option("--spacing", args.spacing,
+                  "ground truth: grid spacing, metres (from 0.001 to 1: a finer grid is "
+                  "millions of simulated grasps)")
       ->capture_default_str()
       ->type_name("M");
   cmd->add_option("--cache", args.cache, "ground-truth cache folder (default " +
@@ -67,6 +71,22 @@ sim::RenderViewsOptions render_options(const std::string& width,
   if (!height.empty())
     o.height = static_cast<int>(parse_integer_option("--height", height, kImageSideBounds));
   o.truth.cache_dir = cache.empty() ? sim::default_cache_dir() : cache;
+  // Checked before any work: a cache that cannot be a folder would fail only after the ground
+  // truth, minutes of simulated grasps, had been computed.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (fs::path p = fs::absolute(o.truth.cache_dir, ec); !p.empty(); p = p.parent_path()) {
+    if (fs::exists(p, ec)) {
+      if (!fs::is_directory(p, ec))
+        throw std::invalid_argument("--cache: '" + p.string() + "' is a file, not a folder" +
+                                    (p == fs::absolute(o.truth.cache_dir, ec)
+                                         ? std::string()
+                                         : ", so the folder '" + o.truth.cache_dir +
+                                               "' cannot be made in it"));
+      break;
+    }
+    if (p == p.parent_path()) break;
+  }
   return o;
 }
 
@@ -85,6 +105,8 @@ void run_render(const RenderArgs& args) {
   o.truth.trials =
       static_cast<int>(parse_integer_option("--trials", args.trials, kTruthTrialsBounds));
   o.truth.spacing = parse_positive_option("--spacing", args.spacing);
+  if (o.truth.spacing < 0.001 || o.truth.spacing > 1.0)
+    throw std::invalid_argument("--spacing " + args.spacing + " is not between 0.001 and 1 metres");
   // An unknown name or a bad file is reported before any work.
   if (!sim::is_object_file(args.object)) sim::make_object(args.object);
   sim::render_view_set(args.object, args.out, o,

@@ -174,11 +174,17 @@ void run_init(const SessionArgs& args) {
   }
   check_output_path("--db", args.db);
   ModelMetadata metadata;  // the model file's standardisation comes into the session
-  Session session =
-      args.model.empty()
-          ? Session::create(args.db, split_commas(args.features), options)
-          : Session::create(args.db, load_beta_model(args.model, &metadata), options,
-                            metadata.standardization);
+  const auto create = [&] {
+    if (!args.model.empty())
+      return Session::create(args.db, load_beta_model(args.model, &metadata), options,
+                             metadata.standardization);
+    try {
+      return Session::create(args.db, split_commas(args.features), options);
+    } catch (const std::invalid_argument& e) {  // the names' problems: say which option
+      throw std::invalid_argument(std::string("--features: ") + e.what());
+    }
+  };
+  Session session = create();
   const SmoothedBeta& model = session.model();
   std::cout << "created " << args.db << ": " << count_of(model.dims(), "feature") << " ("
             << join(model.feature_names()) << "), " << count_of(model.size(), "trial")
@@ -205,11 +211,17 @@ void run_ask(const SessionArgs& args) {
   if (settings.count > pool.rows())
     throw std::invalid_argument("--count " + args.count + " is more than the " +
                                 count_of(pool.rows(), "candidate") + " of " + args.pool);
-  std::ostringstream csv;
-  csv << "trial,pool_row,score\n";
-  for (const Choice& c : session.ask(pool, settings.count, settings.lease))
-    csv << c.trial << "," << c.index << "," << format_number(c.score) << "\n";
-  write_or_print(args.out, csv.str());
+  // The reservations and the output land together: one transaction, so that an output that
+  // cannot be written (a full disk, a folder without permission) leaves nothing reserved. (If
+  // the commit itself failed after the output's rename, the output would name trials that do
+  // not exist, and telling them would say so.)
+  session.store().exclusive([&] {
+    std::ostringstream csv;
+    csv << "trial,pool_row,score\n";
+    for (const Choice& c : session.ask(pool, settings.count, settings.lease))
+      csv << c.trial << "," << c.index << "," << format_number(c.score) << "\n";
+    write_or_print(args.out, csv.str());
+  });
 }
 
 void run_tell(const SessionArgs& args) {

@@ -72,20 +72,23 @@ void session_ask_image(const SessionArgs& args) {
     throw std::invalid_argument("--count " + args.count + " is more than the " +
                                 count_of(candidates, "candidate") + " of " + path +
                                 " at stride " + args.image.stride);
-  const std::vector<vision::ImageChoice> chosen = on_image(path, [&] {
-    return vision::ask_image(session, image, options, settings.count, settings.lease,
-                             [&](vision::Pixel p) { return where_json(path, p); });
+  // As session ask --pool: the reservations and the output in one transaction.
+  session.store().exclusive([&] {
+    const std::vector<vision::ImageChoice> chosen = on_image(path, [&] {
+      return vision::ask_image(session, image, options, settings.count, settings.lease,
+                               [&](vision::Pixel p) { return where_json(path, p); });
+    });
+    std::ostringstream csv;
+    csv << "trial,row,col,score\n";
+    for (const vision::ImageChoice& c : chosen)
+      csv << c.trial << "," << c.pixel.row << "," << c.pixel.col << "," << format_number(c.score)
+          << "\n";
+    write_or_print(args.out, csv.str());
   });
-  std::ostringstream csv;
-  csv << "trial,row,col,score\n";
-  for (const vision::ImageChoice& c : chosen)
-    csv << c.trial << "," << c.pixel.row << "," << c.pixel.col << "," << format_number(c.score)
-        << "\n";
-  write_or_print(args.out, csv.str());
 }
 
 void session_tell_pixel(const SessionArgs& args) {
-  const auto [successes, failures] = tell_outcome(args);
+  const auto counts = tell_outcome(args);
   const auto [row, col] = pixel_option(args.pixel);
   const std::string& path = args.image.image;
   const cv::Mat image = read_image(path);  // first, as in session_ask_image
@@ -106,7 +109,9 @@ void session_tell_pixel(const SessionArgs& args) {
                                 ", columns 0.." + std::to_string(image.cols - 1) + ")");
   const vision::Pixel pixel{row, col};
   print_tell(on_image(path, [&] {
-    return vision::tell_pixel(session, image, pixel, successes, failures, where_json(path, pixel));
+    // (Copies: a lambda may not capture a structured binding before C++20, as clang enforces.)
+    return vision::tell_pixel(session, image, pixel, counts.first, counts.second,
+                              where_json(path, pixel));
   }));
 }
 

@@ -8,6 +8,7 @@
 
 #include "cli_common.hpp"
 #include "cli_render.hpp"
+#include "smoothbeta/error.hpp"
 #ifdef SMOOTHBETA_HAVE_SIM
 #include "smoothbeta/sim/view_trial.hpp"
 #endif
@@ -82,8 +83,13 @@ void run_try(const TryArgs& args) {
   // An unknown name is reported before the world is built.
   if (!args.object.empty() && !sim::is_object_file(args.object)) sim::make_object(args.object);
   sim::ViewTrials trials;
-  const sim::GraspResult r =
-      trials.try_grasp(view, data, pixel.row, pixel.col, seed, args.object);
+  const sim::GraspResult r = [&] {
+    try {
+      return trials.try_grasp(view, data, pixel.row, pixel.col, seed, args.object);
+    } catch (const std::invalid_argument& e) {  // the view's problem: name its folder's index
+      throw FileError(set.dir + "/views.json", e.what());
+    }
+  }();
   nlohmann::ordered_json out;
   out["success"] = r.success;
   out["outcome"] = sim::to_string(r.outcome);

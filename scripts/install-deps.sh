@@ -2,6 +2,8 @@
 # Installs the Debian bookworm packages smoothbeta needs to build, test and benchmark.
 # Idempotent: packages already present are skipped, and when all are present nothing is
 # downloaded and the script returns in well under a second.
+#   --sanitizers: instead, what `make sanitize` and `make fuzz` add (clang with its sanitizer and
+#   libFuzzer runtimes, LLVM's OpenMP runtime with the archer tool for ThreadSanitizer).
 set -euo pipefail
 
 packages=(
@@ -25,6 +27,13 @@ packages=(
   libpng-dev             # libpng: PNG images read without OpenCV's image codecs (smoothbeta-image)
   sqlite3                # its command line: tests/cli_session_test.sh checks the files with it
 )
+if [ "${1:-}" = "--sanitizers" ]; then
+  packages=(
+    clang                  # clang++ 14: the sanitizer builds and libFuzzer
+    libclang-rt-14-dev     # its runtimes: ASan, UBSan, TSan, libFuzzer
+    libomp-14-dev          # LLVM's OpenMP runtime for clang's -fopenmp, and libarcher.so
+  )
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -116,6 +116,12 @@ NumberStatus parse_field(std::string_view field, double& value) {
 }
 
 std::vector<std::string> read_header(const std::string& path, const Line& line) {
+  // UTF-16 and UTF-32 text (byte-order marks FF FE, FE FF; NULs between the letters) would
+  // give names of binary bytes that no query file could match.
+  const std::string_view text = line.text;
+  if (text.substr(0, 2) == "\xFF\xFE" || text.substr(0, 2) == "\xFE\xFF")
+    throw FileError(path, "UTF-16 or UTF-32 text (it starts with a byte-order mark): save it as "
+                          "UTF-8 or ASCII", line.number, 1);
   std::vector<std::string> header = split_fields(path, line);
   // A file that starts with data has no header; taking its numbers as names would only give
   // a puzzling "duplicate name" or "no column named ..." later on.
@@ -132,6 +138,12 @@ std::vector<std::string> read_header(const std::string& path, const Line& line) 
     const std::string& name = header[c];
     if (name.empty())
       throw FileError(path, "empty column name in the header row", line.number, c + 1);
+    // Control bytes (NUL, escapes) make a name no one can type or match; a binary file lands
+    // here too.
+    for (const char ch : name)
+      if (static_cast<unsigned char>(ch) < 0x20 || ch == '\x7F')
+        throw FileError(path, "column name '" + name + "' holds a control byte, which a name "
+                              "may not", line.number, c + 1);
     if (!seen.insert(name).second)
       throw FileError(path, "duplicate column name '" + name + "' in the header row", line.number,
                       c + 1);

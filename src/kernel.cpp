@@ -152,7 +152,8 @@ void fused_sums(const LaneLayout& lay, Index t_begin, Index t_end, const double*
       const Vec nhx = load_vec(&lay.neg_hx[t0 + p * kVecWidth]);
       for (int q = 0; q < Q; ++q) e[q][p] = -hq[q] + nhx;  // same bits as -(hq + hx)
     }
-    const double* z = lay.zt.data() + t0;
+    // (With no active feature zt is empty and its data() may be null: no offset is applied.)
+    const double* z = active > 0 ? lay.zt.data() + t0 : nullptr;
     for (Index k = 0; k < active; ++k, z += padded) {
       for (int p = 0; p < P; ++p) {
         const Vec zk = load_vec(z + p * kVecWidth);

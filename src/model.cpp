@@ -1,9 +1,11 @@
 #include "smoothbeta/model.hpp"
 
 #include "kernel_internal.hpp"
+#include "smoothbeta/error.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -78,6 +80,8 @@ RowMatrix two_columns(const VectorXd& successes, const VectorXd& failures) {
   if (successes.size() != failures.size())
     throw std::invalid_argument("successes and failures must have the same length");
   RowMatrix counts(successes.size(), 2);
+  // Eigen's second column of a matrix without rows is its (null) data pointer plus one: UB.
+  if (counts.rows() == 0) return counts;
   counts.col(0) = successes;
   counts.col(1) = failures;
   return counts;
@@ -144,6 +148,13 @@ void SmoothedDirichlet::set_feature_names(std::vector<std::string> names) {
     std::ostringstream msg;
     msg << "feature names: expected " << dims() << ", got " << names.size();
     throw std::invalid_argument(msg.str());
+  }
+  // Features are matched to CSV columns and scalers by name: a name must say which one.
+  std::set<std::string> seen;
+  for (const std::string& name : names) {
+    if (name.empty()) throw std::invalid_argument("feature names: a name is empty");
+    if (!seen.insert(name).second)
+      throw std::invalid_argument("feature names: '" + printable(name, 80) + "' appears twice");
   }
   feature_names_ = std::move(names);
 }

@@ -255,8 +255,12 @@ Session Session::open(const std::string& path, const SqliteStoreOptions& store_o
     model.set_feature_names(names);
     return Session(path, std::move(store), std::move(options), std::move(model),
                    store_options.read_only);
+  } catch (const FileError&) {
+    throw;
   } catch (const std::invalid_argument& e) {
     throw FileError(path, std::string("the session's settings are damaged: ") + e.what());
+  } catch (const std::runtime_error& e) {  // the learner's settings, read from the store
+    throw FileError(path, e.what());
   }
 }
 

@@ -59,9 +59,10 @@ add_test(NAME example_test COMMAND library_example)
 # The installed CMake package, used by a downstream project (examples/downstream).
 add_test(NAME package_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR}
   ${PROJECT_SOURCE_DIR}/examples/downstream ${CMAKE_COMMAND})
-if(SMOOTHBETA_SANITIZE)  # the installed libraries need the sanitizers' runtimes downstream too
+if(SMOOTHBETA_SANITIZE)  # the installed libraries need the sanitizers' runtimes downstream too,
+  # from the same compiler (clang's and GCC's runtimes do not mix)
   set_tests_properties(package_test PROPERTIES ENVIRONMENT
-    "CXXFLAGS=-fsanitize=${SMOOTHBETA_SANITIZE};LDFLAGS=-fsanitize=${SMOOTHBETA_SANITIZE}")
+    "CXX=${CMAKE_CXX_COMPILER};CXXFLAGS=-fsanitize=${SMOOTHBETA_SANITIZE};LDFLAGS=-fsanitize=${SMOOTHBETA_SANITIZE}")
 endif()
 
 # The descriptor bank's contact sheet (docs/FEATURES.md); running it is a smoke test.

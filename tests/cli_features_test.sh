@@ -234,6 +234,10 @@ run features --image "$WORK/self.png" --out "$WORK/self.png"
 
 [ -z "$(find "$WORK" -name '.*.tmp-*')" ] || fail "left a temporary file behind"
 
+# The two outputs of one command must be two files (issue 11: the scaler replaced the features).
+expect_error "--out equal to --fit-standardize" "$WORK/same.npy" "are the same file" \
+  features --image "$IMG" --out "$WORK/same.npy" --fit-standardize "$WORK/same.npy"
+
 if [ "$failed" -ne 0 ]; then
   echo "cli_features_test: $failed checks failed ($checks runs of smoothbeta)" >&2
   exit 1

@@ -250,5 +250,19 @@ printf 'image,row,col,successes,failures\nimgs/c.png,4,4,1,0\n' >"$WORK/noimg.cs
 expect_error "missing trial image" "$WORK/bad.sbm" "imgs/c.png" \
   fit --pixels "$WORK/noimg.csv" --features gauss_s0 --precision 1 --model "$WORK/bad.sbm"
 
+# The images a pixel file names are inputs: the model may not overwrite one (issue 11).
+cp "$WORK/imgs/a.png" "$WORK/a_copy.png"
+printf 'image,row,col,successes,failures\na_copy.png,4,4,1,0\na_copy.png,5,5,0,1\n' >"$WORK/self.csv"
+before=$(sha256sum "$WORK/a_copy.png")
+expect_error "model over a trial image" "$WORK/none" "an image of --pixels" \
+  fit --pixels "$WORK/self.csv" --features gauss_s0 --precision 1 --model "$WORK/a_copy.png"
+[ "$(sha256sum "$WORK/a_copy.png")" = "$before" ] || fail "model over a trial image: the image changed"
+expect_error "empty --features" "$WORK/bad.sbm" "--features: an empty list" \
+  fit --pixels "$WORK/trials.csv" --features '' --model "$WORK/bad.sbm"
+printf 'gauss_s0,not_a_bank_feature\n0,0\n1,1\n' >"$WORK/foreign_scale.csv"
+expect_error "scaler with a column not of the bank" "$WORK/bad.sbm" "'not_a_bank_feature' is not a feature" \
+  fit --pixels "$WORK/trials.csv" --features gauss_s0 --standardize "$WORK/foreign_scale.csv" \
+  --precision 1 --model "$WORK/bad.sbm"
+
 echo "cli_image_test: $checks commands run, $failed checks failed"
 [ "$failed" -eq 0 ]

@@ -12,7 +12,8 @@ if [ $# -lt 2 ]; then
 fi
 BIN=$1
 DATA=$2
-KILLS=${3:-100}
+# SMOOTHBETA_CRASH_KILLS: fewer kills under the sanitizers (the Makefile says why).
+KILLS=${3:-${SMOOTHBETA_CRASH_KILLS:-100}}
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/smoothbeta-crash.XXXXXX") || exit 2
 trap 'rm -rf "$WORK"' EXIT
 # shellcheck source=tests/cli_lib.sh

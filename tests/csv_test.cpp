@@ -46,6 +46,14 @@ void expect_error(const std::string& text, std::size_t line, std::size_t column,
   }
 }
 
+// Names no query file could match (issue 11: a UTF-16 file gave a feature named "\xff\xfe\0u").
+TEST(ReadCsv, Utf16TextAndControlBytesInNamesAreRefused) {
+  expect_error(std::string("\xFF\xFEu\0,\0v\0\n", 9) + "1,2\n", 1, 1, "UTF-16");
+  expect_error(std::string("\xFE\xFF\0u\n1\n", 7), 1, 1, "UTF-16");
+  expect_error(std::string("a,b\x01c\n1,2\n"), 1, 2, "control byte");
+  expect_error(std::string("a,\"b\tc\"\n1,2\n"), 1, 2, "control byte");
+}
+
 TEST(ReadCsv, HeaderAndRows) {
   const CsvTable t = read_csv(write_text("a,b,c\n1,2.5,-3e2\n4,5,6\n"));
   ASSERT_EQ(t.header, (std::vector<std::string>{"a", "b", "c"}));

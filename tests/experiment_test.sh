@@ -139,12 +139,29 @@ expect_error "grasp-active without --views" "$WORK/none" "--views" experiment gr
 expect_error "grasp-active bad criterion" "$WORK/none" "--criteria" \
   experiment grasp-active --views "$WORK/views" --criteria ei,best --out "$WORK/none"
 
+# Options that do not apply are refused, not ignored (issue 11).
+expect_error "sine with a grasping option" "$WORK/none" "--epochs applies to the grasping" \
+  experiment sine --runs 1 --queries 5 --epochs 3 --out "$WORK/none"
+expect_error "controller with a grasping option" "$WORK/none" "--stride applies to the grasping" \
+  experiment controller --runs 1 --stride 2 --out "$WORK/none"
+expect_error "grasp-active with empty criteria" "$WORK/none" "--criteria: an empty list" \
+  experiment grasp-active --views "$WORK/views" --criteria '' --out "$WORK/none"
+expect_error "grasp-transfer, an empty name in --train" "$WORK/none" "--train" \
+  experiment grasp-transfer --train "$WORK/views,," --test "$WORK/views" --out "$WORK/none"
+
 # --- render (with the simulated world): a few small views and their files -----------------------
 # (a build without MuJoCo has no render subcommand)
 if "$BIN" --help | grep -q "^  render "; then
   expect_ok "render --list" render --list
   [ "$(wc -l <"$OUT")" -ge 16 ] || fail "render --list lists $(wc -l <"$OUT") objects"
   grep -q "^martini_glass " "$OUT" || fail "render --list lacks martini_glass"
+  # A cache that cannot be a folder, and a grid of billions of points, are refused before any
+  # simulated grasp (issue 11: both failed only after the ground truth, or ran out of memory).
+  : >"$WORK/cache_file"
+  expect_error "render --cache a file" "$WORK/none" "--cache: " \
+    render --object ball --views 1 --trials 1 --cache "$WORK/cache_file" --out "$WORK/none"
+  expect_error "render --spacing too fine" "$WORK/none" "--spacing 1e-9" \
+    render --object ball --views 1 --trials 1 --spacing 1e-9 --cache "$WORK/cache" --out "$WORK/none"
   expect_ok "render" render --object ball --views 3 --hidden 1 --width 64 --height 48 --trials 1 \
     --spacing 0.04 --cache "$WORK/cache" --out "$WORK/ball"
   for f in view0.png view0_mask.png view0_depth.npy view0_probability.npy view0_segmentation.npy views.json; do

@@ -134,6 +134,10 @@ TEST(SmoothedBeta, RejectsBadInputAndStaysUnchanged) {
   EXPECT_EQ(model.size(), 0);
   EXPECT_THROW(model.posterior(random_matrix(2, 3, 1)), std::invalid_argument);
   EXPECT_THROW(model.set_feature_names({"a"}), std::invalid_argument);
+  // Features are found by name: a name twice, or an empty one, could not say which.
+  EXPECT_THROW(model.set_feature_names({"a", "a"}), std::invalid_argument);
+  EXPECT_THROW(model.set_feature_names({"a", ""}), std::invalid_argument);
+  EXPECT_NO_THROW(model.set_feature_names({"a", "b"}));
 }
 
 TEST(SmoothedDirichlet, MatchesEq9) {

@@ -52,7 +52,8 @@ class SmoothedDirichlet {
   void set_precision(VectorXd precision);
 
   // Names of the d features; "x0", "x1", ... unless set. Saved with the model, and used to find
-  // the feature columns of a query file.
+  // the feature columns of a query file. set_feature_names: std::invalid_argument unless there
+  // are d names, each non-empty and none twice.
   const std::vector<std::string>& feature_names() const noexcept { return feature_names_; }
   void set_feature_names(std::vector<std::string> names);
 
@@ -102,8 +103,9 @@ class SmoothedBeta {
   double alpha0() const noexcept { return engine_.prior()(0); }
   double beta0() const noexcept { return engine_.prior()(1); }
   Eigen::Ref<const RowMatrix> trials() const { return engine_.trials(); }
-  VectorXd successes() const { return engine_.counts().col(0); }
-  VectorXd failures() const { return engine_.counts().col(1); }
+  // (An empty model's counts have no storage, and a column of it would offset a null pointer.)
+  VectorXd successes() const { return size() == 0 ? VectorXd() : engine_.counts().col(0); }
+  VectorXd failures() const { return size() == 0 ? VectorXd() : engine_.counts().col(1); }
   const VectorXd& precision() const noexcept { return engine_.precision(); }
   void set_precision(VectorXd precision) { engine_.set_precision(std::move(precision)); }
   const std::vector<std::string>& feature_names() const noexcept { return engine_.feature_names(); }

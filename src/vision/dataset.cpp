@@ -71,10 +71,25 @@ ViewSet read_view_set(const std::string& dir) {
     v.probability = text_field(entry, "probability", false, path, where);
     v.depth = text_field(entry, "depth", false, path, where);
     v.segmentation = text_field(entry, "segmentation", false, path, where);
-    for (const std::string* name : {&v.image, &v.mask, &v.probability, &v.depth, &v.segmentation})
-      if (!name->empty() && !fs::is_regular_file(file_in(dir, *name)))
+    for (const std::string* name : {&v.image, &v.mask, &v.probability, &v.depth, &v.segmentation}) {
+      if (name->empty()) continue;
+      // docs/DATASET.md: the files are the folder's own, so that the folder is the data set.
+      const fs::path relative(*name);
+      if (relative.is_absolute())
+        throw FileError(path, where + ": '" + *name + "' is an absolute path; file names are "
+                                      "relative to the folder");
+      for (const fs::path& part : relative)
+        if (part == "..")
+          throw FileError(path, where + ": '" + *name + "' leaves the folder (..); file names "
+                                        "are relative to it");
+      if (!fs::is_regular_file(file_in(dir, *name)))
         throw FileError(path, where + ": file " + file_in(dir, *name) + " does not exist");
-    v.graspable = cv::countNonZero(load_view(set, v).mask) > 0;
+    }
+    try {
+      v.graspable = cv::countNonZero(load_view(set, v).mask) > 0;
+    } catch (const FileError& e) {  // say which entry named the file
+      throw FileError(path, where + ": " + e.what());
+    }
     if (entry.contains("graspable") &&
         (!entry["graspable"].is_boolean() || entry["graspable"].get<bool>() != v.graspable))
       throw FileError(path, where + ": \"graspable\" must be true or false and agree with the "

@@ -12,29 +12,35 @@
 namespace smoothbeta::vision::detail {
 
 // Transposes 8 x 8 floats held in 8 vectors (r[a][b] -> r[b][a]) with three rounds of
-// shuffles: pairs of elements, pairs of pairs, halves.
+// shuffles: pairs of elements, pairs of pairs, halves. GCC and clang name the two-vector
+// shuffle differently (clang for the fuzz build, fuzz/); both only move elements.
 typedef float V8 __attribute__((vector_size(32)));
+#if defined(__clang__)
+#define SMOOTHBETA_SHUFFLE8(a, b, i0, i1, i2, i3, i4, i5, i6, i7) \
+  __builtin_shufflevector(a, b, i0, i1, i2, i3, i4, i5, i6, i7)
+#else
 typedef int I8 __attribute__((vector_size(32)));
+#define SMOOTHBETA_SHUFFLE8(a, b, i0, i1, i2, i3, i4, i5, i6, i7) \
+  __builtin_shuffle(a, b, I8{i0, i1, i2, i3, i4, i5, i6, i7})
+#endif
 SMOOTHBETA_INLINE void transpose8(V8 (&r)[8]) {
-  const I8 lo = {0, 8, 1, 9, 4, 12, 5, 13}, hi = {2, 10, 3, 11, 6, 14, 7, 15};
-  const I8 lo2 = {0, 1, 8, 9, 4, 5, 12, 13}, hi2 = {2, 3, 10, 11, 6, 7, 14, 15};
-  const I8 lo4 = {0, 1, 2, 3, 8, 9, 10, 11}, hi4 = {4, 5, 6, 7, 12, 13, 14, 15};
   V8 t[8], u[8];
   for (int k = 0; k < 4; ++k) {
-    t[2 * k] = __builtin_shuffle(r[2 * k], r[2 * k + 1], lo);
-    t[2 * k + 1] = __builtin_shuffle(r[2 * k], r[2 * k + 1], hi);
+    t[2 * k] = SMOOTHBETA_SHUFFLE8(r[2 * k], r[2 * k + 1], 0, 8, 1, 9, 4, 12, 5, 13);
+    t[2 * k + 1] = SMOOTHBETA_SHUFFLE8(r[2 * k], r[2 * k + 1], 2, 10, 3, 11, 6, 14, 7, 15);
   }
   for (int k = 0; k < 2; ++k) {
-    u[4 * k] = __builtin_shuffle(t[4 * k], t[4 * k + 2], lo2);
-    u[4 * k + 1] = __builtin_shuffle(t[4 * k], t[4 * k + 2], hi2);
-    u[4 * k + 2] = __builtin_shuffle(t[4 * k + 1], t[4 * k + 3], lo2);
-    u[4 * k + 3] = __builtin_shuffle(t[4 * k + 1], t[4 * k + 3], hi2);
+    u[4 * k] = SMOOTHBETA_SHUFFLE8(t[4 * k], t[4 * k + 2], 0, 1, 8, 9, 4, 5, 12, 13);
+    u[4 * k + 1] = SMOOTHBETA_SHUFFLE8(t[4 * k], t[4 * k + 2], 2, 3, 10, 11, 6, 7, 14, 15);
+    u[4 * k + 2] = SMOOTHBETA_SHUFFLE8(t[4 * k + 1], t[4 * k + 3], 0, 1, 8, 9, 4, 5, 12, 13);
+    u[4 * k + 3] = SMOOTHBETA_SHUFFLE8(t[4 * k + 1], t[4 * k + 3], 2, 3, 10, 11, 6, 7, 14, 15);
   }
   for (int k = 0; k < 4; ++k) {
-    r[k] = __builtin_shuffle(u[k], u[k + 4], lo4);
-    r[k + 4] = __builtin_shuffle(u[k], u[k + 4], hi4);
+    r[k] = SMOOTHBETA_SHUFFLE8(u[k], u[k + 4], 0, 1, 2, 3, 8, 9, 10, 11);
+    r[k + 4] = SMOOTHBETA_SHUFFLE8(u[k], u[k + 4], 4, 5, 6, 7, 12, 13, 14, 15);
   }
 }
+#undef SMOOTHBETA_SHUFFLE8
 
 // out[x * nf + f] = planes[f * width + x]: one output row from planar to interleaved, in 8 x 8
 // blocks transposed in registers (element by element this was a fifth of the bank's time).

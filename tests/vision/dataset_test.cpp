@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
@@ -217,6 +218,30 @@ TEST(ViewSet, AMalformedCameraNamesTheFileAndTheView) {
     EXPECT_EQ(e.path(), dir + "/views.json");
     EXPECT_NE(m.find("views[1]"), std::string::npos) << m;
     EXPECT_NE(m.find("object_body"), std::string::npos) << m;
+  }
+}
+
+// docs/DATASET.md: the files are the folder's own. An absolute path or one that leaves the
+// folder is refused by the index, and a file that cannot be read as an image is reported with
+// the entry that names it (issue 11: /etc/passwd was read and reported without either).
+TEST(ViewSet, FilesOutsideTheFolderAndUnreadableImagesNameTheEntry) {
+  const std::string dir = testing::temp_dir("dataset_escape");
+  small_folder(dir);
+  std::ofstream(dir + "/notes.txt") << "not an image\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {R"({"views": [{"image": "/etc/hostname", "mask": "v0_mask.png"}]})", "absolute path"},
+      {R"({"views": [{"image": "../x/v0.png", "mask": "v0_mask.png"}]})", "leaves the folder"},
+      {R"({"views": [{"image": "v0.png", "mask": "v0_mask.png"},
+                    {"image": "notes.txt", "mask": "v0_mask.png"}]})", "views[1]: "}};
+  for (const auto& [json, fragment] : cases) {
+    write_file_atomic(dir + "/views.json", json);
+    try {
+      read_view_set(dir);
+      ADD_FAILURE() << "no exception for " << json;
+    } catch (const FileError& e) {
+      EXPECT_EQ(e.path(), dir + "/views.json") << e.what();
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
   }
 }
 
