@@ -163,8 +163,8 @@ void check_distinct_outputs(const NamedPath& a, const NamedPath& b) {
   std::error_code ec_a, ec_b;
   const fs::path pa = fs::weakly_canonical(a.path, ec_a), pb = fs::weakly_canonical(b.path, ec_b);
   if ((!ec_a && !ec_b && pa == pb) || a.path == b.path)
-    throw std::invalid_argument(std::string(a.option) + " " + quoted(a.path) + " and " +
-                                b.option + " " + quoted(b.path) +
+    throw std::invalid_argument(std::string(a.option) + " " + quoted(a.path) + " and " + b.option +
+                                " " + quoted(b.path) +
                                 " are the same file, and each needs its own");
 }
 

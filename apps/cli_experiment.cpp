@@ -83,10 +83,17 @@ namespace {
 // experiments that take none of them.
 std::string grasp_option_given(const ExperimentArgs& args) {
   const std::pair<const char*, const std::string*> options[] = {
-      {"--views", &args.views},   {"--object", &args.object}, {"--train", &args.train},
-      {"--test", &args.test},     {"--cache", &args.cache},   {"--width", &args.width},
-      {"--height", &args.height}, {"--epochs", &args.epochs}, {"--trials", &args.trials},
-      {"--stride", &args.stride}, {"--control-sigma", &args.control_sigma}};
+      {"--views", &args.views},
+      {"--object", &args.object},
+      {"--train", &args.train},
+      {"--test", &args.test},
+      {"--cache", &args.cache},
+      {"--width", &args.width},
+      {"--height", &args.height},
+      {"--epochs", &args.epochs},
+      {"--trials", &args.trials},
+      {"--stride", &args.stride},
+      {"--control-sigma", &args.control_sigma}};
   for (const auto& [name, value] : options)
     if (!value->empty()) return name;
   return args.criteria_given ? "--criteria" : "";

@@ -63,9 +63,10 @@ FitSettings settings_from(const FitArgs& args) {
   if (args.pixels.empty() && (args.features_given || !args.standardize.empty()))
     throw std::invalid_argument("--features and --standardize need --pixels");
   if (args.features_given && args.features.empty())
-    throw std::invalid_argument("--features: an empty list; name at least one of the bank's "
-                                "features (see features --names), or leave the option out for "
-                                "all 151");
+    throw std::invalid_argument(
+        "--features: an empty list; name at least one of the bank's "
+        "features (see features --names), or leave the option out for "
+        "all 151");
   if (args.successes == args.failures)
     throw std::invalid_argument("--successes and --failures both name the column '" +
                                 args.successes + "'");

@@ -86,7 +86,14 @@ cv::Mat read_image(const std::string& path) {
   ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(input_limits().max_image_pixels).c_str(),
            0);
   StderrCapture capture;
-  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  cv::Mat image;
+  try {
+    image = cv::imread(path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    // Some decoders (TIFF) throw rather than return an empty image: found by fuzz_image.
+    throw FileError(path, "cannot decode the image (" + one_line(e.err.empty() ? e.what() : e.err) +
+                              ")");
+  }
   const std::string complaints = capture.finish();
   if (image.empty()) {
     const std::string reason = one_line(complaints);

@@ -1,11 +1,12 @@
 // smoothbeta render: an object of the simulated world rendered from many cameras into a view
 // folder (docs/DATASET.md), with its true grasp probability per pixel from the ground truth.
+#include "cli_render.hpp"
+
 #include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
 #include "cli_common.hpp"
-#include "cli_render.hpp"
 
 #ifdef SMOOTHBETA_HAVE_SIM
 #include "smoothbeta/sim/view_set.hpp"
@@ -78,11 +79,11 @@ sim::RenderViewsOptions render_options(const std::string& width,
   for (fs::path p = fs::absolute(o.truth.cache_dir, ec); !p.empty(); p = p.parent_path()) {
     if (fs::exists(p, ec)) {
       if (!fs::is_directory(p, ec))
-        throw std::invalid_argument("--cache: '" + p.string() + "' is a file, not a folder" +
-                                    (p == fs::absolute(o.truth.cache_dir, ec)
-                                         ? std::string()
-                                         : ", so the folder '" + o.truth.cache_dir +
-                                               "' cannot be made in it"));
+        throw std::invalid_argument(
+            "--cache: '" + p.string() + "' is a file, not a folder" +
+            (p == fs::absolute(o.truth.cache_dir, ec)
+                 ? std::string()
+                 : ", so the folder '" + o.truth.cache_dir + "' cannot be made in it"));
       break;
     }
     if (p == p.parent_path()) break;

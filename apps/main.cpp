@@ -36,19 +36,30 @@ int report_error(const std::string& message) {
 // CLI11's messages say what is wrong but not in which subcommand, nor where to look.
 std::string usage_message(const CLI::App& app, const CLI::ParseError& error, int argc,
                           char** argv) {
+  // Without a subcommand CLI11 only says one is required, even when the user mistyped one:
+  // name the word that is not one (argv[at]), and the choices.
+  const auto missing_subcommand = [&](const CLI::App& parent, const std::string& prefix, int at) {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : parent.get_subcommands([](const CLI::App*) { return true; }))
+      names.push_back(sub->get_name());
+    const std::string help = "(see 'smoothbeta " + prefix + (prefix.empty() ? "" : " ") + "--help')";
+    const std::string word = argv[at];
+    const std::string where = prefix.empty() ? "" : prefix + ": ";
+    if (word[0] == '-')
+      return where + "'" + word + "' comes before any subcommand: choose one of " +
+             smoothbeta::cli::join(names) + " first " + help;
+    return where + "unknown subcommand '" + word + "': choose one of " +
+           smoothbeta::cli::join(names) + " " + help;
+  };
   const std::vector<CLI::App*> chosen = app.get_subcommands();
   if (!chosen.empty()) {
-    const std::string name = chosen.front()->get_name();
+    const CLI::App& sub = *chosen.front();
+    const std::string name = sub.get_name();
+    if (sub.get_require_subcommand_min() > 0 && sub.get_subcommands().empty() && argc > 2)
+      return missing_subcommand(sub, name, 2);
     return name + ": " + error.what() + " (see 'smoothbeta " + name + " --help')";
   }
-  // Without a subcommand CLI11 only says one is required, even when the user mistyped one.
-  if (argc > 1 && argv[1][0] != '-') {
-    std::vector<std::string> names;
-    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
-      names.push_back(sub->get_name());
-    return "unknown subcommand '" + std::string(argv[1]) + "': choose one of " +
-           smoothbeta::cli::join(names) + " (see 'smoothbeta --help')";
-  }
+  if (argc > 1) return missing_subcommand(app, "", 1);
   return std::string(error.what()) + " (see 'smoothbeta --help')";
 }
 

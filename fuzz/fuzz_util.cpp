@@ -14,8 +14,8 @@ struct Scratch {
   std::string path;
   Scratch() {
     const char* tmp = std::getenv("TMPDIR");
-    std::string pattern = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") +
-                          "/smoothbeta-fuzz-XXXXXX";
+    std::string pattern =
+        std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/smoothbeta-fuzz-XXXXXX";
     if (::mkdtemp(pattern.data()) == nullptr)
       throw std::runtime_error("fuzz: cannot make a scratch folder from " + pattern);
     path = pattern;
@@ -43,9 +43,9 @@ std::string write_input(const std::string& name, const std::uint8_t* data, std::
 
 void use_small_limits() {
   InputLimits limits;
-  limits.max_file_bytes = 1u << 24;      // 16 MiB
-  limits.max_image_pixels = 1u << 22;    // 4 megapixels
-  limits.max_image_bytes = 1u << 26;     // 64 MiB
+  limits.max_file_bytes = 1u << 24;    // 16 MiB
+  limits.max_image_pixels = 1u << 22;  // 4 megapixels
+  limits.max_image_bytes = 1u << 26;   // 64 MiB
   set_input_limits(limits);
 }
 

@@ -120,8 +120,10 @@ std::vector<std::string> read_header(const std::string& path, const Line& line) 
   // give names of binary bytes that no query file could match.
   const std::string_view text = line.text;
   if (text.substr(0, 2) == "\xFF\xFE" || text.substr(0, 2) == "\xFE\xFF")
-    throw FileError(path, "UTF-16 or UTF-32 text (it starts with a byte-order mark): save it as "
-                          "UTF-8 or ASCII", line.number, 1);
+    throw FileError(path,
+                    "UTF-16 or UTF-32 text (it starts with a byte-order mark): save it as "
+                    "UTF-8 or ASCII",
+                    line.number, 1);
   std::vector<std::string> header = split_fields(path, line);
   // A file that starts with data has no header; taking its numbers as names would only give
   // a puzzling "duplicate name" or "no column named ..." later on.
@@ -142,8 +144,11 @@ std::vector<std::string> read_header(const std::string& path, const Line& line) 
     // here too.
     for (const char ch : name)
       if (static_cast<unsigned char>(ch) < 0x20 || ch == '\x7F')
-        throw FileError(path, "column name '" + name + "' holds a control byte, which a name "
-                              "may not", line.number, c + 1);
+        throw FileError(path,
+                        "column name '" + name +
+                            "' holds a control byte, which a name "
+                            "may not",
+                        line.number, c + 1);
     if (!seen.insert(name).second)
       throw FileError(path, "duplicate column name '" + name + "' in the header row", line.number,
                       c + 1);

@@ -1,14 +1,14 @@
 #include "smoothbeta/model.hpp"
 
-#include "kernel_internal.hpp"
-#include "smoothbeta/error.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
+
+#include "kernel_internal.hpp"
+#include "smoothbeta/error.hpp"
 
 namespace smoothbeta {
 namespace {

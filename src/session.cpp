@@ -378,9 +378,11 @@ void Session::export_trials(const std::string& csv_path) {
   header.push_back("successes");
   header.push_back("failures");
   RowMatrix values(m.size(), m.dims() + 2);
-  values.leftCols(m.dims()) = m.trials();
-  values.col(m.dims()) = m.successes();
-  values.col(m.dims() + 1) = m.failures();
+  if (m.size() > 0) {  // (a column of a matrix without rows would offset a null pointer: UB)
+    values.leftCols(m.dims()) = m.trials();
+    values.col(m.dims()) = m.successes();
+    values.col(m.dims() + 1) = m.failures();
+  }
   write_csv(csv_path, header, values);
 }
 

@@ -388,7 +388,8 @@ std::unique_ptr<SqliteTrialStore> SqliteTrialStore::create(const std::string& pa
         .bind(1, std::to_string(dims))
         .run();
     db->exec("COMMIT", "commit the new session");
-    return std::unique_ptr<SqliteTrialStore>(new SqliteTrialStore(path, std::move(db), dims, options));
+    return std::unique_ptr<SqliteTrialStore>(
+        new SqliteTrialStore(path, std::move(db), dims, options));
   } catch (...) {
     remove_database_files(path);
     throw;
@@ -409,12 +410,15 @@ std::unique_ptr<SqliteTrialStore> SqliteTrialStore::open(const std::string& path
   verify_session(*db);
   configure(*db);
   const Index dims = read_dims(*db);
-  return std::unique_ptr<SqliteTrialStore>(new SqliteTrialStore(path, std::move(db), dims, options));
+  return std::unique_ptr<SqliteTrialStore>(
+      new SqliteTrialStore(path, std::move(db), dims, options));
 }
 
 SqliteTrialStore::SqliteTrialStore(std::string path, std::unique_ptr<Db> db, Index dims,
                                    const SqliteStoreOptions& options)
-    : path_(std::move(path)), db_(std::move(db)), dims_(dims),
+    : path_(std::move(path)),
+      db_(std::move(db)),
+      dims_(dims),
       yield_seconds_(options.yield_seconds) {}
 
 SqliteTrialStore::~SqliteTrialStore() = default;

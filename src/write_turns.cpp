@@ -28,7 +28,8 @@ bool set_lock(int fd, off_t byte, short type, bool block) noexcept {
 }
 
 bool same_file(int fd, const std::string& path) noexcept {
-  struct stat by_fd {}, by_path {};
+  struct stat by_fd {};
+  struct stat by_path {};
   return ::fstat(fd, &by_fd) == 0 && ::stat(path.c_str(), &by_path) == 0 &&
          by_fd.st_dev == by_path.st_dev && by_fd.st_ino == by_path.st_ino;
 }

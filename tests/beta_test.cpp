@@ -429,7 +429,8 @@ TEST(DirichletDist, SamplingIsReproducible) {
 }
 
 TEST(DirichletDist, RejectsBadInput) {
-  EXPECT_THROW(DirichletDist{Eigen::VectorXd()}, std::invalid_argument);  // braces: not a declaration
+  // Braces: with parentheses the statement is a declaration (clang says so; GCC does not).
+  EXPECT_THROW(DirichletDist{Eigen::VectorXd()}, std::invalid_argument);
   EXPECT_THROW(DirichletDist(Eigen::VectorXd::Ones(1)), std::invalid_argument);
   for (double bad : {0.0, -2.0, kNaN, kInf, -kInf}) {
     EXPECT_THROW(DirichletDist(Eigen::Vector3d(1.0, 2.0, bad)), std::invalid_argument) << bad;

@@ -144,6 +144,9 @@ open(w + "/bomb.jpg", "wb").write(data[: i + 5] + bytes([0xff, 0xdc, 0xff, 0xdc]
 EOF
 expect_ok "a whole JPEG" features --image "$WORK/x.jpg" --out "$FEATS"
 # libjpeg only warns about a file that ends early and fills the rest with grey.
+# A TIFF whose decoder throws instead of returning no image (found by fuzz/fuzz_image.cpp).
+expect_error "a TIFF its decoder throws on" "$FEATS" "damaged.tiff: cannot decode the image" \
+  features --image "$(dirname "$0")/data/damaged.tiff" --out "$FEATS"
 expect_error "truncated JPEG" "$FEATS" "half.jpg: the image is damaged or truncated" \
   features --image "$WORK/half.jpg" --out "$FEATS"
 expect_error "JPEG bomb" "$FEATS" "bomb.jpg: the image declares 65500 x 65500 pixels" \

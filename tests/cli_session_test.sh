@@ -284,6 +284,12 @@ expect_error "damaged learner setting" "$WORK/none" "badprec.db: the store's set
 expect_error "init with an empty feature name" "$WORK/empty_name.db" "--features: " \
   session init --db "$WORK/empty_name.db" --features a,,b
 
+# A session without trials exports the header alone (fuzz_session found the UB of an empty
+# model's count columns under the sanitizers).
+expect_ok "init empty" session init --db "$WORK/empty.db" --features u,v
+expect_ok "export empty" session export --db "$WORK/empty.db" --out "$WORK/empty.csv"
+[ "$(cat "$WORK/empty.csv")" = "u,v,successes,failures" ] || fail "export empty: $(cat "$WORK/empty.csv")"
+
 if [ "$failed" -ne 0 ]; then
   echo "cli_session_test: $failed of $checks checks failed" >&2
   exit 1

@@ -186,6 +186,9 @@ expect_error "missing --data" "$WORK/out.sbm" "give either --data or --pixels" f
 expect_error "missing --model" "$WORK/out.sbm" "--model is required" fit --data "$TRAIN"
 expect_error "no subcommand" "$WORK/out.sbm" "subcommand"
 expect_error "unknown subcommand" "$WORK/out.sbm" "unknown subcommand 'train'" train --data "$TRAIN"
+expect_error "an option before any subcommand" "$WORK/out.sbm" "'--bogus' comes before any subcommand" --bogus
+expect_error "unknown session verb" "$WORK/out.sbm" "session: unknown subcommand 'frobnicate'" \
+  session frobnicate --db "$WORK/x.db"
 expect_error "model folder missing" "$WORK/no/such/out.sbm" "does not exist" \
   fit --data "$TRAIN" --model "$WORK/no/such/out.sbm"
 expect_error "model is a folder" "$WORK/out.sbm" "is a folder" fit --data "$TRAIN" --model "$WORK"

@@ -76,12 +76,14 @@ ViewSet read_view_set(const std::string& dir) {
       // docs/DATASET.md: the files are the folder's own, so that the folder is the data set.
       const fs::path relative(*name);
       if (relative.is_absolute())
-        throw FileError(path, where + ": '" + *name + "' is an absolute path; file names are "
-                                      "relative to the folder");
+        throw FileError(path, where + ": '" + *name +
+                                  "' is an absolute path; file names are "
+                                  "relative to the folder");
       for (const fs::path& part : relative)
         if (part == "..")
-          throw FileError(path, where + ": '" + *name + "' leaves the folder (..); file names "
-                                        "are relative to it");
+          throw FileError(path, where + ": '" + *name +
+                                    "' leaves the folder (..); file names "
+                                    "are relative to it");
       if (!fs::is_regular_file(file_in(dir, *name)))
         throw FileError(path, where + ": file " + file_in(dir, *name) + " does not exist");
     }
@@ -142,7 +144,20 @@ LoadedView load_view(const ViewSet& set, const ViewRecord& view) {
   out.mask /= 255;
   if (!view.probability.empty())
     out.probability = read_float_map(file_in(set.dir, view.probability), out.image.size());
-  if (!view.depth.empty()) out.depth = read_float_map(file_in(set.dir, view.depth), out.image.size());
+  if (!view.depth.empty()) {
+    const std::string depth_path = file_in(set.dir, view.depth);
+    out.depth = read_float_map(depth_path, out.image.size());
+    // docs/DATASET.md: metres along the camera axis, +inf where nothing is seen. A NaN or a
+    // depth <= 0 is no distance, and a grasp there would be tried at no point at all.
+    for (int r = 0; r < out.depth.rows; ++r)
+      for (int c = 0; c < out.depth.cols; ++c) {
+        const float d = out.depth.at<float>(r, c);
+        if (!(d > 0.0f))
+          throw FileError(depth_path, "depth " + std::to_string(d) + " at row " +
+                                          std::to_string(r) + ", column " + std::to_string(c) +
+                                          ": depths are > 0 metres, +inf where nothing is seen");
+      }
+  }
   if (!view.segmentation.empty())
     out.segmentation = read_float_map(file_in(set.dir, view.segmentation), out.image.size());
   return out;

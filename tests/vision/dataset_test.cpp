@@ -7,13 +7,16 @@
 
 #include <Eigen/Geometry>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <vector>
 
+#include "scoped_limits.hpp"
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/npy.hpp"
 #include "smoothbeta/limits.hpp"
-#include "scoped_limits.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta::vision {
@@ -232,7 +235,8 @@ TEST(ViewSet, FilesOutsideTheFolderAndUnreadableImagesNameTheEntry) {
       {R"({"views": [{"image": "/etc/hostname", "mask": "v0_mask.png"}]})", "absolute path"},
       {R"({"views": [{"image": "../x/v0.png", "mask": "v0_mask.png"}]})", "leaves the folder"},
       {R"({"views": [{"image": "v0.png", "mask": "v0_mask.png"},
-                    {"image": "notes.txt", "mask": "v0_mask.png"}]})", "views[1]: "}};
+                    {"image": "notes.txt", "mask": "v0_mask.png"}]})",
+       "views[1]: "}};
   for (const auto& [json, fragment] : cases) {
     write_file_atomic(dir + "/views.json", json);
     try {
@@ -241,6 +245,29 @@ TEST(ViewSet, FilesOutsideTheFolderAndUnreadableImagesNameTheEntry) {
     } catch (const FileError& e) {
       EXPECT_EQ(e.path(), dir + "/views.json") << e.what();
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A depth is a distance: NaN or <= 0 is refused with the file and the pixel, +inf (nothing seen)
+// is not (issue 11: a NaN depth was tried as a grasp at no point).
+TEST(ViewSet, DepthsMustBePositiveOrInfinite) {
+  const std::string dir = testing::temp_dir("dataset_depth");
+  ViewSet set = small_folder(dir);
+  std::vector<float> depth(48, 0.5f);
+  depth[1] = std::numeric_limits<float>::infinity();
+  write_npy(dir + "/d.npy", depth.data(), {6, 8});
+  set.views[0].depth = "d.npy";
+  EXPECT_NO_THROW(load_view(set, set.views[0]));
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), 0.0f, -1.0f}) {
+    depth[9] = bad;  // row 1, column 1
+    write_npy(dir + "/d.npy", depth.data(), {6, 8});
+    try {
+      load_view(set, set.views[0]);
+      ADD_FAILURE() << "depth " << bad << " accepted";
+    } catch (const FileError& e) {
+      EXPECT_EQ(e.path(), dir + "/d.npy");
+      EXPECT_NE(std::string(e.what()).find("row 1, column 1"), std::string::npos) << e.what();
     }
   }
 }
