@@ -43,7 +43,7 @@ std::vector<std::string> split_fields(const std::string& line) {
 // The pixel-trials CSV: a header naming (at least) image, row, col and the count columns, in
 // any order; unquoted fields (an image path may not hold a comma).
 std::vector<PixelTrial> read_pixel_trials(const FitArgs& args) {
-  const std::string text = read_file(args.pixels);
+  const std::string text = read_file(args.pixels, FileContents::kText);
   const std::filesystem::path folder = std::filesystem::path(args.pixels).parent_path();
   std::vector<PixelTrial> trials;
   std::vector<std::string> header;

@@ -29,7 +29,7 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
       "mask (probability > 0.5, PNG) and views.json (docs/DATASET.md). The true probability "
       "comes from simulated grasps on a grid around the object, cached in --cache. --list "
       "prints the objects.");
-  cmd->add_flag("--list", args.list, "list the objects and exit");
+  CLI::Option* list = cmd->add_flag("--list", args.list, "list the objects and exit");
   cmd->add_option("--object", args.object,
                   "object name (see --list), or an MJCF file of your own (.xml, docs/SIM_OBJECTS.md)")
       ->type_name("NAME|FILE");
@@ -60,6 +60,9 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& args) {
   cmd->add_option("--cache", args.cache, "ground-truth cache folder (default " +
                                              sim::default_cache_dir() + ")")
       ->type_name("DIR");
+  // --list takes no other option: one given with it would be ignored, silently.
+  for (CLI::Option* option : cmd->get_options())
+    if (option != list && option != cmd->get_help_ptr()) list->excludes(option);
   return cmd;
 }
 

@@ -295,7 +295,7 @@ void write_file_atomic(const std::string& path, std::string_view contents) {
   prepared(path, contents)->commit();
 }
 
-std::string read_file(const std::string& path) {
+std::string read_file(const std::string& path, FileContents kind) {
   const std::uint64_t limit = input_limits().max_file_bytes;
   const auto too_large = [&](const std::string& what) {
     return FileError(path, what + " the input limit of " + size_text(limit) +
@@ -324,6 +324,17 @@ std::string read_file(const std::string& path) {
       const int error = errno;  // e.g. EISDIR for a folder
       ::close(fd);
       throw FileError(path, "cannot read: " + errno_text(error));
+    }
+    if (kind == FileContents::kText && !S_ISREG(st.st_mode)) {
+      const void* nul = std::memchr(chunk, '\0', static_cast<std::size_t>(got));
+      if (nul != nullptr) {
+        ::close(fd);
+        throw FileError(path, "byte " +
+                                  std::to_string(contents.size() +
+                                                 static_cast<std::size_t>(
+                                                     static_cast<const char*>(nul) - chunk)) +
+                                  " is a NUL byte, which no text holds: not a text file");
+      }
     }
     if (contents.size() + static_cast<std::size_t>(got) > limit) {
       ::close(fd);

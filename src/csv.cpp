@@ -216,7 +216,7 @@ Index CsvTable::column(const std::string& name) const {
 }
 
 CsvTable read_csv(const std::string& path, const CsvReadOptions& options) {
-  const std::string contents = read_file(path);
+  const std::string contents = read_file(path, FileContents::kText);
   LineReader lines(contents);
   Line line;
   if (!lines.next(line)) throw FileError(path, "empty file: expected a header row");

@@ -142,8 +142,12 @@ printf 'u,v\001\002,\377\376\000x\n\033[31m,1\n' >"$WORK/binary.csv"
 expect_error "fit on a binary file" "$WORK/out.sbm" "binary.csv" fit --data "$WORK/binary.csv" --model "$WORK/out.sbm"
 LC_ALL=C grep -q '[^[:print:]]' "$ERR" && fail "fit on a binary file: the message holds raw bytes: $(od -c "$ERR" | head -5)"
 # Input limits: an endless input ends with a message naming the limit.
-expect_error "fit --data /dev/zero" "$WORK/out.sbm" "/dev/zero: is longer than the input limit of 1.0 MiB" \
-  fit --data /dev/zero --model "$WORK/out.sbm" --max-input-bytes 1048576
+# An endless device is refused at its first NUL byte, at once (it was read up to the 4 GiB
+# limit: 26 s and 4.2 GB); an endless pipe of text, at the limit.
+expect_error "fit --data /dev/zero" "$WORK/out.sbm" "/dev/zero: byte 0 is a NUL byte" \
+  fit --data /dev/zero --model "$WORK/out.sbm"
+expect_error "fit --data an endless pipe" "$WORK/out.sbm" "is longer than the input limit of 1.0 MiB" \
+  fit --data <(yes 1,2) --model "$WORK/out.sbm" --max-input-bytes 1048576
 expect_error "--max-input-bytes below the file" "$WORK/out.sbm" "more than the input limit of 10 bytes" \
   fit --data "$TRAIN" --model "$WORK/out.sbm" --max-input-bytes 10
 expect_error "--max-input-bytes text" "$WORK/out.sbm" "--max-input-bytes: '1G' is not a non-negative integer" \

@@ -155,6 +155,8 @@ if "$BIN" --help | grep -q "^  render "; then
   expect_ok "render --list" render --list
   [ "$(wc -l <"$OUT")" -ge 16 ] || fail "render --list lists $(wc -l <"$OUT") objects"
   grep -q "^martini_glass " "$OUT" || fail "render --list lacks martini_glass"
+  expect_error "render --list with another option" "$WORK/none" "excludes --width" \
+    render --list --width 3
   # A cache that cannot be a folder, and a grid of billions of points, are refused before any
   # simulated grasp (issue 11: both failed only after the ground truth, or ran out of memory).
   : >"$WORK/cache_file"

@@ -43,7 +43,9 @@ class AtomicFiles {
 
 // The whole file as bytes; FileError if it cannot be read or is larger than
 // input_limits().max_file_bytes (limits.hpp), checked before reading for a regular file and
-// while reading for a pipe or device.
-std::string read_file(const std::string& path);
+// while reading for a pipe or device. A pipe or device read as text (CSV, JSON) is refused at
+// its first NUL byte, which no text holds: /dev/zero fails at once instead of after the limit.
+enum class FileContents { kBinary, kText };
+std::string read_file(const std::string& path, FileContents contents = FileContents::kBinary);
 
 }  // namespace smoothbeta

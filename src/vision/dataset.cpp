@@ -51,7 +51,7 @@ ViewSet read_view_set(const std::string& dir) {
   const std::string path = file_in(dir, "views.json");
   nlohmann::json root;
   try {
-    root = nlohmann::json::parse(read_file(path));
+    root = nlohmann::json::parse(read_file(path, FileContents::kText));
   } catch (const nlohmann::json::exception& e) {
     throw FileError(path, std::string("not valid JSON: ") + e.what());
   }
