@@ -91,8 +91,8 @@ cv::Mat read_image(const std::string& path) {
     image = cv::imread(path, cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
     // Some decoders (TIFF) throw rather than return an empty image: found by fuzz_image.
-    throw FileError(path, "cannot decode the image (" + one_line(e.err.empty() ? e.what() : e.err) +
-                              ")");
+    const std::string reason = e.err.empty() ? std::string(e.what()) : e.err;
+    throw FileError(path, "cannot decode the image (" + one_line(reason) + ")");
   }
   const std::string complaints = capture.finish();
   if (image.empty()) {

@@ -42,7 +42,8 @@ std::string usage_message(const CLI::App& app, const CLI::ParseError& error, int
     std::vector<std::string> names;
     for (const CLI::App* sub : parent.get_subcommands([](const CLI::App*) { return true; }))
       names.push_back(sub->get_name());
-    const std::string help = "(see 'smoothbeta " + prefix + (prefix.empty() ? "" : " ") + "--help')";
+    const std::string help =
+        "(see 'smoothbeta " + prefix + (prefix.empty() ? "" : " ") + "--help')";
     const std::string word = argv[at];
     const std::string where = prefix.empty() ? "" : prefix + ": ";
     if (word[0] == '-')

@@ -326,13 +326,12 @@ std::string read_file(const std::string& path, FileContents kind) {
       throw FileError(path, "cannot read: " + errno_text(error));
     }
     if (kind == FileContents::kText && !S_ISREG(st.st_mode)) {
-      const void* nul = std::memchr(chunk, '\0', static_cast<std::size_t>(got));
+      const auto* nul =
+          static_cast<const char*>(std::memchr(chunk, '\0', static_cast<std::size_t>(got)));
       if (nul != nullptr) {
         ::close(fd);
-        throw FileError(path, "byte " +
-                                  std::to_string(contents.size() +
-                                                 static_cast<std::size_t>(
-                                                     static_cast<const char*>(nul) - chunk)) +
+        const std::size_t at = contents.size() + static_cast<std::size_t>(nul - chunk);
+        throw FileError(path, "byte " + std::to_string(at) +
                                   " is a NUL byte, which no text holds: not a text file");
       }
     }

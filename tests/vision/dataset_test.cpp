@@ -15,8 +15,8 @@
 #include "scoped_limits.hpp"
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
-#include "smoothbeta/npy.hpp"
 #include "smoothbeta/limits.hpp"
+#include "smoothbeta/npy.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta::vision {
