@@ -144,8 +144,13 @@ TrainingSet pixel_training_set(const FitArgs& args) {
   }
   const std::vector<PixelTrial> trials = read_pixel_trials(args);
   // The images are inputs too: the model may not overwrite one of them.
+  // (Each image once: a pixel file names the same few images over many rows.)
+  std::vector<NamedPath> images;
   for (const PixelTrial& t : trials)
-    check_output_path("--model", args.model, {{"an image of --pixels", t.path}});
+    if (std::none_of(images.begin(), images.end(),
+                     [&](const NamedPath& seen) { return seen.path == t.path; }))
+      images.push_back({"an image of --pixels", t.path});
+  check_output_path("--model", args.model, images);
   const int d = bank.size();
   const Index n = static_cast<Index>(trials.size());
   cv::Mat raw(1, static_cast<int>(n), CV_32FC(d));  // the trials' responses, as one image row
