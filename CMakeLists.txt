@@ -14,6 +14,16 @@ option(SMOOTHBETA_NATIVE "Compile for the instruction set of the build machine (
 option(SMOOTHBETA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SMOOTHBETA_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(SMOOTHBETA_BUILD_APPS "Build the smoothbeta command-line tool" ON)
+option(SMOOTHBETA_BUILD_PYTHON "Build the Python package (python/) for SMOOTHBETA_PYTHON" ON)
+# Debian's interpreter, whose numpy, scikit-learn and pybind11 the package is built and tested
+# with; the python3 first on PATH may be another one that cannot see them.
+set(SMOOTHBETA_PYTHON "/usr/bin/python3" CACHE FILEPATH "The Python interpreter to build for")
+if(SMOOTHBETA_BUILD_PYTHON)
+  # The module is a shared object that links our static libraries, so they must be
+  # position-independent (on x86-64 this changes no arithmetic, so no result).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  set(Python_EXECUTABLE ${SMOOTHBETA_PYTHON} CACHE FILEPATH "" FORCE)
+endif()
 # `make sanitize` builds everything of ours (libraries, programs, tests) with these sanitizers
 # in a folder of its own; any report ends the process with an error, so it fails its test.
 set(SMOOTHBETA_SANITIZE "" CACHE STRING
@@ -61,6 +71,7 @@ add_library(smoothbeta_core
   src/control.cpp
   src/store.cpp
   src/learner.cpp
+  src/interrupt.cpp
 )
 add_library(smoothbeta::core ALIAS smoothbeta_core)
 # The leave-one-out loss gives the same bits on every x86-64 machine, whatever its vector width
@@ -149,6 +160,10 @@ if(SMOOTHBETA_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_subdirectory(experiments)
   add_subdirectory(apps)
+endif()
+
+if(SMOOTHBETA_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(SMOOTHBETA_BUILD_TESTS)

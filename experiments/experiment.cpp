@@ -13,6 +13,7 @@
 
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/interrupt.hpp"
 
 namespace smoothbeta::experiments {
 
@@ -142,6 +143,7 @@ void draw_figures(const std::string& script, const std::string& dir) {
 
 void report(const ExperimentOptions& options, const std::string& line) {
   if (options.progress) *options.progress << line << std::endl;
+  throw_if_interrupted();  // between steps (interrupt.hpp): a caller's Ctrl-C ends the run here
 }
 
 std::vector<std::string> experiment_names() { return {"sine", "controller", "grasp-active", "grasp-single", "grasp-transfer"}; }

@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "bandwidth_snap.hpp"
+#include "smoothbeta/interrupt.hpp"
 #include "loo_problem.hpp"
 
 namespace smoothbeta {
@@ -80,8 +81,10 @@ struct Search {
   double best_value = std::numeric_limits<double>::infinity();
   std::vector<double> best_x;
   std::exception_ptr error;
+  nlopt_opt opt = nullptr;  // the search running this, so that an error can stop it
 
   double evaluate(const double* x, double* grad) {
+    throw_if_interrupted();  // interrupt.hpp; loo_loss also polls inside an evaluation
     for (std::size_t i = 0; i < free.size(); ++i) full(free[i]) = x[i];
     const double value = problem.evaluate(full, grad != nullptr ? &gradient : nullptr);
     ++evaluations;
@@ -98,8 +101,9 @@ struct Search {
     auto* self = static_cast<Search*>(data);
     try {
       return self->evaluate(x, grad);
-    } catch (...) {  // never unwind through NLopt's C code
+    } catch (...) {  // never unwind through NLopt's C code: stop it, rethrow after
       self->error = std::current_exception();
+      nlopt_force_stop(self->opt);
       return std::numeric_limits<double>::infinity();
     }
   }
@@ -134,6 +138,7 @@ StartResult run_start(const internal::LooProblem& problem, const std::vector<Ind
   if (opt == nullptr) throw std::runtime_error("NLopt could not create the L-BFGS search");
   nlopt_set_lower_bounds(opt, lo.data());
   nlopt_set_upper_bounds(opt, hi.data());
+  search.opt = opt;
   nlopt_set_min_objective(opt, &Search::callback, &search);
   nlopt_set_ftol_rel(opt, options.relative_tolerance);
   nlopt_set_maxeval(opt, options.max_evaluations);

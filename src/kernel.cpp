@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "interrupt_poll.hpp"
 #include "kernel_internal.hpp"
 
 namespace smoothbeta {
@@ -240,6 +241,7 @@ void weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
   const Index qt = options.query_tile;
   const Index tiles = (m + qt - 1) / qt;
   Index first_bad = std::numeric_limits<Index>::max();
+  ParallelStop stop;  // interrupt.hpp: polled between query tiles
 
   // Query tiles are shared out among threads; every output row is computed by one thread in
   // the same order, so the result does not depend on the number of threads.
@@ -250,6 +252,7 @@ void weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
     std::vector<Vec> acc;
 #pragma omp for schedule(static) reduction(min : first_bad)
     for (Index t = 0; t < tiles; ++t) {
+      if (stop.skip()) continue;
       const Index q0 = t * qt;
       const Index qn = std::min(qt, m - q0);
       const Index bad = st.project(queries, q0, qn, zq, hq);
@@ -260,6 +263,7 @@ void weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
       tile_sums(layout, zq, hq, qn, acc, out, q0);
     }
   }
+  stop.throw_if_stopped();
   if (first_bad != std::numeric_limits<Index>::max()) {
     std::ostringstream msg;
     msg << "query row " << first_bad << " has a NaN or infinite value in a feature the kernel uses";

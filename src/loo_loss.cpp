@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "interrupt_poll.hpp"
 #include "kernel_internal.hpp"
 #include "loo_problem.hpp"
 
@@ -334,14 +335,17 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient) const {
   VectorXd g = VectorXd::Zero(d);
   std::vector<double> column_sum(static_cast<std::size_t>(n_padded_), 0.0);
   std::vector<TileResult> results(static_cast<std::size_t>(std::min(tiles, kWave)));
+  ParallelStop stop;  // interrupt.hpp: polled between row tiles
   for (Index w0 = 0; w0 < tiles; w0 += kWave) {
     const Index wn = std::min(kWave, tiles - w0);
 #pragma omp parallel for schedule(static)
     for (Index t = 0; t < wn; ++t) {
+      if (stop.skip()) continue;
       const Index r0 = (w0 + t) * rows;
       evaluate_tile(r0, std::min(rows, n - r0), lanes, with_gradient,
                     results[static_cast<std::size_t>(t)]);
     }
+    stop.throw_if_stopped();
     for (Index t = 0; t < wn; ++t) {
       const TileResult& r = results[static_cast<std::size_t>(t)];
       value += r.value;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../interrupt_poll.hpp"
 #include "filter_bank_passes.hpp"
 #include "filter_bank_plan.hpp"
 #include "smoothbeta/limits.hpp"
@@ -102,6 +103,7 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
       if (batch.slot[i] >= 0)
         horizontal[static_cast<std::size_t>(batch.slot[i])].create(rows, padded_cols, CV_32F);
 
+  internal::ParallelStop stop;  // interrupt.hpp: polled between image rows
 #pragma omp parallel
   {
     // Horizontal passes. Each image row is first extended by reflection (BORDER_REFLECT_101,
@@ -113,6 +115,7 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
     VecF acc[kBatch][kChunkVecs];
 #pragma omp for schedule(static)
     for (int y = 0; y < rows; ++y) {
+      if (stop.skip()) continue;
       const float* in = sat.ptr<float>(y);
       for (int i = -pad; i < cols + pad + full_cols; ++i)
         padded[static_cast<std::size_t>(i + pad)] =
@@ -146,6 +149,7 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
   // Vertical passes, output row by output row: for each horizontal plane, its terms in
   // batches, added into each feature's line of a planar buffer that is then interleaved into
   // the result.
+  stop.throw_if_stopped();
   result.create(out_rows, out_cols, CV_32FC(nf));
   const std::size_t width = static_cast<std::size_t>(padded_cols);
 #pragma omp parallel
@@ -155,6 +159,7 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
     VecF acc[kBatch][kChunkVecs];
 #pragma omp for schedule(static)
     for (int oy = 0; oy < out_rows; ++oy) {
+      if (stop.skip()) continue;
       const int y = roi.y + oy * stride;
       std::fill(planes.begin(), planes.end(), 0.0f);
       for (std::size_t k = 0; k < plan_->vertical.size(); ++k) {
@@ -174,6 +179,7 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
       interleave(planes.data(), width, nf, out_cols, result.ptr<float>(oy));
     }
   }
+  stop.throw_if_stopped();
 }
 
 }  // namespace smoothbeta::vision

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "../interrupt_poll.hpp"
 #include "filter_bank_passes.hpp"
 #include "filter_bank_plan.hpp"
 #include "recursive_gaussian.hpp"
@@ -240,6 +241,7 @@ void FilterBank::compute_recursive(const cv::Mat& sat, const cv::Rect& roi, cv::
   const int strip = 4 * kFloatLanes, strips = (image_cols + strip - 1) / strip;
   const int row_tasks = static_cast<int>(recursive_rows.size()) * blocks;
   const int tasks = row_tasks + static_cast<int>(column_planes.size()) * strips;
+  internal::ParallelStop stop;  // interrupt.hpp: polled between rows and tasks
 #pragma omp parallel
   {
     Workspace::Scratch& sc = scratch[static_cast<std::size_t>(omp_get_thread_num())];
@@ -252,7 +254,7 @@ void FilterBank::compute_recursive(const cv::Mat& sat, const cv::Rect& roi, cv::
     std::vector<float*> lines(row_planes.size());
 #pragma omp for schedule(static) nowait
     for (int y = 0; y < rows; ++y) {
-      if (rp.row_fir.empty()) continue;
+      if (rp.row_fir.empty() || stop.skip()) continue;
       extend_row(sat.ptr<float>(y), cols, pad, row_end, padded);
       for (std::size_t p = 0; p < row_planes.size(); ++p) lines[p] = row_planes[p].ptr<float>(y);
       fir_rows(rp.row_fir, padded + pad + roi.x, full_cols, stride, out_cols, lines.data(), false,
@@ -265,6 +267,7 @@ void FilterBank::compute_recursive(const cv::Mat& sat, const cv::Rect& roi, cv::
     }
 #pragma omp for schedule(dynamic)
     for (int task = 0; task < tasks; ++task) {
+      if (stop.skip()) continue;
       if (task < row_tasks) {  // L image rows along x, one per lane
         const int p = recursive_rows[static_cast<std::size_t>(task / blocks)];
         const int y0 = (task % blocks) * L;
@@ -293,6 +296,7 @@ void FilterBank::compute_recursive(const cv::Mat& sat, const cv::Rect& roi, cv::
 
   // Per output row: the vertical FIR terms of the horizontal planes, and the horizontal terms
   // of the vertical planes, added into each feature's line, then interleaved into the result.
+  stop.throw_if_stopped();
   result.create(out_rows, out_cols, CV_32FC(nf));
 #pragma omp parallel
   {
@@ -309,6 +313,7 @@ void FilterBank::compute_recursive(const cv::Mat& sat, const cv::Rect& roi, cv::
     VecF acc[kBatch][kChunkVecs];
 #pragma omp for schedule(static)
     for (int oy = 0; oy < out_rows; ++oy) {
+      if (stop.skip()) continue;
       const int y = roi.y + oy * stride;
       std::fill(lines, lines + static_cast<std::size_t>(nf) * width, 0.0f);
       for (std::size_t p = 0; p < row_planes.size(); ++p)
@@ -346,6 +351,7 @@ void FilterBank::compute_recursive(const cv::Mat& sat, const cv::Rect& roi, cv::
       detail::interleave(lines, width, nf, out_cols, result.ptr<float>(oy));
     }
   }
+  stop.throw_if_stopped();
 }
 
 }  // namespace smoothbeta::vision

@@ -1,0 +1,18 @@
+"""smoothbeta: where an action succeeds, learned from few trials.
+
+The smoothed Beta model of Montesano & Lopes (2012): at any feature vector, a Beta posterior of
+the success probability from kernel-weighted successes and failures plus a prior (Eq. 4-8), a
+Dirichlet version for several outcomes (Eq. 9), per-feature kernel precisions learned by
+leave-one-out (Eq. 10), active-learning criteria (Table 1, Eq. 12-13), pool selection (Eq. 11),
+controller parameters (Eq. 14), the descriptor bank of 151 image filters (Fig. 4), learners and
+durable ask/tell sessions, and the simulated grasping world.
+
+Everything is the C++ library, compiled (smoothbeta._core): numpy arrays of float64 in C order
+pass without copies, long calls release the GIL and stop on Ctrl-C. smoothbeta.sklearn holds a
+scikit-learn classifier.
+"""
+
+from smoothbeta._core import *  # noqa: F401,F403
+from smoothbeta._core import __doc__ as _core_doc  # noqa: F401
+
+__version__ = "0.1.0"

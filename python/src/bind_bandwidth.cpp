@@ -1,0 +1,130 @@
+// bandwidth.hpp: learning the precisions by leave-one-out (Sec. 3.3, Eq. 10). The options are
+// keyword arguments whose defaults are BandwidthOptions' own; the search runs without the GIL
+// and stops on Ctrl-C (KeyboardInterrupt) at its next poll, leaving the model's precisions as
+// they were.
+#include "common.hpp"
+#include "smoothbeta/bandwidth.hpp"
+
+namespace smoothbeta::python {
+
+namespace {
+
+VectorXd optional_vector(const ArrayLike& value, const char* name) {
+  return value.value.is_none() ? VectorXd() : vector_arg(value, name);
+}
+
+BandwidthOptions make_options(const std::string& loss, const ArrayLike& initial_precision,
+                              const ArrayLike& lower_bound, const ArrayLike& upper_bound,
+                              int max_evaluations, double relative_tolerance, double max_seconds,
+                              int restarts, std::uint64_t seed) {
+  BandwidthOptions o;
+  o.loss = parse_loss(loss);
+  o.initial_precision = optional_vector(initial_precision, "initial_precision");
+  o.lower_bound = optional_vector(lower_bound, "lower_bound");
+  o.upper_bound = optional_vector(upper_bound, "upper_bound");
+  o.max_evaluations = max_evaluations;
+  o.relative_tolerance = relative_tolerance;
+  o.max_seconds = max_seconds;
+  o.restarts = restarts;
+  o.seed = seed;
+  return o;
+}
+
+// The keyword arguments of the options, with BandwidthOptions' defaults.
+#define SMOOTHBETA_BANDWIDTH_ARGS                                                     \
+  py::kw_only(), py::arg("loss") = to_string(BandwidthOptions{}.loss),                \
+      py::arg("initial_precision") = py::none(), py::arg("lower_bound") = py::none(), \
+      py::arg("upper_bound") = py::none(),                                            \
+      py::arg("max_evaluations") = BandwidthOptions{}.max_evaluations,                \
+      py::arg("relative_tolerance") = BandwidthOptions{}.relative_tolerance,          \
+      py::arg("max_seconds") = BandwidthOptions{}.max_seconds,                        \
+      py::arg("restarts") = BandwidthOptions{}.restarts,                              \
+      py::arg("seed") = BandwidthOptions{}.seed
+
+template <class Model>
+void def_learn(py::module_& m) {
+  m.def(
+      "learn_precision",
+      [](Model& model, const std::string& loss, const ArrayLike& initial_precision,
+         const ArrayLike& lower_bound, const ArrayLike& upper_bound, int max_evaluations,
+         double relative_tolerance, double max_seconds, int restarts, std::uint64_t seed) {
+        const BandwidthOptions options =
+            make_options(loss, initial_precision, lower_bound, upper_bound, max_evaluations,
+                         relative_tolerance, max_seconds, restarts, seed);
+        return interruptible([&] { return learn_precision(model, options); });
+      },
+      py::arg("model"), SMOOTHBETA_BANDWIDTH_ARGS,
+      "Finds the precisions minimising the leave-one-out loss over w >= 0 (bound-constrained "
+      "L-BFGS; features whose best precision is 0 are switched off exactly), sets them on the "
+      "model and returns the search's summary. Precisions and bounds are in feature units; "
+      "None: the defaults (bandwidth.hpp). `restarts` extra starts are drawn from `seed`. Needs "
+      "at least 2 trials. Runs without the GIL; Ctrl-C stops it with KeyboardInterrupt and the "
+      "model keeps its precisions.");
+}
+
+}  // namespace
+
+void bind_bandwidth(py::module_& m) {
+  py::class_<BandwidthOptions>(m, "BandwidthOptions",
+                               "The precision search's options (learn_precision's keywords), "
+                               "as a learner keeps them.")
+      .def(py::init([](const std::string& loss, const ArrayLike& initial_precision,
+                       const ArrayLike& lower_bound, const ArrayLike& upper_bound,
+                       int max_evaluations, double relative_tolerance, double max_seconds,
+                       int restarts, std::uint64_t seed) {
+             return make_options(loss, initial_precision, lower_bound, upper_bound,
+                                 max_evaluations, relative_tolerance, max_seconds, restarts, seed);
+           }),
+           SMOOTHBETA_BANDWIDTH_ARGS)
+      .def_property(
+          "loss", [](const BandwidthOptions& o) { return std::string(to_string(o.loss)); },
+          [](BandwidthOptions& o, const std::string& loss) { o.loss = parse_loss(loss); })
+      .def_readwrite("initial_precision", &BandwidthOptions::initial_precision)
+      .def_readwrite("lower_bound", &BandwidthOptions::lower_bound)
+      .def_readwrite("upper_bound", &BandwidthOptions::upper_bound)
+      .def_readwrite("max_evaluations", &BandwidthOptions::max_evaluations)
+      .def_readwrite("relative_tolerance", &BandwidthOptions::relative_tolerance)
+      .def_readwrite("max_seconds", &BandwidthOptions::max_seconds)
+      .def_readwrite("restarts", &BandwidthOptions::restarts)
+      .def_readwrite("seed", &BandwidthOptions::seed)
+      .def("validate", &BandwidthOptions::validate, py::arg("dims"),
+           "ValueError naming the bad option.");
+
+  py::class_<BandwidthSummary>(m, "BandwidthSummary", "What a precision search found.")
+      .def_readonly("precision", &BandwidthSummary::precision, "The result, in feature units.")
+      .def_readonly("loss", &BandwidthSummary::loss, "The loss at `precision`.")
+      .def_readonly("initial_loss", &BandwidthSummary::initial_loss,
+                    "The loss at the first start.")
+      .def_readonly("evaluations", &BandwidthSummary::evaluations,
+                    "Loss and gradient evaluations over all starts.")
+      .def_readonly("iterations", &BandwidthSummary::iterations,
+                    "Evaluations of the winning start.")
+      .def_readonly("termination", &BandwidthSummary::termination,
+                    "Why the winning start's search stopped.")
+      .def_readonly("active", &BandwidthSummary::active, "Features with precision > 0.")
+      .def_readonly("start_losses", &BandwidthSummary::start_losses,
+                    "The final loss of every start, in order.")
+      .def_property_readonly(
+          "loss_name", [](const BandwidthSummary& s) { return std::string(to_string(s.loss_kind)); })
+      .def("brief_report", &BandwidthSummary::brief_report,
+           "One line: the loss, its start, the evaluations, why it stopped, the active count.")
+      .def("full_report", &BandwidthSummary::full_report, py::arg("feature_names"),
+           "The brief report, then one line per active feature (name and precision).")
+      .def("__repr__", [](const BandwidthSummary& s) {
+        return "<BandwidthSummary: " + s.brief_report() + ">";
+      });
+
+  def_learn<SmoothedBeta>(m);
+  def_learn<SmoothedDirichlet>(m);
+  m.def("default_precision", &default_precision, py::arg("dims"),
+        "3 / d for each of d standardised features: a typical kernel between two trials is then "
+        "exp(-3) in any dimension.");
+  m.def(
+      "active_precision_report",
+      [](const ArrayLike& precision, const std::vector<std::string>& names) {
+        return active_precision_report(vector_arg(precision, "precision"), names);
+      },
+      py::arg("precision"), py::arg("feature_names") = std::vector<std::string>{});
+}
+
+}  // namespace smoothbeta::python

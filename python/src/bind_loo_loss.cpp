@@ -1,0 +1,44 @@
+// loo_loss.hpp: the leave-one-out losses of Sec. 3.3 (Eq. 10, footnote 1), named by the strings
+// the command line takes ("least-squares", "pseudo-likelihood").
+#include "common.hpp"
+#include "smoothbeta/loo_loss.hpp"
+
+namespace smoothbeta::python {
+
+void bind_loo_loss(py::module_& m) {
+  py::class_<LossValue>(m, "LossValue", "A loss and, when asked for, its gradient.")
+      .def_readonly("value", &LossValue::value)
+      .def_readonly("gradient", &LossValue::gradient,
+                    "d loss / d precision in feature units (empty unless asked for).")
+      .def("__repr__", [](const LossValue& v) {
+        return "LossValue(value=" + py::repr(py::float_(v.value)).cast<std::string>() + ")";
+      });
+  m.attr("LOSSES") = py::make_tuple(to_string(Loss::kLeastSquares),
+                                    to_string(Loss::kPseudoLikelihood));
+  const char* doc =
+      "The leave-one-out loss of the model's trials at `precision` (the model's own precision "
+      "is not used): a mean over the n trials, so it does not grow with n. With gradient=True "
+      "also its analytic gradient. Needs at least 2 trials.";
+  m.def(
+      "loo_loss",
+      [](const SmoothedBeta& model, const ArrayLike& precision, const std::string& loss,
+         bool gradient) {
+        const VectorXd p = vector_arg(precision, "precision");
+        const Loss kind = parse_loss(loss);
+        return interruptible([&] { return loo_loss(model, p, kind, gradient); });
+      },
+      py::arg("model"), py::arg("precision"), py::arg("loss") = to_string(Loss::kLeastSquares),
+      py::arg("gradient") = false, doc);
+  m.def(
+      "loo_loss",
+      [](const SmoothedDirichlet& model, const ArrayLike& precision, const std::string& loss,
+         bool gradient) {
+        const VectorXd p = vector_arg(precision, "precision");
+        const Loss kind = parse_loss(loss);
+        return interruptible([&] { return loo_loss(model, p, kind, gradient); });
+      },
+      py::arg("model"), py::arg("precision"), py::arg("loss") = to_string(Loss::kLeastSquares),
+      py::arg("gradient") = false, doc);
+}
+
+}  // namespace smoothbeta::python
