@@ -40,7 +40,7 @@ demo: build
 SANITIZE_DIR ?= build-sanitize
 TSAN_DIR ?= build-tsan
 CLANG_CMAKE = -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release -DSMOOTHBETA_NATIVE=$(NATIVE) \
-  -DSMOOTHBETA_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS)
+  -DSMOOTHBETA_BUILD_BENCHMARKS=OFF -DSMOOTHBETA_BUILD_PYTHON=OFF $(CMAKE_FLAGS)
 SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -76,6 +76,8 @@ sanitize-deps: deps
 
 bench: build
 	@$(BUILD_DIR)/bin/smoothbeta_bench --benchmark_counters_tabular=true $(BENCH_FLAGS)
+	@if [ -d $(BUILD_DIR)/python/smoothbeta ]; then \
+	  PYTHONPATH=$(BUILD_DIR)/python /usr/bin/python3 bench/python_overhead.py; fi
 
 clean:
 	@rm -rf $(BUILD_DIR)

@@ -11,6 +11,7 @@ pybind11_add_module(smoothbeta_python NO_EXTRAS ${SMOOTHBETA_PYTHON_SOURCES})
 set(SMOOTHBETA_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/smoothbeta)
 set_target_properties(smoothbeta_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${SMOOTHBETA_PYTHON_DIR})
+target_compile_definitions(smoothbeta_python PRIVATE SMOOTHBETA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(smoothbeta_python PRIVATE smoothbeta::core smoothbeta::session
   smoothbeta::vision OpenMP::OpenMP_CXX smoothbeta_flags)
 if(TARGET smoothbeta::sim)
@@ -29,6 +30,13 @@ file(GLOB SMOOTHBETA_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 foreach(file IN LISTS SMOOTHBETA_PYTHON_FILES)
   get_filename_component(name ${file} NAME)
   configure_file(${file} ${SMOOTHBETA_PYTHON_DIR}/${name} COPYONLY)
+endforeach()
+
+# The experiments' plotting scripts, which smoothbeta.experiments points the library at.
+file(GLOB SMOOTHBETA_PYTHON_PLOTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/experiments/plots/*.py)
+foreach(file IN LISTS SMOOTHBETA_PYTHON_PLOTS)
+  get_filename_component(name ${file} NAME)
+  configure_file(${file} ${SMOOTHBETA_PYTHON_DIR}/plots/${name} COPYONLY)
 endforeach()
 
 # Where `cmake --install` puts the package: the interpreter's own place for packages, relative
@@ -51,3 +59,5 @@ set(SMOOTHBETA_PYTHON_INSTALL_DIR ${SMOOTHBETA_PYTHON_INSTALL_DIR} CACHE STRING
   "Where the Python package is installed, relative to CMAKE_INSTALL_PREFIX")
 install(TARGETS smoothbeta_python LIBRARY DESTINATION ${SMOOTHBETA_PYTHON_INSTALL_DIR}/smoothbeta)
 install(FILES ${SMOOTHBETA_PYTHON_FILES} DESTINATION ${SMOOTHBETA_PYTHON_INSTALL_DIR}/smoothbeta)
+install(FILES ${SMOOTHBETA_PYTHON_PLOTS}
+  DESTINATION ${SMOOTHBETA_PYTHON_INSTALL_DIR}/smoothbeta/plots)

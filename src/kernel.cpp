@@ -244,8 +244,10 @@ void weighted_sums(const Eigen::Ref<const RowMatrix>& queries,
   ParallelStop stop;  // interrupt.hpp: polled between query tiles
 
   // Query tiles are shared out among threads; every output row is computed by one thread in
-  // the same order, so the result does not depend on the number of threads.
-#pragma omp parallel
+  // the same order, so the result does not depend on the number of threads. A small problem
+  // runs on the calling thread: waking a team costs more than it saves (measured: a posterior
+  // of 20 queries from 20 trials took 17 ms on 2 threads of a loaded machine, 0.013 ms on one).
+#pragma omp parallel if (tiles > 1 && m * n >= 16384)
   {
     RowMatrix zq;
     VectorXd hq;

@@ -338,7 +338,9 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient) const {
   ParallelStop stop;  // interrupt.hpp: polled between row tiles
   for (Index w0 = 0; w0 < tiles; w0 += kWave) {
     const Index wn = std::min(kWave, tiles - w0);
-#pragma omp parallel for schedule(static)
+    // One tile (up to 128 trials) runs on the calling thread: waking a team for it cost 11 ms
+    // on a loaded machine against 0.013 ms of work (20 trials).
+#pragma omp parallel for schedule(static) if (wn > 1)
     for (Index t = 0; t < wn; ++t) {
       if (stop.skip()) continue;
       const Index r0 = (w0 + t) * rows;

@@ -51,6 +51,21 @@ if(SMOOTHBETA_BUILD_APPS)
     $<TARGET_FILE:smoothbeta>)
 endif()
 
+# The Python package's tests (python/tests, pytest), one ctest per file so that they run in
+# parallel, on the package as laid out in the build tree. SMOOTHBETA_BUILD_DIR lets them find
+# the command-line tool, whose results they compare with.
+if(TARGET smoothbeta_python)
+  file(GLOB SMOOTHBETA_PYTHON_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
+  foreach(file IN LISTS SMOOTHBETA_PYTHON_TESTS)
+    get_filename_component(name ${file} NAME_WE)
+    # -p no:cacheprovider: pytest writes nothing into the checkout.
+    add_test(NAME python_${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+      ${file} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    set_tests_properties(python_${name} PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SMOOTHBETA_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
+
 # The README's library example, compiled and run.
 add_executable(library_example ${PROJECT_SOURCE_DIR}/examples/library_example.cpp)
 target_link_libraries(library_example PRIVATE smoothbeta::core smoothbeta_flags)

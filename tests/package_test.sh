@@ -66,6 +66,22 @@ CPP
 mkdir -p "$work/folder"
 "$work/dataset_build/dataset_user" "$work/folder" ||
   { echo "package_test: the installed view-folder part did not round-trip"; exit 1; }
+# The Python package, when it was built: installed into the prefix's site-packages folder (the
+# interpreter's own place relative to the prefix), it imports from there, from another working
+# directory, with nothing of the build tree, and computes.
+if [ -d "$build/python/smoothbeta" ]; then
+  site=$(sed -n 's/^SMOOTHBETA_PYTHON_INSTALL_DIR:STRING=//p' "$build/CMakeCache.txt")
+  python=$(sed -n 's/^SMOOTHBETA_PYTHON:FILEPATH=//p' "$build/CMakeCache.txt")
+  [ -f "$work/prefix/$site/smoothbeta/__init__.py" ] ||
+    { echo "package_test: the Python package is not in $work/prefix/$site"; exit 1; }
+  (cd "$work" && PYTHONPATH="$work/prefix/$site" "$python" -c "
+import smoothbeta, numpy
+assert smoothbeta.__file__.startswith('$work/prefix/'), smoothbeta.__file__
+m = smoothbeta.SmoothedBeta([[0.0], [1.0]], [1, 0], [0, 1], [1.0])
+p = m.posterior(numpy.array([[0.0]]))
+assert abs(p.alpha[0] - (2 + numpy.exp(-0.5))) < 1e-15 and abs(p.beta[0] - 2) < 1e-15
+") || { echo "package_test: the installed Python package does not work"; exit 1; }
+fi
 # The simulated world is in the package when it was built; then the downstream project has it.
 # The installed binary finds its installed scripts (share/smoothbeta/plots), with
 # SMOOTHBETA_PLOT_DIR unset and from another working directory, and still does when the whole

@@ -13,6 +13,15 @@ scikit-learn classifier.
 """
 
 from smoothbeta._core import *  # noqa: F401,F403
-from smoothbeta._core import __doc__ as _core_doc  # noqa: F401
+from smoothbeta._core import __version__  # noqa: F401
 
-__version__ = "0.1.0"
+# The submodules as modules of the package (import smoothbeta.vision works, and they hold the
+# pure-Python parts); smoothbeta.sklearn is imported on demand (scikit-learn takes a second).
+from smoothbeta import vision  # noqa: E402
+from smoothbeta import _core as _c  # noqa: E402
+
+if hasattr(_c, "sim"):
+    from smoothbeta import sim  # noqa: F401,E402
+if hasattr(_c, "experiments"):
+    from smoothbeta import experiments  # noqa: F401,E402
+del _c

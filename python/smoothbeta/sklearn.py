@@ -91,7 +91,7 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
         The kernel precisions used, learned or given.
     loss_ : float
         The leave-one-out loss (``loss``) of the training trials at ``precision_``; NaN when
-        there are fewer than 2 trials.
+        there are fewer than 2 trials. With given precisions it is computed when first read.
     n_features_in_ : int
         Number of features seen during ``fit``.
     feature_names_in_ : ndarray of shape (n_features_in_,)
@@ -103,7 +103,9 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
         ``classes_``).
     search_ : smoothbeta.BandwidthSummary or None
         What the precision search did (``brief_report()``); None when the precisions were
-        given or could not be learned.
+        given or could not be learned. An estimator restored from a pickle (or copied) has a
+        plain record here with the same attributes and reports, as the compiled summary does
+        not pickle.
 
     Notes
     -----
@@ -113,9 +115,10 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
     (exactly as if they were not there). Samples with identical feature vectors are one
     trial of the paper, ``(x_i, S_i, U_i)``, whose counts are the sums of their weights; the
     leave-one-out search therefore leaves out a whole point, never one copy of a point while
-    its twin stays (which would reward an infinitely narrow kernel). The trials are kept in
-    the lexicographic order of their features, so a fit does not depend on the order of the
-    samples.
+    its twin stays (which would reward an infinitely narrow kernel). The leave-one-out loss
+    is a mean over these trials, each counting once whatever its weight (Eq. 10); weights act
+    through the kernel sums. The trials are kept in the lexicographic order of their
+    features, so a fit does not depend on the order of the samples.
 
     Learning needs at least 2 trials (distinct feature vectors with non-zero weight). With
     fewer, ``fit`` uses ``smoothbeta.default_precision(n_features)`` (3 / n_features per
@@ -124,7 +127,8 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
     At least two classes are required in ``y``; all weights zero is an error.
 
     scikit-learn's ``check_estimator`` (1.2.1) passes in full: no check is skipped or
-    expected to fail (``_more_tags`` declares no ``_xfail_checks``).
+    expected to fail through tags (there are no ``_xfail_checks``). Only the checks that
+    need pandas are skipped, by scikit-learn itself, where pandas is not installed.
 
     Examples
     --------
@@ -185,7 +189,7 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
         if classes.size < 2:
             raise ValueError(
                 f"{type(self).__name__} needs samples of at least 2 classes; "
-                f"y has {classes.size} class ({classes[0]!r})"
+                f"y has {classes.size} class: {classes.tolist()}"
             )
         prior = self._prior(classes.size)
         fixed = self._fixed_precision(n_features)
@@ -217,7 +221,7 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
                 model.feature_names = names
 
         search = None
-        loss_value = float("nan")
+        loss_value = None  # with given precisions: computed when loss_ is first read
         if fixed is None and model.size >= 2:
             seed = int(check_random_state(self.random_state).randint(
                 np.iinfo(np.uint64).max, dtype=np.uint64))
@@ -226,15 +230,28 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
                 options["max_evaluations"] = int(self.max_evaluations)
             search = learn_precision(model, **options)  # sets the model's precision
             loss_value = float(search.loss)
-        elif model.size >= 2:
-            loss_value = float(loo_loss(model, fixed, loss=self.loss, gradient=False).value)
+        elif model.size < 2:
+            loss_value = float("nan")
 
         self.classes_ = classes
         self.model_ = model
         self.search_ = search
         self.precision_ = np.array(model.precision, dtype=np.float64)
-        self.loss_ = loss_value
+        self._loss_value = loss_value
+        self._loss_name = self.loss  # loss_'s loss, whatever set_params does after fit
         return self
+
+    @property
+    def loss_(self):
+        """The leave-one-out loss of the training trials at ``precision_`` (NaN for < 2)."""
+        check_is_fitted(self)
+        # Given precisions need no search, and the loss alone costs as much as predicting
+        # every training sample (O(n^2 d)): a grid search over precisions should not pay
+        # for a number it never reads, so it is computed on first use.
+        if self._loss_value is None:
+            value = loo_loss(self.model_, self.precision_, loss=self._loss_name, gradient=False)
+            self._loss_value = float(value.value)
+        return self._loss_value
 
     def predict_beta(self, X):
         """Posterior parameters at each row of ``X`` (Eq. 7 or Eq. 9).

@@ -110,9 +110,30 @@ void bind_bandwidth(py::module_& m) {
            "One line: the loss, its start, the evaluations, why it stopped, the active count.")
       .def("full_report", &BandwidthSummary::full_report, py::arg("feature_names"),
            "The brief report, then one line per active feature (name and precision).")
-      .def("__repr__", [](const BandwidthSummary& s) {
-        return "<BandwidthSummary: " + s.brief_report() + ">";
-      });
+      .def("__repr__",
+           [](const BandwidthSummary& s) {
+             return "<BandwidthSummary: " + s.brief_report() + ">";
+           })
+      .def(py::pickle(
+          [](const BandwidthSummary& s) {
+            return py::make_tuple(s.precision, s.loss, s.initial_loss, s.evaluations,
+                                  s.iterations, s.termination, s.active, s.start_losses,
+                                  std::string(to_string(s.loss_kind)));
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 9) throw std::invalid_argument("not a pickled BandwidthSummary");
+            BandwidthSummary s;
+            s.precision = t[0].cast<VectorXd>();
+            s.loss = t[1].cast<double>();
+            s.initial_loss = t[2].cast<double>();
+            s.evaluations = t[3].cast<int>();
+            s.iterations = t[4].cast<int>();
+            s.termination = t[5].cast<std::string>();
+            s.active = t[6].cast<std::vector<Index>>();
+            s.start_losses = t[7].cast<std::vector<double>>();
+            s.loss_kind = parse_loss(t[8].cast<std::string>());
+            return s;
+          }));
 
   def_learn<SmoothedBeta>(m);
   def_learn<SmoothedDirichlet>(m);

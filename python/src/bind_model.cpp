@@ -2,6 +2,7 @@
 // without copies and are computed without the GIL; the posterior's arrays are views of memory
 // the returned object owns. Models pickle and copy through the versioned bytes of model files
 // (model_file.hpp), so a pickle is also a valid .sbm file's content.
+#include <chrono>
 #include <sstream>
 
 #include "common.hpp"
@@ -247,6 +248,25 @@ void bind_model(py::module_& m) {
            [](const SmoothedBeta& s) { return shape_text("SmoothedBeta", s.size(), s.dims()); })
       .def(py::pickle([](const SmoothedBeta& s) { return to_bytes(s.engine(), ModelKind::kBeta); },
                       [](const py::bytes& b) { return beta_from_bytes(b); }));
+
+  // For bench/python_overhead.py: the seconds of each of `repeats` posterior calls made from
+  // C++ on the same memory, the reference the Python call's overhead is measured against.
+  m.def(
+      "_time_posterior",
+      [](const SmoothedBeta& model, const ArrayLike& queries, int repeats) {
+        const Rows q = rows_arg(queries, "queries");
+        std::vector<double> seconds;
+        py::gil_scoped_release release;
+        for (int r = 0; r < repeats; ++r) {
+          const auto start = std::chrono::steady_clock::now();
+          const BetaPosterior p = model.posterior(q.view());
+          seconds.push_back(
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+          if (p.size() != q.rows()) throw std::logic_error("posterior of the wrong size");
+        }
+        return seconds;
+      },
+      py::arg("model"), py::arg("queries"), py::arg("repeats") = 1);
 }
 
 }  // namespace smoothbeta::python

@@ -117,7 +117,6 @@ void bind_model_file(py::module_& m);
 void bind_acquisition(py::module_& m);
 void bind_active(py::module_& m);
 void bind_control(py::module_& m);
-void bind_seeds(py::module_& m);
 void bind_store(py::module_& m);
 void bind_learner(py::module_& m);
 void bind_session(py::module_& m);

@@ -74,8 +74,8 @@ def test_pipeline_with_scaler_and_grid_search():
     best = grid.best_estimator_
     clf = SmoothedBetaClassifier(**best.named_steps["clf"].get_params())
     clf.fit(StandardScaler().fit_transform(X), y)
-    assert_allclose(best.predict_proba(X), clf.predict_proba(best.named_steps["scale"].transform(X)),
-                    rtol=RTOL)
+    scaled = best.named_steps["scale"].transform(X)
+    assert_allclose(best.predict_proba(X), clf.predict_proba(scaled), rtol=RTOL)
     assert pipe.fit(X, y).score(X, y) > 0.8  # accuracy, from ClassifierMixin
 
 
@@ -299,3 +299,40 @@ def test_feature_names_from_a_dataframe(binary_data):
     assert_allclose(clf.predict_proba(pd.DataFrame(queries, columns=frame.columns)),
                     SmoothedBetaClassifier().fit(X, y).predict_proba(queries), rtol=RTOL)
     assert not hasattr(SmoothedBetaClassifier().fit(X, y), "feature_names_in_")
+
+
+class _Frame:
+    """The two things scikit-learn takes feature names from (a `columns` attribute) and data
+    from (`__array__`), so that the names are tested where pandas is not installed."""
+
+    def __init__(self, data, columns):
+        self.data, self.columns = np.asarray(data), list(columns)
+
+    def __array__(self, dtype=None):
+        return self.data if dtype is None else self.data.astype(dtype)
+
+
+def test_feature_names_from_columns(binary_data):
+    X, y, queries = binary_data
+    clf = SmoothedBetaClassifier(precision=1.0).fit(_Frame(X, ["width", "height", "noise"]), y)
+    assert_array_equal(clf.feature_names_in_, ["width", "height", "noise"])
+    assert clf.model_.feature_names == ["width", "height", "noise"]
+    clf.predict(_Frame(queries, ["width", "height", "noise"]))
+    with pytest.raises(ValueError, match="feature names"):
+        clf.predict(_Frame(queries, ["height", "width", "noise"]))
+    # Names the C++ model refuses (repeated) stay on the estimator only.
+    twice = SmoothedBetaClassifier(precision=1.0).fit(_Frame(X, ["a", "a", "b"]), y)
+    assert_array_equal(twice.feature_names_in_, ["a", "a", "b"])
+    assert twice.model_.feature_names == ["x0", "x1", "x2"]
+    # A refit on a plain array forgets them.
+    assert not hasattr(clf.fit(X, y), "feature_names_in_")
+
+
+def test_loss_of_given_precision_is_computed_when_read(binary_data):
+    X, y, _ = binary_data
+    clf = SmoothedBetaClassifier(precision=0.5, loss="pseudo-likelihood").fit(X, y)
+    clf.set_params(loss="least-squares")  # after fit: loss_ stays the fit's loss
+    expected = smoothbeta.loo_loss(clf.model_, clf.precision_, loss="pseudo-likelihood").value
+    assert clf.loss_ == expected
+    assert clf.loss_ == expected  # cached
+    assert not hasattr(SmoothedBetaClassifier(), "loss_")  # NotFittedError is an AttributeError

@@ -1,0 +1,113 @@
+"""The precision search and the leave-one-out loss from Python (bandwidth.hpp, loo_loss.hpp,
+Eq. 10): the same bits as the command line's `fit`, analytic gradients, Ctrl-C within a second
+with nothing changed, and the GIL released while the library works."""
+
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import smoothbeta as sb
+
+
+def toy_model(repo):
+    import csv
+    with open(repo / "examples/grasp_toy.csv") as f:
+        rows = list(csv.DictReader(f))
+    x = np.array([[float(r[c]) for c in ("width", "height", "noise")] for r in rows])
+    s = np.array([float(r["successes"]) for r in rows])
+    u = np.array([float(r["failures"]) for r in rows])
+    return sb.SmoothedBeta(x, s, u, sb.default_precision(3))
+
+
+@pytest.mark.parametrize("loss,restarts", [("least-squares", 0), ("pseudo-likelihood", 2)])
+def test_learn_precision_equals_the_cli_fit(cli, repo, tmp_path, loss, restarts):
+    out = tmp_path / "cli.sbm"
+    cli("fit", "--data", repo / "examples/grasp_toy.csv", "--model", out, "--loss", loss,
+        "--restarts", restarts, "--seed", 11)
+    model = toy_model(repo)
+    summary = sb.learn_precision(model, loss=loss, restarts=restarts, seed=11)
+    from_cli = sb.load_model(str(out))
+    np.testing.assert_array_equal(model.precision, from_cli.model.precision)
+    assert summary.loss == from_cli.metadata.loss
+    assert summary.loss_name == loss == from_cli.metadata.loss_name
+    assert len(summary.start_losses) == restarts + 1
+    assert summary.active == [k for k in range(3) if model.precision[k] > 0]
+    assert loss in summary.brief_report()
+
+
+def test_loss_and_gradient_match_finite_differences(repo):
+    model = toy_model(repo)
+    w = np.array([0.3, 0.05, 1.2])
+    value = sb.loo_loss(model, w, gradient=True)
+    for k in range(3):
+        h = 1e-6 * w[k]
+        up, down = w.copy(), w.copy()
+        up[k] += h
+        down[k] -= h
+        fd = (sb.loo_loss(model, up).value - sb.loo_loss(model, down).value) / (2 * h)
+        assert value.gradient[k] == pytest.approx(fd, rel=1e-5, abs=1e-9)
+    assert sb.loo_loss(model, w).gradient.size == 0
+
+
+def test_search_options_are_checked():
+    m = sb.SmoothedBeta(np.zeros((3, 2)), [1, 0, 1], [0, 1, 0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="unknown loss|least-squares"):
+        sb.learn_precision(m, loss="bogus")
+    with pytest.raises(ValueError, match="max_evaluations must be >= 1"):
+        sb.learn_precision(m, max_evaluations=0)
+    with pytest.raises(ValueError, match="at least 2 trials|2 trials"):
+        sb.learn_precision(sb.SmoothedBeta([1.0]))
+
+
+def large_problem():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(4000, 60))
+    s = (x[:, 0] > 0).astype(float)
+    return sb.SmoothedBeta(x, s, 1 - s, sb.default_precision(60))
+
+
+def test_ctrl_c_stops_the_search_within_a_second():
+    model = large_problem()
+    start = model.precision.copy()
+    sent = {}
+
+    def interrupt():
+        time.sleep(0.5)
+        sent["at"] = time.monotonic()
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+
+    threading.Thread(target=interrupt).start()
+    with pytest.raises(KeyboardInterrupt):
+        sb.learn_precision(model, max_evaluations=10_000, relative_tolerance=0.0)
+    stopped = time.monotonic() - sent["at"]
+    assert stopped < 1.0, f"stopped {stopped:.2f} s after the signal"
+    np.testing.assert_array_equal(model.precision, start)  # nothing half-changed
+    # The next call is not disturbed by the last one's interruption.
+    assert sb.loo_loss(model, start).value > 0
+
+
+def test_other_python_threads_run_during_a_posterior():
+    model = large_problem()
+    queries = np.random.default_rng(4).normal(size=(60_000, 60))
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.001)
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    time.sleep(0.05)
+    begin = time.monotonic()
+    model.posterior(queries)
+    end = time.monotonic()
+    done.set()
+    counter.join()
+    during = [t for t in ticks if begin < t < end]
+    # Had the call held the GIL, the counter could not have run between its start and end.
+    assert end - begin > 0.05 and len(during) >= 5, (end - begin, len(during))
