@@ -79,7 +79,7 @@ import smoothbeta, numpy
 assert smoothbeta.__file__.startswith('$work/prefix/'), smoothbeta.__file__
 m = smoothbeta.SmoothedBeta([[0.0], [1.0]], [1, 0], [0, 1], [1.0])
 p = m.posterior(numpy.array([[0.0]]))
-assert abs(p.alpha[0] - (2 + numpy.exp(-0.5))) < 1e-15 and abs(p.beta[0] - 2) < 1e-15
+assert p.alpha[0] == 2 and abs(p.beta[0] - (1 + numpy.exp(-0.5))) < 1e-15
 ") || { echo "package_test: the installed Python package does not work"; exit 1; }
 fi
 # The simulated world is in the package when it was built; then the downstream project has it.

@@ -250,23 +250,33 @@ void bind_model(py::module_& m) {
                       [](const py::bytes& b) { return beta_from_bytes(b); }));
 
   // For bench/python_overhead.py: the seconds of each of `repeats` posterior calls made from
-  // C++ on the same memory, the reference the Python call's overhead is measured against.
+  // C++ on the same memory, the reference the Python call's overhead is measured against
+  // (interruptibly: with the Ctrl-C check installed, as the Python call has it).
   m.def(
       "_time_posterior",
-      [](const SmoothedBeta& model, const ArrayLike& queries, int repeats) {
+      [](const SmoothedBeta& model, const ArrayLike& queries, int repeats, bool interruptibly) {
         const Rows q = rows_arg(queries, "queries");
         std::vector<double> seconds;
-        py::gil_scoped_release release;
-        for (int r = 0; r < repeats; ++r) {
-          const auto start = std::chrono::steady_clock::now();
-          const BetaPosterior p = model.posterior(q.view());
-          seconds.push_back(
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-          if (p.size() != q.rows()) throw std::logic_error("posterior of the wrong size");
+        const auto run = [&] {
+          for (int r = 0; r < repeats; ++r) {
+            const auto start = std::chrono::steady_clock::now();
+            const BetaPosterior p = model.posterior(q.view());
+            seconds.push_back(
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+            if (p.size() != q.rows()) throw std::logic_error("posterior of the wrong size");
+          }
+          return 0;
+        };
+        if (interruptibly) {
+          interruptible(run);
+        } else {
+          py::gil_scoped_release release;
+          run();
         }
         return seconds;
       },
-      py::arg("model"), py::arg("queries"), py::arg("repeats") = 1);
+      py::arg("model"), py::arg("queries"), py::arg("repeats") = 1,
+      py::arg("interruptibly") = false);
 }
 
 }  // namespace smoothbeta::python
