@@ -105,3 +105,37 @@ def test_controller_parameters_eq14(model_and_pool):
     point = sb.control_error_aware_point(np.outer(np.hanning(9), np.hanning(12)), 1.0)
     assert (point.plain.row, point.plain.col) == (4, 5) or point.plain.row == 4
     assert point.blurred.shape == (9, 12)
+
+
+@pytest.mark.parametrize("criterion", ["mean", "variance", "entropy", "ei", "ei-extreme",
+                                       "ucb:0.8", "thompson"])
+def test_scores_equal_the_cli(cli, tmp_path, model_and_pool, criterion):
+    model, pool = model_and_pool
+    sb.save_model(str(tmp_path / "m.sbm"), model)
+    with open(tmp_path / "pool.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(model.feature_names)
+        w.writerows([[repr(v) for v in row] for row in pool])
+    cli("score", "--model", tmp_path / "m.sbm", "--pool", tmp_path / "pool.csv",
+        "--criterion", criterion, "--seed", 3, "--out", tmp_path / "scores.csv")
+    with open(tmp_path / "scores.csv") as f:
+        rows = list(csv.DictReader(f))
+    p = model.posterior(pool)
+    scores = sb.Criterion(criterion).score(p.alpha, p.beta, seed=3)
+    assert [float(r["alpha"]) for r in rows] == p.alpha.tolist()
+    assert [float(r["score"]) for r in rows] == scores.tolist()
+
+
+def test_criteria_and_search_summaries_pickle():
+    import pickle
+    for c in ("ei", "ucb:0.7", "thompson"):
+        assert pickle.loads(pickle.dumps(sb.Criterion(c))).name == sb.Criterion(c).name
+    with pytest.raises(TypeError, match="custom criterion cannot be pickled"):
+        pickle.dumps(sb.Criterion.custom("mine", lambda a, b: a))
+    m = sb.SmoothedBeta([[0.0], [1.0], [2.0]], [1, 0, 1], [0, 1, 0], [1.0])
+    summary = sb.learn_precision(m)
+    back = pickle.loads(pickle.dumps(summary))
+    assert back.brief_report() == summary.brief_report()
+    np.testing.assert_array_equal(back.precision, summary.precision)
+    d = sb.BetaDist(2.0, 3.5)
+    assert pickle.loads(pickle.dumps(d)).quantile(0.3) == d.quantile(0.3)

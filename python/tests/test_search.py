@@ -91,7 +91,7 @@ def test_ctrl_c_stops_the_search_within_a_second():
 
 def test_other_python_threads_run_during_a_posterior():
     model = large_problem()
-    queries = np.random.default_rng(4).normal(size=(60_000, 60))
+    queries = np.random.default_rng(4).normal(size=(20_000, 60))
     ticks = []
     done = threading.Event()
 
