@@ -13,7 +13,9 @@ set_target_properties(smoothbeta_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${SMOOTHBETA_PYTHON_DIR})
 target_compile_definitions(smoothbeta_python PRIVATE SMOOTHBETA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(smoothbeta_python PRIVATE smoothbeta::core smoothbeta::session
-  smoothbeta::vision OpenMP::OpenMP_CXX smoothbeta_flags)
+  smoothbeta::vision OpenMP::OpenMP_CXX smoothbeta_flags
+  # vision's image-session binding writes the reservations' JSON as the command line does.
+  nlohmann_json::nlohmann_json)
 if(TARGET smoothbeta::sim)
   target_link_libraries(smoothbeta_python PRIVATE smoothbeta::sim)
   target_compile_definitions(smoothbeta_python PRIVATE SMOOTHBETA_PYTHON_HAVE_SIM=1)

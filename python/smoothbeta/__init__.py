@@ -15,13 +15,15 @@ scikit-learn classifier.
 from smoothbeta._core import *  # noqa: F401,F403
 from smoothbeta._core import __version__  # noqa: F401
 
-# The submodules as modules of the package (import smoothbeta.vision works, and they hold the
-# pure-Python parts); smoothbeta.sklearn is imported on demand (scikit-learn takes a second).
-from smoothbeta import vision  # noqa: E402
+# The submodules as modules of the package, so that smoothbeta.vision is python/smoothbeta/
+# vision.py (which holds the pure-Python parts) and not the compiled submodule the star import
+# above copied in under the same name; smoothbeta.sklearn is imported on demand (scikit-learn
+# takes a second to import).
+import importlib as _importlib  # noqa: E402
+
 from smoothbeta import _core as _c  # noqa: E402
 
-if hasattr(_c, "sim"):
-    from smoothbeta import sim  # noqa: F401,E402
-if hasattr(_c, "experiments"):
-    from smoothbeta import experiments  # noqa: F401,E402
-del _c
+for _name in ("vision", "sim", "experiments"):
+    if hasattr(_c, _name):
+        globals()[_name] = _importlib.import_module(__name__ + "." + _name)
+del _c, _name, _importlib

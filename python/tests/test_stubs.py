@@ -3,6 +3,7 @@ valid Python: editors and type checkers see the signatures help() shows."""
 
 import ast
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -19,7 +20,8 @@ def test_stubs_are_current_and_parse(tmp_path):
     for name in written:
         text = (tmp_path / name).read_text()
         ast.parse(text, name)  # valid Python
-        assert "::" not in text, f"{name} names a C++ type pybind11 did not know"
+        unknown = re.findall(r"\w+::[\w:]+", text)
+        assert not unknown, f"{name} names C++ types pybind11 did not know: {unknown}"
         committed = PACKAGE / name
         assert committed.exists(), f"python/smoothbeta/{name} is missing: run {TOOL.name}"
         assert committed.read_text() == text, f"python/smoothbeta/{name} is stale: run {TOOL.name}"
@@ -29,4 +31,4 @@ def test_signatures_and_docstrings_are_visible():
     doc = smoothbeta.learn_precision.__doc__
     assert "restarts: int = 0" in doc and "Ctrl-C" in doc
     assert "numpy.typing.ArrayLike" in smoothbeta.SmoothedBeta.__init__.__doc__
-    assert smoothbeta.SmoothedBeta.posterior.__doc__.count("queries") >= 2
+    assert "each query row" in smoothbeta.SmoothedBeta.posterior.__doc__
