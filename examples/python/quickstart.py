@@ -37,7 +37,7 @@ x, successes, failures = trials[:, :3], trials[:, 3], trials[:, 4]
 model = sb.SmoothedBeta(x, successes, failures, sb.default_precision(3))
 model.feature_names = features
 summary = sb.learn_precision(model, restarts=2, seed=1)
-print(summary.full_report(model.feature_names))
+print(summary.full_report(model.feature_names), end="")
 
 # 2. The posterior of the success probability at new points, with 90 % credible intervals.
 queries = read_csv(HERE / "grasp_toy_query.csv", features)

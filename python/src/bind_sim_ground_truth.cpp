@@ -68,10 +68,7 @@ void bind_sim_ground_truth(py::module_& s) {
         const SafeProgress report(progress);
         std::function<void(int, int)> callback;
         if (!report.empty()) callback = [report](int done, int total) { report(done, total); };
-        GroundTruth t = [&] {
-          py::gil_scoped_release release;
-          return ground_truth(scene, o, callback);
-        }();
+        GroundTruth t = interruptible([&] { return ground_truth(scene, o, callback); });
         report.rethrow();
         return t;
       },
@@ -79,7 +76,7 @@ void bind_sim_ground_truth(py::module_& s) {
       "Runs (or reads from options.cache_dir) the trials of every grid point, in parallel; "
       "point i's trials are seeded from (seed, i, trial), so the result does not depend on the "
       "thread count. progress(done, total), if given, is called from worker threads. Without "
-      "the GIL; not interruptible (Ctrl-C is seen when it returns).");
+      "the GIL; Ctrl-C stops it between grid points (KeyboardInterrupt; nothing is cached).");
   s.def(
       "probability_map",
       [](const GroundTruth& truth, const View& view) {

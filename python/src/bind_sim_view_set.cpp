@@ -79,10 +79,8 @@ void bind_sim_view_set(py::module_& s) {
         const SafeProgress report(progress);
         std::function<void(const std::string&)> callback;
         if (!report.empty()) callback = [report](const std::string& line) { report(line); };
-        vision::ViewSet set = [&] {
-          py::gil_scoped_release release;
-          return render_view_set(object, dir, o, callback);
-        }();
+        vision::ViewSet set =
+            interruptible([&] { return render_view_set(object, dir, o, callback); });
         report.rethrow();
         return set;
       },
@@ -97,8 +95,9 @@ void bind_sim_view_set(py::module_& s) {
       "The keywords are RenderViewsOptions' fields (truth, hand, grasp, world: their option "
       "objects, None for the defaults; truth's cache_dir '' by default: no cache, unlike the "
       "command line, which uses default_cache_dir()). progress(line), if given, gets the lines "
-      "`render` prints (from worker threads during the ground truth). Without the GIL; not "
-      "interruptible (Ctrl-C is seen when it returns). ValueError for an unknown object or "
+      "`render` prints (from worker threads during the ground truth). Without the GIL; Ctrl-C "
+      "stops it between views and between the ground truth's grid points (KeyboardInterrupt; "
+      "views.json, written last, is then absent, and no ground truth is cached). ValueError for an unknown object or "
       "bad options, smoothbeta.FileError for a bad MJCF file or an unwritable folder.");
 }
 

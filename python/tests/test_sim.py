@@ -172,3 +172,25 @@ def test_a_progress_callback_that_raises_stops_nothing_but_is_raised(tmp_path):
         sim.render_view_set("box", str(tmp_path / "v"), **RENDER,
                             truth=sim.GroundTruthOptions(trials=1, spacing=0.04),
                             progress=progress)
+
+
+def test_ctrl_c_stops_a_ground_truth_within_a_second(tmp_path):
+    import signal
+    import threading
+    import time
+
+    scene = sim.make_scene("box")
+    # A fine grid (thousands of simulated grasps): many seconds if not stopped.
+    options = sim.GroundTruthOptions(trials=2, spacing=0.004, cache_dir=str(tmp_path / "cache"))
+    sent = {}
+
+    def interrupt():
+        time.sleep(0.3)
+        sent["at"] = time.monotonic()
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+
+    threading.Thread(target=interrupt).start()
+    with pytest.raises(KeyboardInterrupt):
+        sim.ground_truth(scene, options)
+    assert time.monotonic() - sent["at"] < 1.0
+    assert not list(tmp_path.glob("cache/*"))  # nothing cached of an interrupted run

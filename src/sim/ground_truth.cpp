@@ -13,6 +13,7 @@
 #include "smoothbeta/seeds.hpp"
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
+#include "../interrupt_poll.hpp"
 
 namespace smoothbeta::sim {
 
@@ -170,12 +171,14 @@ GroundTruth ground_truth(const SceneSpec& scene, const GroundTruthOptions& o,
   build();
   std::atomic<int> done{0};
   std::string failure;
+  internal::ParallelStop stop;  // interrupt.hpp: polled between grid points; nothing is cached
 #pragma omp parallel
   {
     // One world per thread: MuJoCo's model and data are not shared between threads.
     World own = build();
 #pragma omp for schedule(dynamic)
     for (int p = 0; p < points; ++p) {
+      if (stop.skip()) continue;
       const int i = p % nx, j = p / nx;
       const Eigen::Vector3d target(t.x0 + i * o.spacing, t.y0 + j * o.spacing, 0.0);
       int successes = 0;
@@ -196,6 +199,7 @@ GroundTruth ground_truth(const SceneSpec& scene, const GroundTruthOptions& o,
       if (progress) progress(finished, points);
     }
   }
+  stop.throw_if_stopped();
   if (!failure.empty()) throw std::runtime_error("ground truth of " + t.object + ": " + failure);
   if (!o.cache_dir.empty()) {
     std::error_code ec;

@@ -10,6 +10,7 @@
 
 #include "smoothbeta/seeds.hpp"
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/interrupt.hpp"
 #include "smoothbeta/npy.hpp"
 #include "smoothbeta/sim/objects.hpp"
 
@@ -128,6 +129,8 @@ vision::ViewSet render_view_set(const std::string& object, const std::string& di
   const std::vector<Camera> cameras = view_cameras(o, placed_object(scene).size[2]);
   const std::vector<int> hidden = hidden_views(o);
   for (int i = 0; i < o.views; ++i) {
+    throw_if_interrupted();  // interrupt.hpp: between views (views.json, which makes the folder
+                             // a view set, is written only after the last)
     Camera camera = cameras[static_cast<std::size_t>(i)];
     View view = renderer.render(world, camera);
     cv::Mat probability = probability_map(truth, view);
