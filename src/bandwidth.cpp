@@ -14,8 +14,8 @@
 #include <utility>
 
 #include "bandwidth_snap.hpp"
-#include "smoothbeta/interrupt.hpp"
 #include "loo_problem.hpp"
+#include "smoothbeta/interrupt.hpp"
 
 namespace smoothbeta {
 namespace {

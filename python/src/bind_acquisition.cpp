@@ -45,12 +45,13 @@ void bind_acquisition(py::module_& m) {
           py::arg("alpha"), py::arg("beta"), py::arg("seed") = 0,
           "I at every point i, point i drawing (thompson) from stream (seed, i).")
       .def("__repr__", [](const Criterion& c) { return "Criterion('" + c.name() + "')"; })
-      .def(py::pickle([](const Criterion& c) {
-                        if (c.kind() == CriterionKind::kCustom)
-                          throw py::type_error("a custom criterion cannot be pickled");
-                        return c.name();
-                      },
-                      [](const std::string& name) { return parse_criterion(name); }));
+      .def(py::pickle(
+          [](const Criterion& c) {
+            if (c.kind() == CriterionKind::kCustom)
+              throw py::type_error("a custom criterion cannot be pickled");
+            return c.name();
+          },
+          [](const std::string& name) { return parse_criterion(name); }));
   py::implicitly_convertible<py::str, Criterion>();
   m.def("parse_criterion", &parse_criterion, py::arg("text"));
   m.def("criterion_names", &criterion_names, "The criteria's names, as Criterion(name) takes.");

@@ -24,10 +24,10 @@ SelectOptions select_options(Index count, const std::string& batch,
   return o;
 }
 
-#define SMOOTHBETA_SELECT_ARGS                                                           \
-  py::arg("criterion"), py::kw_only(), py::arg("count") = SelectOptions{}.count,         \
-      py::arg("batch") = "greedy", py::arg("exclude") = std::vector<Index>{}, \
-      py::arg("seed") = SelectOptions{}.seed
+#define SMOOTHBETA_SELECT_ARGS                                               \
+  py::arg("criterion"), py::kw_only(),                                       \
+      py::arg("count") = SelectOptions{}.count, py::arg("batch") = "greedy", \
+      py::arg("exclude") = std::vector<Index>{}, py::arg("seed") = SelectOptions{}.seed
 
 }  // namespace
 
@@ -56,15 +56,13 @@ void bind_active(py::module_& m) {
                              "features) each (Eq. 7), and recomputes everything when the "
                              "precisions, the prior or the model changed otherwise.")
       .def(py::init([](const SmoothedBeta& model, const py::object& pool) {
-             std::shared_ptr<const RowMatrix> rows =
-                 py::isinstance<Pool>(pool)
-                     ? pool.cast<const Pool&>().rows
-                     : Pool(rows_arg(pool, "pool")).rows;
+             std::shared_ptr<const RowMatrix> rows = py::isinstance<Pool>(pool)
+                                                         ? pool.cast<const Pool&>().rows
+                                                         : Pool(rows_arg(pool, "pool")).rows;
              py::gil_scoped_release release;
              return std::make_unique<OwnedPoolCache>(model, std::move(rows));
            }),
-           py::arg("model"), py::arg("pool"),
-           "pool: a Pool, or an array (copied once).")
+           py::arg("model"), py::arg("pool"), "pool: a Pool, or an array (copied once).")
       .def(
           "sync",
           [](OwnedPoolCache& c, const SmoothedBeta& model) {
@@ -77,8 +75,8 @@ void bind_active(py::module_& m) {
       .def_property_readonly("dims", [](const OwnedPoolCache& c) { return c.cache.dims(); })
       .def_property_readonly("trials_seen",
                              [](const OwnedPoolCache& c) { return c.cache.trials_seen(); })
-      .def_property_readonly(
-          "precision", [](const OwnedPoolCache& c) { return c.cache.precision(); })
+      .def_property_readonly("precision",
+                             [](const OwnedPoolCache& c) { return c.cache.precision(); })
       .def_property_readonly(
           "pool", [](const OwnedPoolCache& c) -> const RowMatrix& { return c.cache.pool(); },
           py::return_value_policy::reference_internal)
@@ -125,9 +123,8 @@ void bind_active(py::module_& m) {
       "breaks ties (a draw, not the pool order) and seeds random criteria.");
   m.def(
       "select",
-      [](const SmoothedBeta& model, const ArrayLike& pool, const Criterion& criterion,
-         Index count, const std::string& batch, const std::vector<Index>& exclude,
-         std::uint64_t seed) {
+      [](const SmoothedBeta& model, const ArrayLike& pool, const Criterion& criterion, Index count,
+         const std::string& batch, const std::vector<Index>& exclude, std::uint64_t seed) {
         const Pool rows(rows_arg(pool, "pool"));
         const SelectOptions o = select_options(count, batch, exclude, seed);
         if (criterion.kind() == CriterionKind::kCustom)

@@ -31,15 +31,15 @@ BandwidthOptions make_options(const std::string& loss, const ArrayLike& initial_
 }
 
 // The keyword arguments of the options, with BandwidthOptions' defaults.
-#define SMOOTHBETA_BANDWIDTH_ARGS                                                     \
-  py::kw_only(), py::arg("loss") = to_string(BandwidthOptions{}.loss),                \
-      py::arg("initial_precision") = py::none(), py::arg("lower_bound") = py::none(), \
-      py::arg("upper_bound") = py::none(),                                            \
-      py::arg("max_evaluations") = BandwidthOptions{}.max_evaluations,                \
-      py::arg("relative_tolerance") = BandwidthOptions{}.relative_tolerance,          \
-      py::arg("max_seconds") = BandwidthOptions{}.max_seconds,                        \
-      py::arg("restarts") = BandwidthOptions{}.restarts,                              \
-      py::arg("seed") = BandwidthOptions{}.seed
+#define SMOOTHBETA_BANDWIDTH_ARGS                                                                \
+  py::kw_only(), py::arg("loss") = to_string(BandwidthOptions{}.loss),                           \
+                 py::arg("initial_precision") = py::none(), py::arg("lower_bound") = py::none(), \
+                 py::arg("upper_bound") = py::none(),                                            \
+                 py::arg("max_evaluations") = BandwidthOptions{}.max_evaluations,                \
+                 py::arg("relative_tolerance") = BandwidthOptions{}.relative_tolerance,          \
+                 py::arg("max_seconds") = BandwidthOptions{}.max_seconds,                        \
+                 py::arg("restarts") = BandwidthOptions{}.restarts,                              \
+                 py::arg("seed") = BandwidthOptions{}.seed
 
 template <class Model>
 void def_learn(py::module_& m) {
@@ -72,8 +72,8 @@ void bind_bandwidth(py::module_& m) {
                        const ArrayLike& lower_bound, const ArrayLike& upper_bound,
                        int max_evaluations, double relative_tolerance, double max_seconds,
                        int restarts, std::uint64_t seed) {
-             return make_options(loss, initial_precision, lower_bound, upper_bound,
-                                 max_evaluations, relative_tolerance, max_seconds, restarts, seed);
+             return make_options(loss, initial_precision, lower_bound, upper_bound, max_evaluations,
+                                 relative_tolerance, max_seconds, restarts, seed);
            }),
            SMOOTHBETA_BANDWIDTH_ARGS)
       .def_property(
@@ -93,8 +93,7 @@ void bind_bandwidth(py::module_& m) {
   py::class_<BandwidthSummary>(m, "BandwidthSummary", "What a precision search found.")
       .def_readonly("precision", &BandwidthSummary::precision, "The result, in feature units.")
       .def_readonly("loss", &BandwidthSummary::loss, "The loss at `precision`.")
-      .def_readonly("initial_loss", &BandwidthSummary::initial_loss,
-                    "The loss at the first start.")
+      .def_readonly("initial_loss", &BandwidthSummary::initial_loss, "The loss at the first start.")
       .def_readonly("evaluations", &BandwidthSummary::evaluations,
                     "Loss and gradient evaluations over all starts.")
       .def_readonly("iterations", &BandwidthSummary::iterations,
@@ -105,19 +104,18 @@ void bind_bandwidth(py::module_& m) {
       .def_readonly("start_losses", &BandwidthSummary::start_losses,
                     "The final loss of every start, in order.")
       .def_property_readonly(
-          "loss_name", [](const BandwidthSummary& s) { return std::string(to_string(s.loss_kind)); })
+          "loss_name",
+          [](const BandwidthSummary& s) { return std::string(to_string(s.loss_kind)); })
       .def("brief_report", &BandwidthSummary::brief_report,
            "One line: the loss, its start, the evaluations, why it stopped, the active count.")
       .def("full_report", &BandwidthSummary::full_report, py::arg("feature_names"),
            "The brief report, then one line per active feature (name and precision).")
       .def("__repr__",
-           [](const BandwidthSummary& s) {
-             return "<BandwidthSummary: " + s.brief_report() + ">";
-           })
+           [](const BandwidthSummary& s) { return "<BandwidthSummary: " + s.brief_report() + ">"; })
       .def(py::pickle(
           [](const BandwidthSummary& s) {
-            return py::make_tuple(s.precision, s.loss, s.initial_loss, s.evaluations,
-                                  s.iterations, s.termination, s.active, s.start_losses,
+            return py::make_tuple(s.precision, s.loss, s.initial_loss, s.evaluations, s.iterations,
+                                  s.termination, s.active, s.start_losses,
                                   std::string(to_string(s.loss_kind)));
           },
           [](const py::tuple& t) {

@@ -39,16 +39,14 @@ void bind_beta(py::module_& m) {
              return "BetaDist(alpha=" + py::repr(py::float_(d.alpha())).cast<std::string>() +
                     ", beta=" + py::repr(py::float_(d.beta())).cast<std::string>() + ")";
            })
-      .def(py::pickle([](const BetaDist& d) { return py::make_tuple(d.alpha(), d.beta()); },
-                      [](const py::tuple& t) {
-                        return BetaDist(t[0].cast<double>(), t[1].cast<double>());
-                      }));
+      .def(py::pickle(
+          [](const BetaDist& d) { return py::make_tuple(d.alpha(), d.beta()); },
+          [](const py::tuple& t) { return BetaDist(t[0].cast<double>(), t[1].cast<double>()); }));
 
   py::class_<DirichletDist>(m, "DirichletDist",
                             "Dir(p; alpha_1..alpha_M), M >= 2, every alpha_j > 0 (Eq. 9).")
-      .def(py::init([](const ArrayLike& alpha) {
-             return DirichletDist(vector_arg(alpha, "alpha"));
-           }),
+      .def(py::init(
+               [](const ArrayLike& alpha) { return DirichletDist(vector_arg(alpha, "alpha")); }),
            py::arg("alpha"))
       .def_property_readonly("alpha", &DirichletDist::alpha)
       .def_property_readonly("classes", &DirichletDist::classes)

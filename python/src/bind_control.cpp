@@ -91,7 +91,8 @@ void bind_control(py::module_& m) {
         const Rows x = rows_arg(objects, "objects");
         if (criterion.kind() == CriterionKind::kCustom)
           return choose_actions(model, x.view(), space, criterion, seed);
-        return interruptible([&] { return choose_actions(model, x.view(), space, criterion, seed); });
+        return interruptible(
+            [&] { return choose_actions(model, x.view(), space, criterion, seed); });
       },
       py::arg("model"), py::arg("objects"), py::arg("space"),
       py::arg("criterion") = Criterion::mean(), py::arg("seed") = 0,

@@ -42,8 +42,8 @@ class LineBuffer : public std::streambuf {
   std::string text_;
 };
 
-experiments::ExperimentOptions experiment_options(const std::string& out_dir, int runs,
-                                                  int queries, std::uint64_t seed, bool plots) {
+experiments::ExperimentOptions experiment_options(const std::string& out_dir, int runs, int queries,
+                                                  std::uint64_t seed, bool plots) {
   experiments::ExperimentOptions o;
   o.out_dir = out_dir;
   o.runs = runs;
@@ -70,11 +70,11 @@ void run_with_progress(experiments::ExperimentOptions options, const py::object&
   });
 }
 
-#define SMOOTHBETA_EXPERIMENT_ARGS                                                \
-  py::arg("out_dir"), py::kw_only(), py::arg("runs") = 0, py::arg("queries") = 0, \
-      py::arg("seed") = experiments::ExperimentOptions{}.seed,                  \
-      py::arg("plots") = experiments::ExperimentOptions{}.plots,                \
-      py::arg("progress") = py::none()
+#define SMOOTHBETA_EXPERIMENT_ARGS                                                              \
+  py::arg("out_dir"), py::kw_only(), py::arg("runs") = 0, py::arg("queries") = 0,               \
+                                     py::arg("seed") = experiments::ExperimentOptions{}.seed,   \
+                                     py::arg("plots") = experiments::ExperimentOptions{}.plots, \
+                                     py::arg("progress") = py::none()
 
 }  // namespace
 #endif

@@ -19,8 +19,8 @@ struct LearnerHandle {
 void bind_learner(py::module_& m) {
   py::class_<LearnerOptions>(m, "LearnerOptions", "The learner's schedule and choices.")
       .def(py::init([](Index relearn_every, bool relearn_in_tell, const BandwidthOptions& bandwidth,
-                       const std::string& batch, double lease_seconds,
-                       std::size_t max_cached_pools, std::uint64_t seed) {
+                       const std::string& batch, double lease_seconds, std::size_t max_cached_pools,
+                       std::uint64_t seed) {
              LearnerOptions o;
              o.relearn_every = relearn_every;
              o.relearn_in_tell = relearn_in_tell;
@@ -101,21 +101,21 @@ void bind_learner(py::module_& m) {
           [](LearnerHandle& h, const ArrayLike& x, double successes, double failures,
              const std::string& where) {
             const VectorXd point = vector_arg(x, "x");
-            return interruptible(
-                [&] { return h.learner.tell(point, successes, failures, where); });
+            return interruptible([&] { return h.learner.tell(point, successes, failures, where); });
           },
           py::arg("x"), py::arg("successes"), py::arg("failures"), py::arg("where") = "",
           "A trial made without asking.")
       .def("relearn_due", [](const LearnerHandle& h) { return h.learner.relearn_due(); })
       .def("relearn",
            [](LearnerHandle& h) { return interruptible([&] { return h.learner.relearn(); }); })
-      .def("sync", [](LearnerHandle& h) {
-        py::gil_scoped_release release;
-        h.learner.sync();
-      })
-      .def_property_readonly("model",
-                             [](const LearnerHandle& h) { return h.learner.model(); },
-                             "A copy of the model now.")
+      .def("sync",
+           [](LearnerHandle& h) {
+             py::gil_scoped_release release;
+             h.learner.sync();
+           })
+      .def_property_readonly(
+          "model", [](const LearnerHandle& h) { return h.learner.model(); },
+          "A copy of the model now.")
       .def_property_readonly("criterion",
                              [](const LearnerHandle& h) { return h.learner.criterion(); })
       .def_property_readonly("options", [](const LearnerHandle& h) { return h.learner.options(); })

@@ -13,8 +13,8 @@ void bind_loo_loss(py::module_& m) {
       .def("__repr__", [](const LossValue& v) {
         return "LossValue(value=" + py::repr(py::float_(v.value)).cast<std::string>() + ")";
       });
-  m.attr("LOSSES") = py::make_tuple(to_string(Loss::kLeastSquares),
-                                    to_string(Loss::kPseudoLikelihood));
+  m.attr("LOSSES") =
+      py::make_tuple(to_string(Loss::kLeastSquares), to_string(Loss::kPseudoLikelihood));
   const char* doc =
       "The leave-one-out loss of the model's trials at `precision` (the model's own precision "
       "is not used): a mean over the n trials, so it does not grow with n. With gradient=True "

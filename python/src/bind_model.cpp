@@ -101,12 +101,11 @@ void bind_model(py::module_& m) {
            }),
            py::arg("precision"), py::arg("prior"),
            "An empty model (the prior everywhere): d precisions >= 0, M >= 2 prior parameters.")
-      .def(py::init([](const ArrayLike& trials, const ArrayLike& counts,
-                       const ArrayLike& precision, const ArrayLike& prior) {
-             return SmoothedDirichlet(rows_arg(trials, "trials").view(),
-                                      rows_arg(counts, "counts").view(),
-                                      vector_arg(precision, "precision"),
-                                      vector_arg(prior, "prior"));
+      .def(py::init([](const ArrayLike& trials, const ArrayLike& counts, const ArrayLike& precision,
+                       const ArrayLike& prior) {
+             return SmoothedDirichlet(
+                 rows_arg(trials, "trials").view(), rows_arg(counts, "counts").view(),
+                 vector_arg(precision, "precision"), vector_arg(prior, "prior"));
            }),
            py::arg("trials"), py::arg("counts"), py::arg("precision"), py::arg("prior"),
            "trials: n x d finite features; counts: n x M, >= 0, every row summing to > 0.")
@@ -147,17 +146,16 @@ void bind_model(py::module_& m) {
       .def_property_readonly("prior", &SmoothedDirichlet::prior)
       .def_property("feature_names", &SmoothedDirichlet::feature_names,
                     &SmoothedDirichlet::set_feature_names)
-      .def("to_bytes",
-           [](const SmoothedDirichlet& s) { return to_bytes(s, ModelKind::kDirichlet); },
-           "The model as a model file's bytes (model_file.hpp).")
+      .def(
+          "to_bytes", [](const SmoothedDirichlet& s) { return to_bytes(s, ModelKind::kDirichlet); },
+          "The model as a model file's bytes (model_file.hpp).")
       .def_static("from_bytes", &dirichlet_from_bytes, py::arg("data"))
       .def("__repr__",
            [](const SmoothedDirichlet& s) {
              return shape_text("SmoothedDirichlet", s.size(), s.dims());
            })
-      .def(py::pickle(
-          [](const SmoothedDirichlet& s) { return to_bytes(s, ModelKind::kDirichlet); },
-          [](const py::bytes& b) { return dirichlet_from_bytes(b); }));
+      .def(py::pickle([](const SmoothedDirichlet& s) { return to_bytes(s, ModelKind::kDirichlet); },
+                      [](const py::bytes& b) { return dirichlet_from_bytes(b); }));
 
   py::class_<SmoothedBeta>(
       m, "SmoothedBeta",
@@ -234,15 +232,13 @@ void bind_model(py::module_& m) {
       .def_property_readonly("failures", &SmoothedBeta::failures)
       .def_property(
           "precision", [](const SmoothedBeta& s) { return s.precision(); },
-          [](SmoothedBeta& s, const ArrayLike& p) {
-            s.set_precision(vector_arg(p, "precision"));
-          },
+          [](SmoothedBeta& s, const ArrayLike& p) { s.set_precision(vector_arg(p, "precision")); },
           "The kernel's precisions w_k = 1 / bandwidth_k^2 (0 switches a feature off).")
-      .def_property("feature_names", &SmoothedBeta::feature_names,
-                    &SmoothedBeta::set_feature_names,
+      .def_property("feature_names", &SmoothedBeta::feature_names, &SmoothedBeta::set_feature_names,
                     "The d features' names (x0, x1, ... unless set): saved with the model.")
-      .def("to_bytes", [](const SmoothedBeta& s) { return to_bytes(s.engine(), ModelKind::kBeta); },
-           "The model as a model file's bytes (model_file.hpp).")
+      .def(
+          "to_bytes", [](const SmoothedBeta& s) { return to_bytes(s.engine(), ModelKind::kBeta); },
+          "The model as a model file's bytes (model_file.hpp).")
       .def_static("from_bytes", &beta_from_bytes, py::arg("data"))
       .def("__repr__",
            [](const SmoothedBeta& s) { return shape_text("SmoothedBeta", s.size(), s.dims()); })

@@ -25,14 +25,14 @@ SessionOptions session_options(const std::string& criterion, Index relearn_every
   return o;
 }
 
-#define SMOOTHBETA_SESSION_ARGS                                                         \
-  py::kw_only(), py::arg("criterion") = SessionOptions{}.criterion,                     \
-      py::arg("relearn_every") = SessionOptions{}.relearn_every,                        \
-      py::arg("lease_seconds") = SessionOptions{}.lease_seconds,                        \
-      py::arg("batch") = "greedy", py::arg("loss") = to_string(SessionOptions{}.loss), \
-      py::arg("seed") = SessionOptions{}.seed,                                          \
-      py::arg("busy_timeout_seconds") = SqliteStoreOptions{}.busy_timeout_seconds,      \
-      py::arg("yield_seconds") = SqliteStoreOptions{}.yield_seconds
+#define SMOOTHBETA_SESSION_ARGS                                                                   \
+  py::kw_only(), py::arg("criterion") = SessionOptions{}.criterion,                               \
+                 py::arg("relearn_every") = SessionOptions{}.relearn_every,                       \
+                 py::arg("lease_seconds") = SessionOptions{}.lease_seconds,                       \
+                 py::arg("batch") = "greedy", py::arg("loss") = to_string(SessionOptions{}.loss), \
+                 py::arg("seed") = SessionOptions{}.seed,                                         \
+                 py::arg("busy_timeout_seconds") = SqliteStoreOptions{}.busy_timeout_seconds,     \
+                 py::arg("yield_seconds") = SqliteStoreOptions{}.yield_seconds
 
 }  // namespace
 

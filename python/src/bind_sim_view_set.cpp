@@ -97,7 +97,8 @@ void bind_sim_view_set(py::module_& s) {
       "command line, which uses default_cache_dir()). progress(line), if given, gets the lines "
       "`render` prints (from worker threads during the ground truth). Without the GIL; Ctrl-C "
       "stops it between views and between the ground truth's grid points (KeyboardInterrupt; "
-      "views.json, written last, is then absent, and no ground truth is cached). ValueError for an unknown object or "
+      "views.json, written last, is then absent, and no ground truth is cached). ValueError for an "
+      "unknown object or "
       "bad options, smoothbeta.FileError for a bad MJCF file or an unwritable folder.");
 }
 

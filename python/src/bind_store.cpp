@@ -8,10 +8,10 @@ namespace smoothbeta::python {
 
 void bind_store(py::module_& m) {
   py::class_<Trial>(m, "Trial", "A trial whose outcome is known.")
-      .def(py::init([](const ArrayLike& x, double successes, double failures,
-                       const std::string& where) {
-             return Trial{0, vector_arg(x, "x"), successes, failures, where};
-           }),
+      .def(py::init(
+               [](const ArrayLike& x, double successes, double failures, const std::string& where) {
+                 return Trial{0, vector_arg(x, "x"), successes, failures, where};
+               }),
            py::arg("x"), py::arg("successes"), py::arg("failures"), py::arg("where") = "")
       .def_readonly("id", &Trial::id)
       .def_readonly("x", &Trial::x)
@@ -38,8 +38,8 @@ void bind_store(py::module_& m) {
       .def_property_readonly("dims", &TrialStore::dims)
       .def("reserve", &TrialStore::reserve, py::arg("candidates"), py::arg("lease_seconds"),
            py::call_guard<py::gil_scoped_release>())
-      .def("record", &TrialStore::record, py::arg("id"), py::arg("successes"),
-           py::arg("failures"), py::call_guard<py::gil_scoped_release>(),
+      .def("record", &TrialStore::record, py::arg("id"), py::arg("successes"), py::arg("failures"),
+           py::call_guard<py::gil_scoped_release>(),
            "The outcome of reserved trial `id`, durable on return.")
       .def("append", &TrialStore::append, py::arg("trial"),
            py::call_guard<py::gil_scoped_release>(),
@@ -64,8 +64,9 @@ void bind_store(py::module_& m) {
   py::class_<MemoryTrialStore, TrialStore, std::shared_ptr<MemoryTrialStore>>(
       m, "MemoryTrialStore", "Trials in memory: for experiments, tests and benchmarks.")
       .def(py::init<Index>(), py::arg("dims"))
-      .def("copy", [](const MemoryTrialStore& s) { return std::make_shared<MemoryTrialStore>(s); },
-           "An independent snapshot.");
+      .def(
+          "copy", [](const MemoryTrialStore& s) { return std::make_shared<MemoryTrialStore>(s); },
+          "An independent snapshot.");
 
   py::class_<SqliteTrialStore, TrialStore, std::shared_ptr<SqliteTrialStore>>(
       m, "SqliteTrialStore",

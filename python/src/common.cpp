@@ -24,8 +24,8 @@ py::array as_array(const py::handle& value, const char* name) {
     try {
       array = py::module_::import("numpy").attr("asarray")(value);
     } catch (py::error_already_set& e) {
-      throw py::type_error(std::string(name) + " must be an array of real numbers (" +
-                           e.what() + ")");
+      throw py::type_error(std::string(name) + " must be an array of real numbers (" + e.what() +
+                           ")");
     }
   }
   if (!is_real_kind(array.dtype()))
@@ -44,8 +44,8 @@ Rows rows_arg(const py::handle& value, const char* name, int ndim) {
                           "-D array, not " + std::to_string(array.ndim()) + "-D");
   Rows rows;
   using Doubles = py::array_t<double, py::array::c_style>;
-  rows.borrowed_ = py::isinstance<Doubles>(array) &&
-                   (array.flags() & py::array::c_style) == py::array::c_style;
+  rows.borrowed_ =
+      py::isinstance<Doubles>(array) && (array.flags() & py::array::c_style) == py::array::c_style;
   if (!rows.borrowed_)
     array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array);
   if (!array) throw py::error_already_set();

@@ -10,10 +10,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "smoothbeta/seeds.hpp"
+#include "../interrupt_poll.hpp"
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
-#include "../interrupt_poll.hpp"
+#include "smoothbeta/seeds.hpp"
 
 namespace smoothbeta::sim {
 

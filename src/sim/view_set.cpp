@@ -8,10 +8,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
-#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/interrupt.hpp"
 #include "smoothbeta/npy.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/sim/objects.hpp"
 
 namespace smoothbeta::sim {
