@@ -5,6 +5,26 @@
 
 namespace smoothbeta::python {
 
+namespace {
+
+template <class Model>
+void def_loss(py::module_& m) {
+  m.def(
+      "loo_loss",
+      [](const Model& model, const ArrayLike& precision, const std::string& loss, bool gradient) {
+        const VectorXd p = vector_arg(precision, "precision");
+        const Loss kind = parse_loss(loss);
+        return interruptible([&] { return loo_loss(model, p, kind, gradient); });
+      },
+      py::arg("model"), py::arg("precision"), py::arg("loss") = to_string(Loss::kLeastSquares),
+      py::arg("gradient") = false,
+      "The leave-one-out loss of the model's trials at `precision` (the model's own precision "
+      "is not used): a mean over the n trials, so it does not grow with n. With gradient=True "
+      "also its analytic gradient. Needs at least 2 trials.");
+}
+
+}  // namespace
+
 void bind_loo_loss(py::module_& m) {
   py::class_<LossValue>(m, "LossValue", "A loss and, when asked for, its gradient.")
       .def_readonly("value", &LossValue::value)
@@ -15,30 +35,8 @@ void bind_loo_loss(py::module_& m) {
       });
   m.attr("LOSSES") =
       py::make_tuple(to_string(Loss::kLeastSquares), to_string(Loss::kPseudoLikelihood));
-  const char* doc =
-      "The leave-one-out loss of the model's trials at `precision` (the model's own precision "
-      "is not used): a mean over the n trials, so it does not grow with n. With gradient=True "
-      "also its analytic gradient. Needs at least 2 trials.";
-  m.def(
-      "loo_loss",
-      [](const SmoothedBeta& model, const ArrayLike& precision, const std::string& loss,
-         bool gradient) {
-        const VectorXd p = vector_arg(precision, "precision");
-        const Loss kind = parse_loss(loss);
-        return interruptible([&] { return loo_loss(model, p, kind, gradient); });
-      },
-      py::arg("model"), py::arg("precision"), py::arg("loss") = to_string(Loss::kLeastSquares),
-      py::arg("gradient") = false, doc);
-  m.def(
-      "loo_loss",
-      [](const SmoothedDirichlet& model, const ArrayLike& precision, const std::string& loss,
-         bool gradient) {
-        const VectorXd p = vector_arg(precision, "precision");
-        const Loss kind = parse_loss(loss);
-        return interruptible([&] { return loo_loss(model, p, kind, gradient); });
-      },
-      py::arg("model"), py::arg("precision"), py::arg("loss") = to_string(Loss::kLeastSquares),
-      py::arg("gradient") = false, doc);
+  def_loss<SmoothedBeta>(m);
+  def_loss<SmoothedDirichlet>(m);
 }
 
 }  // namespace smoothbeta::python

@@ -19,20 +19,17 @@ SessionOptions session_options(const std::string& criterion, Index relearn_every
   o.batch = batch_arg(batch);
   o.loss = parse_loss(loss);
   o.seed = seed;
-  o.store.busy_timeout_seconds = busy_timeout_seconds;
-  o.store.yield_seconds = yield_seconds;
+  o.store = sqlite_options(false, busy_timeout_seconds, yield_seconds);
   o.validate();
   return o;
 }
 
-#define SMOOTHBETA_SESSION_ARGS                                                                   \
-  py::kw_only(), py::arg("criterion") = SessionOptions{}.criterion,                               \
-                 py::arg("relearn_every") = SessionOptions{}.relearn_every,                       \
-                 py::arg("lease_seconds") = SessionOptions{}.lease_seconds,                       \
-                 py::arg("batch") = "greedy", py::arg("loss") = to_string(SessionOptions{}.loss), \
-                 py::arg("seed") = SessionOptions{}.seed,                                         \
-                 py::arg("busy_timeout_seconds") = SqliteStoreOptions{}.busy_timeout_seconds,     \
-                 py::arg("yield_seconds") = SqliteStoreOptions{}.yield_seconds
+#define SMOOTHBETA_SESSION_ARGS                                                         \
+  py::kw_only(), py::arg("criterion") = SessionOptions{}.criterion,                     \
+      py::arg("relearn_every") = SessionOptions{}.relearn_every,                        \
+      py::arg("lease_seconds") = SessionOptions{}.lease_seconds,                        \
+      py::arg("batch") = "greedy", py::arg("loss") = to_string(SessionOptions{}.loss), \
+      py::arg("seed") = SessionOptions{}.seed, SMOOTHBETA_SQLITE_ARGS
 
 }  // namespace
 
@@ -96,16 +93,12 @@ void bind_session(py::module_& m) {
           "open",
           [](const std::string& path, bool read_only, double busy_timeout_seconds,
              double yield_seconds) {
-            SqliteStoreOptions o;
-            o.read_only = read_only;
-            o.busy_timeout_seconds = busy_timeout_seconds;
-            o.yield_seconds = yield_seconds;
+            const SqliteStoreOptions o =
+                sqlite_options(read_only, busy_timeout_seconds, yield_seconds);
             py::gil_scoped_release release;
             return std::make_unique<SessionHandle>(Session::open(path, o));
           },
-          py::arg("path"), py::kw_only(), py::arg("read_only") = false,
-          py::arg("busy_timeout_seconds") = SqliteStoreOptions{}.busy_timeout_seconds,
-          py::arg("yield_seconds") = SqliteStoreOptions{}.yield_seconds,
+          py::arg("path"), py::kw_only(), py::arg("read_only") = false, SMOOTHBETA_SQLITE_ARGS,
           "An existing session, its model rebuilt from the log.")
       .def(
           "ask",

@@ -1,6 +1,7 @@
 // store.hpp and store_sqlite.hpp: where trials are kept. A store is shared (a learner and the
 // caller may both hold it); every write is durable when the call returns.
 #include "common.hpp"
+#include "session_handle.hpp"
 #include "smoothbeta/store.hpp"
 #include "smoothbeta/store_sqlite.hpp"
 
@@ -75,30 +76,23 @@ void bind_store(py::module_& m) {
           "create",
           [](const std::string& path, Index dims, double busy_timeout_seconds,
              double yield_seconds) {
-            SqliteStoreOptions o;
-            o.busy_timeout_seconds = busy_timeout_seconds;
-            o.yield_seconds = yield_seconds;
+            const SqliteStoreOptions o = sqlite_options(false, busy_timeout_seconds, yield_seconds);
             py::gil_scoped_release release;
             return std::shared_ptr<SqliteTrialStore>(SqliteTrialStore::create(path, dims, o));
           },
-          py::arg("path"), py::arg("dims"), py::kw_only(),
-          py::arg("busy_timeout_seconds") = SqliteStoreOptions{}.busy_timeout_seconds,
-          py::arg("yield_seconds") = SqliteStoreOptions{}.yield_seconds,
+          py::arg("path"), py::arg("dims"), py::kw_only(), SMOOTHBETA_SQLITE_ARGS,
           "A new store file (FileError if `path` exists).")
       .def_static(
           "open",
           [](const std::string& path, bool read_only, double busy_timeout_seconds,
              double yield_seconds) {
-            SqliteStoreOptions o;
-            o.read_only = read_only;
-            o.busy_timeout_seconds = busy_timeout_seconds;
-            o.yield_seconds = yield_seconds;
+            const SqliteStoreOptions o =
+                sqlite_options(read_only, busy_timeout_seconds, yield_seconds);
             py::gil_scoped_release release;
             return std::shared_ptr<SqliteTrialStore>(SqliteTrialStore::open(path, o));
           },
           py::arg("path"), py::kw_only(), py::arg("read_only") = SqliteStoreOptions{}.read_only,
-          py::arg("busy_timeout_seconds") = SqliteStoreOptions{}.busy_timeout_seconds,
-          py::arg("yield_seconds") = SqliteStoreOptions{}.yield_seconds)
+          SMOOTHBETA_SQLITE_ARGS)
       .def_property_readonly("path", &SqliteTrialStore::path);
   m.def("store_clock_now", &store_clock_now, "Seconds since the Unix epoch (leases' clock).");
 }

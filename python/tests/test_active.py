@@ -17,6 +17,15 @@ def model_and_pool():
     return sb.SmoothedBeta(x, s, 1 - s, [20.0, 0.0]), rng.uniform(-1, 1, size=(500, 2))
 
 
+def write_model_and_pool(folder, model, pool):
+    """The model file and the pool CSV the command line reads (numbers as repr: exact)."""
+    sb.save_model(str(folder / "m.sbm"), model)
+    with open(folder / "pool.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(model.feature_names)
+        w.writerows([[repr(v) for v in row] for row in pool])
+
+
 def test_criteria_are_table_1():
     a, b = np.array([1.0, 2.5, 7.0]), np.array([3.0, 2.5, 0.5])
     mean = a / (a + b)
@@ -75,11 +84,7 @@ def test_cached_pool_follows_the_model(model_and_pool):
 
 def test_select_equals_the_cli(cli, tmp_path, model_and_pool):
     model, pool = model_and_pool
-    sb.save_model(str(tmp_path / "m.sbm"), model)
-    with open(tmp_path / "pool.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(model.feature_names)
-        w.writerows([[repr(v) for v in row] for row in pool])
+    write_model_and_pool(tmp_path, model, pool)
     cli("select", "--model", tmp_path / "m.sbm", "--pool", tmp_path / "pool.csv",
         "--criterion", "ei", "--count", 4, "--seed", 9, "--out", tmp_path / "chosen.csv")
     chosen = sb.select(model, pool, "ei", count=4, seed=9)
@@ -111,11 +116,7 @@ def test_controller_parameters_eq14(model_and_pool):
                                        "ucb:0.8", "thompson"])
 def test_scores_equal_the_cli(cli, tmp_path, model_and_pool, criterion):
     model, pool = model_and_pool
-    sb.save_model(str(tmp_path / "m.sbm"), model)
-    with open(tmp_path / "pool.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(model.feature_names)
-        w.writerows([[repr(v) for v in row] for row in pool])
+    write_model_and_pool(tmp_path, model, pool)
     cli("score", "--model", tmp_path / "m.sbm", "--pool", tmp_path / "pool.csv",
         "--criterion", criterion, "--seed", 3, "--out", tmp_path / "scores.csv")
     with open(tmp_path / "scores.csv") as f:
