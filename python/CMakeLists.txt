@@ -8,6 +8,12 @@ find_package(pybind11 2.6 CONFIG REQUIRED)
 file(GLOB SMOOTHBETA_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # NO_EXTRAS: without link-time optimisation, which made every link take minutes serially.
 pybind11_add_module(smoothbeta_python NO_EXTRAS ${SMOOTHBETA_PYTHON_SOURCES})
+# pybind11's headers with Eigen's and OpenCV's are most of every binding file's compile time
+# (measured: 9.5 CPU-minutes for the module without this); compiled once, they are shared.
+target_precompile_headers(smoothbeta_python PRIVATE src/common.hpp <opencv2/core.hpp>)
+# The bindings only convert arguments and call the libraries, which do the arithmetic with their
+# own optimisation: -O1 halves the module's build time and changes no result.
+target_compile_options(smoothbeta_python PRIVATE $<$<CONFIG:Release>:-O1>)
 set(SMOOTHBETA_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/smoothbeta)
 set_target_properties(smoothbeta_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${SMOOTHBETA_PYTHON_DIR})

@@ -14,6 +14,7 @@ from sklearn.utils.multiclass import check_classification_targets
 from sklearn.utils.validation import _check_sample_weight, check_is_fitted
 
 from . import (
+    LOSSES,
     SmoothedBeta,
     SmoothedDirichlet,
     active_precision_report,
@@ -32,7 +33,7 @@ except ImportError:  # ... earlier ones (Debian bookworm's 1.2.1) a method.
 
 __all__ = ["SmoothedBetaClassifier"]
 
-_LOSSES = ("least-squares", "pseudo-likelihood")
+_LOSSES = LOSSES  # the library's names, as learn_precision takes them
 
 
 class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
