@@ -6,9 +6,10 @@
 // while OpenMP threads work for it): before every loss evaluation of the precision search and
 // between the row tiles of each evaluation (bandwidth.hpp, loo_loss.hpp), between query tiles of
 // the kernel sums (a posterior, kernel.hpp), between image rows of the descriptor bank's passes
-// (vision/filter_bank.hpp), and between the steps of an experiment. An interrupted call changes
-// nothing it was given: learn_precision sets a model's precisions only once its search is done,
-// and a session's ask rolls back its transaction.
+// (vision/filter_bank.hpp), between the steps of an experiment, between the grid points of a
+// ground truth and the views of a view set (sim/). An interrupted call changes nothing it was
+// given: learn_precision sets a model's precisions only once its search is done, a session's ask
+// rolls back its transaction, and an interrupted ground truth is not cached.
 //
 // Without a check installed (the command line, most C++ programs) polling costs one
 // thread-local read.
