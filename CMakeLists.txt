@@ -105,7 +105,8 @@ target_link_libraries(smoothbeta_core
 # stays free of SQLite for users who only fit and predict, and a later server-backed store can
 # sit beside it the same way.
 find_package(SQLite3 REQUIRED)
-add_library(smoothbeta_session src/store_sqlite.cpp src/write_turns.cpp src/session.cpp)
+add_library(smoothbeta_session src/store_sqlite.cpp src/write_turns.cpp src/session.cpp
+            src/session_group.cpp)
 add_library(smoothbeta::session ALIAS smoothbeta_session)
 set_target_properties(smoothbeta_session PROPERTIES EXPORT_NAME session
   OUTPUT_NAME smoothbeta_session)

@@ -34,7 +34,7 @@ add_executable(smoothbeta main.cpp cli_light.cpp full_binary.cpp)
 target_link_libraries(smoothbeta PRIVATE smoothbeta_cli_light)
 target_compile_definitions(smoothbeta PRIVATE SMOOTHBETA_LIGHT=1 SMOOTHBETA_MPI_HANDOVER=1)
 
-# smoothbeta-mpi: fit and predict split across the ranks of mpirun (issue 14; docs/SCALING.md),
+# smoothbeta-mpi: fit, predict and session ask split across the ranks of mpirun (issue 14; docs/SCALING.md),
 # when the build finds MPI (Debian's Open MPI: libopenmpi-dev). smoothbeta hands itself over to
 # it when mpirun starts more than one process; without MPI it says so. A program of its own,
 # so that the others do not load Open MPI's libraries at every start.

@@ -217,7 +217,7 @@ void run_ask(const SessionArgs& args) {
   // cannot be written (a full disk, a folder without permission) leaves nothing reserved. (If
   // the commit itself failed after the output's rename, the output would name trials that do
   // not exist, and telling them would say so.)
-  session.store().exclusive([&] {
+  session.exclusive([&] {
     std::ostringstream csv;
     csv << "trial,pool_row,score\n";
     for (const Choice& c : session.ask(pool, settings.count, settings.lease))

@@ -32,9 +32,17 @@ namespace {
 
 constexpr int kErrorStatus = 2;
 
+#ifdef SMOOTHBETA_MPI
+smoothbeta::cli::MpiRun* mpi_run = nullptr;  // set while main runs under mpirun
+#endif
+
 // One line whatever the message holds (a file's bytes quoted in it, a name with a line break).
 int report_error(const std::string& message) {
   std::cerr << "smoothbeta: error: " << smoothbeta::printable(message) << std::endl;
+#ifdef SMOOTHBETA_MPI
+  // A session's ask waits on every rank: one that fails alone ends them all (MpiRun).
+  if (mpi_run != nullptr) mpi_run->after_error(smoothbeta::printable(message), kErrorStatus);
+#endif
   return kErrorStatus;
 }
 
@@ -85,7 +93,8 @@ bool runs_here(int argc, char** argv) {
 int main(int argc, char** argv) {
   namespace cli = smoothbeta::cli;
 #ifdef SMOOTHBETA_MPI
-  // smoothbeta-mpi: fit and predict split across the ranks of mpirun (apps/mpi_group.hpp).
+  // smoothbeta-mpi: fit, predict and session ask split across the ranks of mpirun
+  // (apps/mpi_group.hpp).
   cli::MpiRun mpi(argc, argv);
   try {
     mpi.prepare(argc, argv);
@@ -94,6 +103,7 @@ int main(int argc, char** argv) {
     if (mpi.rank() == 0) report_error(e.what());
     return kErrorStatus;
   }
+  mpi_run = &mpi;
 #endif
 #ifdef SMOOTHBETA_LIGHT
   cli::save_command_line(argc, argv);

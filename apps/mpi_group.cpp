@@ -68,6 +68,7 @@ int option_index(int argc, char** argv, const char* option, bool& joined) {
 MpiRun::MpiRun(int& argc, char**& argv) {
   MPI_Init(&argc, &argv);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
   set_process_group(std::make_shared<MpiGroup>());
 }
 
@@ -78,10 +79,20 @@ void MpiRun::prepare(int argc, char** argv) {
       if (std::strncmp(argv[i], image, std::strlen(image)) == 0)
         throw std::invalid_argument(std::string(image) +
                                     " runs on one process: start it without mpirun");
-  if (command != "fit" && command != "predict" && command != "--version" && command != "--help" &&
-      command != "-h")
-    throw std::invalid_argument("under mpirun only fit and predict run, split across the " +
-                                std::string("ranks; run '") + command + "' without mpirun");
+  const bool session = command == "session";
+  const std::string verb = session && argc > 2 ? argv[2] : "";
+  if (session && verb != "ask" && verb != "--help" && verb != "-h")
+    throw std::invalid_argument(
+        "under mpirun only fit, predict and session ask run, split "
+        "across the ranks; run 'session " +
+        verb + "' without mpirun");
+  if (!session && command != "fit" && command != "predict" && command != "--version" &&
+      command != "--help" && command != "-h")
+    throw std::invalid_argument(
+        "under mpirun only fit, predict and session ask run, split "
+        "across the ranks; run '" +
+        command + "' without mpirun");
+  abort_on_error_ = session && size_ > 1;
   if (rank_ == 0) return;
   // Ranks other than 0 compute the same result and keep it to themselves.
   bool joined = false;
@@ -98,9 +109,21 @@ void MpiRun::prepare(int argc, char** argv) {
     replaced = joined ? std::string(command == "fit" ? "--model=" : "--out=") + name : name;
     argv[at] = replaced.data();
   }
+  if (abort_on_error_) saved_stderr_ = ::dup(STDERR_FILENO);
   if (std::freopen("/dev/null", "w", stdout) == nullptr ||
       std::freopen("/dev/null", "w", stderr) == nullptr)
     throw std::runtime_error("cannot silence rank " + std::to_string(rank_));
+}
+
+void MpiRun::after_error(const std::string& message, int status) {
+  if (!abort_on_error_) return;
+  if (rank_ > 0 && saved_stderr_ >= 0) {
+    const std::string line =
+        "smoothbeta: error (rank " + std::to_string(rank_) + "): " + message + "\n";
+    [[maybe_unused]] const ssize_t written = ::write(saved_stderr_, line.data(), line.size());
+  }
+  std::fflush(nullptr);
+  MPI_Abort(MPI_COMM_WORLD, status);
 }
 
 MpiRun::~MpiRun() {

@@ -9,7 +9,8 @@
 # 6 minutes at 10,000 on 2 cores); EXACT_LOSS_MAX (default 100000): the largest n whose exact
 # leave-one-out loss at the staged precisions is computed (`fit --precision`, one evaluation).
 # MPI_SIZES (default "3000:exact 20000:staged"): the fits timed on 1 process and on 2 MPI ranks,
-# one thread each, when smoothbeta-mpi and mpirun are there.
+# one thread each, when smoothbeta-mpi and mpirun are there; MPI_SESSION (default "3000:20000",
+# trials:pool rows): the same for a session's ask that relearns.
 set -euo pipefail
 BUILD=${1:-build}
 SIZES=${2:-550 2000 5000 10000 100000}
@@ -86,6 +87,43 @@ if [ -x "$BUILD/bin/smoothbeta-mpi" ] && command -v mpirun >/dev/null; then
     same=no
     cmp -s "$WORK/one.sbm" "$WORK/two.sbm" && same=yes
     echo "| $n, $search | $one | $two | $("$PY" -c "print('%.2f' % ($one / $two))") | $same |"
+  done
+  echo
+  # session ask on a session of n trials whose next ask relearns (one trial told since the
+  # last search), choosing 3 of a pool of m rows: the relearning and the pool's posterior split.
+  echo "| session ask: trials n, pool rows m | 1 process, 1 thread: time (s) | 2 MPI ranks, 1 thread each: time (s) | speed-up | the same choices and file |"
+  echo "|---|---|---|---|---|"
+  for item in ${MPI_SESSION:-3000:20000}; do
+    n=${item%%:*}
+    m=${item##*:}
+    make_data "$n"
+    "$PY" - "$m" "$WORK/pool.csv" <<'PYEOF'
+import sys
+import numpy as np
+m, path = int(sys.argv[1]), sys.argv[2]
+x = np.random.default_rng(4).uniform(size=(m, 151))
+np.savetxt(path, x, delimiter=",", header=",".join("x%d" % k for k in range(151)), comments="",
+           fmt="%.6f")
+PYEOF
+    "$BIN" fit --data "$WORK/data.csv" --model "$WORK/start.sbm" \
+      --precision "$("$PY" -c 'print(",".join(["0.5"] * 151))')" >/dev/null
+    rm -f "$WORK/one.db" "$WORK/two.db"
+    "$BIN" session init --db "$WORK/one.db" --model "$WORK/start.sbm" --relearn 1 >/dev/null
+    "$BIN" session tell --db "$WORK/one.db" --success \
+      --features "$(sed -n 2p "$WORK/pool.csv")" >/dev/null
+    cp "$WORK/one.db" "$WORK/two.db"
+    /usr/bin/time -f "%e" -o "$WORK/time" env OMP_NUM_THREADS=1 "$BIN" session ask \
+      --db "$WORK/one.db" --pool "$WORK/pool.csv" --count 3 >"$WORK/one.csv"
+    one=$(cat "$WORK/time")
+    /usr/bin/time -f "%e" -o "$WORK/time" env OMP_NUM_THREADS=1 mpirun -n 2 --oversubscribe \
+      --allow-run-as-root -x OMP_NUM_THREADS "$BIN" session ask --db "$WORK/two.db" \
+      --pool "$WORK/pool.csv" --count 3 >"$WORK/two.csv"
+    two=$(cat "$WORK/time")
+    same=no
+    cmp -s "$WORK/one.csv" "$WORK/two.csv" &&
+      cmp -s <("$BIN" session status --db "$WORK/one.db") <("$BIN" session status --db "$WORK/two.db") &&
+      same=yes
+    echo "| $n, $m | $one | $two | $("$PY" -c "print('%.2f' % ($one / $two))") | $same |"
   done
   echo
 fi

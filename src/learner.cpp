@@ -227,7 +227,7 @@ std::vector<Choice> ActiveLearner::ask(const RowMatrix& pool, Index count,
         if (pool(i, k) != x(k)) return false;
       return true;
     };
-    for (const Reservation& r : store_->pending(store_clock_now()))
+    for (const Reservation& r : store_->pending(hooks.now.value_or(store_clock_now())))
       for (Index i = 0; i < pool.rows(); ++i)
         if (same(i, r.x)) select_options.exclude.push_back(i);
     const Selection selection = select(cache, criterion_, select_options);

@@ -9,8 +9,10 @@
 #include <stdexcept>
 #include <utility>
 
+#include "session_group.hpp"
 #include "smoothbeta/csv.hpp"
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/parallel.hpp"
 #include "split_text.hpp"
 
 namespace smoothbeta {
@@ -130,9 +132,7 @@ namespace {
 
 // The learner writes its state into an empty store when it is built, which a read-only file
 // refuses: a session opened read-only runs its learner over a copy of the log in memory.
-std::shared_ptr<TrialStore> learner_store(const std::shared_ptr<TrialStore>& store,
-                                          bool read_only) {
-  if (!read_only) return store;
+std::shared_ptr<TrialStore> copy_for_reading(const std::shared_ptr<TrialStore>& store) {
   auto copy = std::make_shared<MemoryTrialStore>(store->dims());
   for (const Trial& t : store->told()) copy->append(t);
   for (const char* key : {kLearnerPrecisionKey, kLearnerSearchedAtKey, kLearnerLossKey})
@@ -150,9 +150,19 @@ Session::Session(std::string path, std::shared_ptr<TrialStore> store, SessionOpt
       read_only_(read_only) {
   start_ = std::make_unique<SmoothedBeta>(model.precision(), model.alpha0(), model.beta0());
   start_->set_feature_names(model.feature_names());
-  learner_ = std::make_unique<ActiveLearner>(std::move(model), criterion_of(options_.criterion),
-                                             learner_options(options_.lease_seconds),
-                                             learner_store(store_, read_only_));
+  const ProcessGroup* group = process_group();
+  rank_ = group != nullptr ? group->rank() : 0;
+  if (read_only_) {
+    learner_store_ = copy_for_reading(store_);
+  } else if (rank_ > 0) {
+    mirror_ = std::make_shared<internal::RankMirrorStore>(store_);
+    learner_store_ = mirror_;
+  } else {
+    learner_store_ = store_;
+  }
+  learner_ =
+      std::make_unique<ActiveLearner>(std::move(model), criterion_of(options_.criterion),
+                                      learner_options(options_.lease_seconds), learner_store_);
 }
 
 Session::Session(Session&&) noexcept = default;
@@ -311,15 +321,27 @@ std::vector<Choice> Session::ask(const RowMatrix& pool, Index count,
     // The learner's options are fixed when it is built: a learner for this lease, rebuilt
     // from the log (the model is the same; only the pool caches start afresh).
     learner_ = std::make_unique<ActiveLearner>(*start_, learner_->criterion(),
-                                               learner_options(*lease_seconds), store_);
+                                               learner_options(*lease_seconds), learner_store_);
   }
-  return learner_->ask(pool, count, hooks);
+  ProcessGroup* group = process_group();
+  const int rank = group != nullptr ? group->rank() : 0;
+  if (rank != rank_)  // a rank other than 0 runs its learner over a mirror made at the opening
+    throw std::logic_error(
+        "the process group changed since the session was opened: open it "
+        "again on every rank");
+  if (group == nullptr || group->size() <= 1) return learner_->ask(pool, count, hooks);
+  return ask_in_group(*group, pool, count, hooks);
 }
 
 std::vector<Choice> Session::ask_built_pool(const PoolBuilder& build, Index count,
                                             std::optional<double> lease_seconds,
                                             const AskHooks& hooks) {
   require_writable("ask");
+  if (const ProcessGroup* group = process_group(); group != nullptr && group->size() > 1)
+    throw std::logic_error(
+        "an ask whose pool the session builds runs on one process, not "
+        "under a process group of " +
+        std::to_string(group->size()) + " ranks");
   std::vector<Choice> out;
   try {
     store_->exclusive([&] {
@@ -347,14 +369,27 @@ void Session::require_writable(const char* what) const {
     throw FileError(path_, std::string("the session was opened read-only: cannot ") + what);
 }
 
+void Session::exclusive(const std::function<void()>& body) {
+  if (rank_ > 0) return body();
+  store_->exclusive(body);
+}
+
+void Session::require_rank_zero(const char* what) const {
+  if (rank_ > 0)
+    throw std::logic_error(std::string("under a process group only rank 0 may ") + what +
+                           "; this is rank " + std::to_string(rank_));
+}
+
 TellResult Session::tell(TrialId trial, double successes, double failures) {
   require_writable("tell");
+  require_rank_zero("tell");
   return learner_->tell(trial, successes, failures);
 }
 
 TellResult Session::tell(const Eigen::Ref<const VectorXd>& x, double successes, double failures,
                          const std::string& where) {
   require_writable("tell");
+  require_rank_zero("tell");
   if (x.size() != store_->dims())
     throw std::invalid_argument("the trial has " + std::to_string(x.size()) +
                                 " features; the session's model has " +
@@ -449,6 +484,7 @@ std::optional<Standardization> Session::standardization() const {
 
 void Session::set_standardization(const Standardization& standardization) {
   require_writable("set the standardisation");
+  require_rank_zero("set the standardisation");
   const std::string text = encode_standardization(standardization, start_->feature_names());
   store_->exclusive([&] {
     const std::optional<std::string> stored = store_->setting(kStandardization);

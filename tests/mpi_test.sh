@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# fit and predict under mpirun (issue 14, item 4): with 2 ranks, smoothbeta hands itself over to
-# smoothbeta-mpi, which splits the leave-one-out rows and the queries across the ranks; the model
-# file and the predictions must be the single-process ones, byte for byte, with one report, and
-# the commands that do not split say so.
+# fit, predict and session ask under mpirun (issue 14, item 4): with 2 ranks, smoothbeta hands
+# itself over to smoothbeta-mpi, which splits the leave-one-out rows and the queries across the
+# ranks; the model file, the predictions and the session's choices and file must be the
+# single-process ones, byte for byte, with one report, and the commands that do not split say so.
 #   usage: tests/mpi_test.sh SMOOTHBETA MPIRUN DATA_DIR
 set -uo pipefail
 BIN=$1
@@ -55,10 +55,41 @@ cmp -s "$WORK/one.csv" "$WORK/two.csv" || fail "predict: 2 ranks differ from one
 # The other ranks leave no files behind.
 ls /tmp/smoothbeta-mpi-rank* >/dev/null 2>&1 && fail "scratch files of other ranks left in /tmp"
 
+# session ask: a session on the 300 trials whose next ask relearns (20 trials told since), asked
+# for 3 candidates of the 50 queries by one process and by 2 ranks, on two copies of one file:
+# the same choices and the same file afterwards (the relearned precisions, the reservations).
+"$BIN" session init --db "$WORK/a.db" --model "$WORK/one_exact.sbm" --relearn 20 --seed 3 \
+  >/dev/null || fail "session init"
+tail -n 20 "$WORK/query.csv" | while IFS=, read -r f0 f1 f2 f3 f4 f5; do
+  "$BIN" session tell --db "$WORK/a.db" --features "$f0,$f1,$f2,$f3,$f4,$f5" \
+    $( [ "${f0#-}" = "$f0" ] && echo --success || echo --failure ) >/dev/null || fail "session tell"
+done
+cp "$WORK/a.db" "$WORK/b.db"
+"$BIN" session ask --db "$WORK/a.db" --pool "$WORK/query.csv" --count 3 --out "$WORK/ask_one.csv" ||
+  fail "session ask on one process"
+mpi "$BIN" session ask --db "$WORK/b.db" --pool "$WORK/query.csv" --count 3 \
+  --out "$WORK/ask_two.csv" 2>"$WORK/two.err" || fail "session ask on 2 ranks: $(cat "$WORK/two.err")"
+cmp -s "$WORK/ask_one.csv" "$WORK/ask_two.csv" ||
+  fail "session ask: 2 ranks chose otherwise: $(cat "$WORK/ask_one.csv") / $(cat "$WORK/ask_two.csv")"
+for db in a b; do
+  "$BIN" session status --db "$WORK/$db.db" >"$WORK/status_$db.txt" || fail "session status of $db.db"
+done
+grep -q '"pending": 3,' "$WORK/status_a.txt" && grep -q '"searched_at": 320,' "$WORK/status_a.txt" ||
+  fail "session ask on one process did not reserve 3 and relearn: $(cat "$WORK/status_a.txt")"
+cmp -s "$WORK/status_a.txt" "$WORK/status_b.txt" ||
+  fail "session ask: the file of 2 ranks differs: $(diff "$WORK/status_a.txt" "$WORK/status_b.txt")"
+# A rank that fails ends the job, and nothing is reserved.
+before=$("$BIN" session status --db "$WORK/b.db")
+mpi "$BIN" session ask --db "$WORK/b.db" --pool "$WORK/missing.csv" >"$WORK/out" 2>"$WORK/err"
+[ $? -ne 0 ] || fail "session ask of a missing pool under mpirun succeeded"
+grep -q "missing.csv" "$WORK/err" || fail "session ask of a missing pool: $(cat "$WORK/err")"
+[ "$before" = "$("$BIN" session status --db "$WORK/b.db")" ] ||
+  fail "a failed session ask under mpirun changed the session"
+
 # What does not split is refused, once, with exit status 2.
 mpi "$BIN" info --model "$WORK/one_exact.sbm" >"$WORK/out" 2>"$WORK/err"
 [ $? -ne 0 ] || fail "info under mpirun succeeded"
-[ "$(grep -c "smoothbeta: error: under mpirun only fit and predict run" "$WORK/err")" -eq 1 ] ||
+[ "$(grep -c "smoothbeta: error: under mpirun only fit, predict and session ask run" "$WORK/err")" -eq 1 ] ||
   fail "info under mpirun: expected one error line, got: $(cat "$WORK/err")"
 [ -s "$WORK/out" ] && fail "info under mpirun printed: $(cat "$WORK/out")"
 

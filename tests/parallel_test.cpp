@@ -1,7 +1,8 @@
 // Work split across ranks (parallel.hpp; issue 14, item 4): ranks run as threads of this
 // process, each with its end of an in-memory group, and every rank's results must be the
-// single-process ones, to the bit: the leave-one-out loss and its gradient, both searches, and
-// the posterior on its exact and tree paths. tests/mpi_test.sh does the same through mpirun.
+// single-process ones, to the bit: the leave-one-out loss and its gradient, both searches, the
+// posterior on its exact and tree paths, and a session's ask. tests/mpi_test.sh does the same
+// through mpirun.
 #include "smoothbeta/parallel.hpp"
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 
 #include "smoothbeta/bandwidth.hpp"
 #include "smoothbeta/loo_loss.hpp"
+#include "smoothbeta/session.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta {
@@ -165,14 +167,80 @@ TEST(Parallel, PosteriorIsTheSingleProcessOneOnBothPaths) {
     const BetaPosterior alone = model.posterior(pool, o);
     KernelSumOptions exact;
     exact.tolerance = 0.0;
-    if (tolerance > 0.0)  // the tree ran: another order of summation than the exact path's
+    if (tolerance > 0.0) {  // the tree ran: another order of summation than the exact path's
       ASSERT_FALSE(alone.alpha == model.posterior(pool, exact).alpha);
+    }
     for (const BetaPosterior& got :
          on_ranks<BetaPosterior>(3, [&] { return model.posterior(pool, o); })) {
       EXPECT_TRUE(got.alpha == alone.alpha) << "tolerance " << tolerance;
       EXPECT_TRUE(got.beta == alone.beta) << "tolerance " << tolerance;
     }
   }
+}
+
+// A session whose next ask relearns (its relearning schedule is due), with one reservation
+// pending: the same file made twice by the same calls.
+std::string session_file(const std::string& name, const RowMatrix& pool) {
+  const std::string path = testing::temp_dir("parallel") + "/" + name;
+  SessionOptions options;
+  options.relearn_every = 20;
+  options.seed = 4;
+  options.lease_seconds = 3600.0;
+  Session s = Session::create(path, {"a", "b", "c", "d"}, options);
+  const SmoothedBeta data = sample(60, 4, 6);
+  for (Index i = 0; i < data.size(); ++i)
+    s.tell(data.trials().row(i).transpose(), data.successes()(i), data.failures()(i));
+  s.ask(pool, 1);  // relearns at 60 trials; this reservation stays pending
+  for (Index i = 0; i < 25; ++i) {
+    const VectorXd x = testing::random_matrix(1, 4, 100 + static_cast<std::uint64_t>(i), -1.0, 1.0)
+                           .row(0)
+                           .transpose();
+    s.tell(x, x(0) > 0.0 ? 1.0 : 0.0, x(0) > 0.0 ? 0.0 : 1.0);
+  }
+  return path;
+}
+
+TEST(Parallel, SessionAskIsTheSingleProcessOneAndOnlyRankZeroWrites) {
+  const RowMatrix pool = testing::random_matrix(700, 4, 7, -1.0, 1.0);
+  const std::string alone_path = session_file("alone.db", pool);
+  const std::string group_path = session_file("group.db", pool);
+  Session alone = Session::open(alone_path);
+  ASSERT_TRUE(alone.status().relearn_due);
+  const std::vector<Choice> expected = alone.ask(pool, 3);
+  const SessionStatus after = alone.status();
+  ASSERT_FALSE(after.relearn_due);  // the ask relearned
+  using Result = std::pair<std::vector<Choice>, bool>;
+  const std::vector<Result> got = on_ranks<Result>(2, [&] {
+    Session s = Session::open(group_path);
+    Result r{s.ask(pool, 3), false};
+    // Trials are told on rank 0 only.
+    if (process_group()->rank() == 1) {
+      try {
+        s.tell(pool.row(0).transpose(), 1.0, 0.0);
+      } catch (const std::logic_error&) {
+        r.second = true;
+      }
+    }
+    return r;
+  });
+  for (int rank = 0; rank < 2; ++rank) {
+    const std::vector<Choice>& choices = got[static_cast<std::size_t>(rank)].first;
+    ASSERT_EQ(choices.size(), expected.size()) << "rank " << rank;
+    for (std::size_t j = 0; j < expected.size(); ++j) {
+      EXPECT_EQ(choices[j].index, expected[j].index) << "rank " << rank;
+      EXPECT_EQ(choices[j].score, expected[j].score) << "rank " << rank;
+      EXPECT_EQ(choices[j].trial, expected[j].trial) << "rank " << rank;  // rank 0's ids
+    }
+  }
+  EXPECT_TRUE(got[1].second) << "a tell on rank 1 was not refused";
+  // The file holds what one process's ask wrote: the relearned precisions, 3 reservations more,
+  // and no trial from rank 1.
+  Session check = Session::open(group_path);
+  const SessionStatus s = check.status();
+  EXPECT_TRUE(s.precision == after.precision);
+  EXPECT_EQ(s.searched_at, after.searched_at);
+  EXPECT_EQ(s.pending, after.pending);
+  EXPECT_EQ(s.trials, after.trials);
 }
 
 }  // namespace

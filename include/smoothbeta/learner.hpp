@@ -81,6 +81,10 @@ struct AskHooks {
   // When given, a pending reservation is matched to the pool's rows on the columns of non-zero
   // precision only (the only ones the pool is sure to hold).
   std::function<VectorXd(Index)> features;
+  // The time (seconds since the Unix epoch) against which the pending reservations' leases are
+  // judged; empty: store_clock_now() when the ask runs. Several ranks that compute one ask
+  // (Session::ask under a process group) judge them at the same instant.
+  std::optional<double> now;
 };
 
 struct TellResult {

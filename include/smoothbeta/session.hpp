@@ -40,6 +40,11 @@
 
 namespace smoothbeta {
 
+class ProcessGroup;
+namespace internal {
+class RankMirrorStore;
+}
+
 struct SessionOptions {
   // The criterion by name, as parse_criterion reads it (acquisition.hpp); ei is Eq. 12.
   std::string criterion = "ei";
@@ -110,6 +115,13 @@ class Session {
   // Chooses, reserves and returns `count` candidates of `pool` (rows: the model's features in
   // order), relearning first if due (ActiveLearner::ask). The lease is the session's unless
   // given (> 0). std::invalid_argument if count is not in [1, pool rows].
+  // Under a process group of several ranks (parallel.hpp; mpirun of the command line) the ask
+  // is collective: every rank opens the session (after the group is set) and calls ask with the
+  // same pool; rank 0 holds the write lock while the ranks read the log, the relearning and the
+  // posterior split their work across the ranks, rank 0 alone writes (its reservations, a
+  // relearning's precisions), and every rank returns the single-process choices, with rank 0's
+  // ids. Trials are told, and ask_built_pool run, on one process only (std::logic_error on
+  // ranks other than 0, and for ask_built_pool under a group of several ranks).
   std::vector<Choice> ask(const RowMatrix& pool, Index count = 1,
                           std::optional<double> lease_seconds = std::nullopt,
                           const AskHooks& hooks = {});
@@ -148,6 +160,11 @@ class Session {
   // is a no-op. Not for a session opened read-only.
   void set_standardization(const Standardization& standardization);
 
+  // Runs `body` holding the session's write lock (TrialStore::exclusive), so that an ask and
+  // what the caller does with its choices (writing them out) land together or not at all. On a
+  // rank other than 0 of a process group, body runs without the lock: rank 0 holds it.
+  void exclusive(const std::function<void()>& body);
+
   const SessionOptions& options() const noexcept { return options_; }
   // The file, or the server's URL without its password.
   const std::string& path() const noexcept { return path_; }
@@ -160,6 +177,9 @@ class Session {
   // The session in an opened store (`path` as messages name it), its settings read and checked.
   static Session open_store(const std::string& path, std::shared_ptr<TrialStore> store,
                             SessionOptions options, bool read_only);
+  std::vector<Choice> ask_in_group(ProcessGroup& group, const RowMatrix& pool, Index count,
+                                   const AskHooks& hooks);  // session_group.cpp
+  void require_rank_zero(const char* what) const;           // std::logic_error on other ranks
   LearnerOptions learner_options(double lease_seconds) const;
   void require_writable(const char* what) const;  // FileError if opened read-only
 
@@ -168,6 +188,11 @@ class Session {
   SessionOptions options_;
   std::unique_ptr<SmoothedBeta> start_;  // the model without trials, to rebuild the learner
   std::unique_ptr<ActiveLearner> learner_;
+  // The store the learner runs over: store_, a copy in memory (read-only sessions), or on a
+  // rank other than 0 of a process group a mirror that keeps its writes (session_group.hpp).
+  std::shared_ptr<TrialStore> learner_store_;
+  std::shared_ptr<internal::RankMirrorStore> mirror_;
+  int rank_ = 0;  // in the process group when the session was opened
   bool read_only_ = false;
 };
 
