@@ -49,6 +49,7 @@ struct FitArgs {
   std::string search = to_string(BandwidthOptions{}.method);
   std::string held_out = std::to_string(BandwidthOptions{}.held_out);
   std::string warm_start = std::to_string(BandwidthOptions{}.warm_start_trials);
+  std::string prior = to_string(BandwidthOptions{}.prior);
 };
 
 struct PredictArgs {

@@ -66,6 +66,14 @@ FitSettings settings_from(const FitArgs& args) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("--search: ") + e.what());
   }
+  try {
+    s.bandwidth.prior = parse_prior_mode(args.prior);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--prior: ") + e.what());
+  }
+  if (!s.learn && s.bandwidth.prior != PriorMode::kFixed)
+    throw std::invalid_argument("--prior " + args.prior +
+                                " is learned with the precisions: leave out --precision");
   s.bandwidth.held_out = parse_integer_option("--held-out", args.held_out, kSubsetTrials);
   s.bandwidth.warm_start_trials =
       parse_integer_option("--warm-start", args.warm_start, kSubsetTrials);
@@ -228,6 +236,12 @@ CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
                   "staged search: trials of its first, exact stage" + kSubsetTrials.help())
       ->capture_default_str()
       ->type_name("N");
+  cmd->add_option("--prior", args.prior,
+                  "fixed (the paper's: Be(--alpha0, --beta0)) or learned (alpha0 and beta0 "
+                  "learned with the precisions by the same loss, starting from --alpha0 and "
+                  "--beta0; with the pseudo-likelihood also the weight of the trials' counts)")
+      ->capture_default_str()
+      ->type_name("NAME");
   return cmd;
 }
 
@@ -273,6 +287,7 @@ void run_fit(const FitArgs& args) {
     print_given_precision(report, model, metadata);
   }
   metadata.standardization = set.standardization;
+  metadata.prior = to_string(settings.bandwidth.prior);
   save_model(args.model, model, metadata);
   std::cout << report.str() << "saved " << args.model << ": " << count_of(n, "trial") << ", "
             << count_of(d, "feature") << "\n";

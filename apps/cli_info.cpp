@@ -37,8 +37,10 @@ Json describe(const LoadedModel& loaded) {
     out["classes"] = engine.classes();
     out["prior"] = numbers(engine.prior());
   }
+  out["count_weight"] = engine.count_weight();
   out["trials"] = engine.size();
   const ModelMetadata& meta = loaded.metadata;
+  out["prior_mode"] = meta.prior.empty() ? Json(nullptr) : Json(meta.prior);
   out["loss"] = std::isnan(meta.loss) ? Json(nullptr) : Json(meta.loss);
   out["loss_name"] = meta.loss_name.empty() ? Json(nullptr) : Json(meta.loss_name);
   out["learned"] = meta.learned;

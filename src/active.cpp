@@ -120,6 +120,7 @@ void PoolCache::rebuild(const SmoothedBeta& model) {
   beta_ = post.beta;
   alpha0_ = model.alpha0();
   beta0_ = model.beta0();
+  weight_ = model.count_weight();
   seen_ = model.size();
   if (seen_ > 0) {
     last_trial_ = model.trials().row(seen_ - 1).transpose();
@@ -134,7 +135,7 @@ void PoolCache::sync(const SmoothedBeta& model) {
                                 std::to_string(model.dims()) + " features, the pool " +
                                 std::to_string(dims()));
   bool same = model.precision() == precision_ && model.alpha0() == alpha0_ &&
-              model.beta0() == beta0_ && model.size() >= seen_;
+              model.beta0() == beta0_ && model.count_weight() == weight_ && model.size() >= seen_;
   if (same && seen_ > 0) {
     const Index last = seen_ - 1;
     same = model.trials().row(last).transpose() == last_trial_ &&
@@ -149,8 +150,10 @@ void PoolCache::sync(const SmoothedBeta& model) {
   if (n == seen_) return;
   const Index t = n - seen_;
   const auto counts = model.engine().counts();
-  add_projected(project(model.trials().middleRows(seen_, t)), counts.col(0).segment(seen_, t),
-                counts.col(1).segment(seen_, t), alpha_.data(), beta_.data());
+  // Each new trial's counts, weighted as the model weighs them (SmoothedDirichlet::count_weight).
+  add_projected(project(model.trials().middleRows(seen_, t)),
+                weight_ * counts.col(0).segment(seen_, t),
+                weight_ * counts.col(1).segment(seen_, t), alpha_.data(), beta_.data());
   seen_ = n;
   last_trial_ = model.trials().row(n - 1).transpose();
   last_s_ = counts(n - 1, 0);
@@ -196,8 +199,8 @@ void PoolCache::accumulate(const Eigen::Ref<const VectorXd>& x, double s, double
       throw std::invalid_argument("PoolCache::accumulate: x[" + std::to_string(k) +
                                   "] is NaN or infinite, and the model uses it");
   const RowMatrix zx = project(x.transpose());
-  add_projected(zx, VectorXd::Constant(1, s), VectorXd::Constant(1, f), alpha.data(),
-                beta.data());
+  add_projected(zx, VectorXd::Constant(1, weight_ * s), VectorXd::Constant(1, weight_ * f),
+                alpha.data(), beta.data());
 }
 
 void PoolCache::accumulate_at(Index index, double s, double f, Eigen::Ref<VectorXd> alpha,

@@ -69,34 +69,66 @@ const char* describe(nlopt_result r) {
   }
 }
 
-// One bound-constrained L-BFGS search over the free (non-constant) features.
+// One bound-constrained L-BFGS search over the free (non-constant) features, and the prior's
+// parameters and the count weight where they are learned: x = [v of the free features,
+// log prior_c (M, if learned), log weight (if learned)].
 struct Search {
   Search(const internal::LooProblem& p, const std::vector<Index>& f, VectorXd start,
-         bool restrict_gradient)
-      : problem(p), free(f), full(std::move(start)), restrict(restrict_gradient) {}
+         const internal::PriorSearch& prior_search, bool restrict_gradient)
+      : problem(p),
+        free(f),
+        full(std::move(start)),
+        prior(prior_search),
+        terms(prior_search.terms),
+        restrict(restrict_gradient) {}
 
   const internal::LooProblem& problem;
   const std::vector<Index>& free;
   VectorXd full;  // all d standardised precisions; the fixed ones keep their start value
+  const internal::PriorSearch& prior;
+  internal::PriorTerms terms;  // at the point evaluated last
   bool restrict;  // the gradient of the free features only
   VectorXd gradient;
+  internal::PriorGradient prior_gradient;
   int evaluations = 0;
   double best_value = std::numeric_limits<double>::infinity();
   std::vector<double> best_x;
   std::exception_ptr error;
   nlopt_opt opt = nullptr;  // the search running this, so that an error can stop it
 
+  std::size_t size() const {
+    return free.size() + (prior.learn_prior ? static_cast<std::size_t>(problem.classes()) : 0) +
+           (prior.learn_weight ? 1 : 0);
+  }
+  // The prior and weight of point x (their entries after the precisions').
+  void unpack(const double* x) {
+    std::size_t at = free.size();
+    if (prior.learn_prior)
+      for (Index c = 0; c < problem.classes(); ++c) terms.prior(c) = std::exp(x[at++]);
+    if (prior.learn_weight) terms.weight = std::exp(x[at]);
+  }
+
   double evaluate(const double* x, double* grad) {
     throw_if_interrupted();  // interrupt.hpp; loo_loss also polls inside an evaluation
     for (std::size_t i = 0; i < free.size(); ++i) full(free[i]) = x[i];
+    unpack(x);
+    const bool learns = prior.learn_prior || prior.learn_weight;
     const double value =
-        problem.evaluate(full, grad != nullptr ? &gradient : nullptr, restrict ? &free : nullptr);
+        problem.evaluate(full, grad != nullptr ? &gradient : nullptr, restrict ? &free : nullptr,
+                         &terms, grad != nullptr && learns ? &prior_gradient : nullptr);
     ++evaluations;
-    if (grad != nullptr)
+    if (grad != nullptr) {
       for (std::size_t i = 0; i < free.size(); ++i) grad[i] = gradient(free[i]);
+      // d loss / d log p = p d loss / d p.
+      std::size_t at = free.size();
+      if (prior.learn_prior)
+        for (Index c = 0; c < problem.classes(); ++c)
+          grad[at++] = terms.prior(c) * prior_gradient.prior(c);
+      if (prior.learn_weight) grad[at] = terms.weight * prior_gradient.weight;
+    }
     if (value < best_value) {
       best_value = value;
-      best_x.assign(x, x + free.size());
+      best_x.assign(x, x + size());
     }
     return value;
   }
@@ -117,25 +149,56 @@ struct Search {
 
 namespace internal {
 
+PriorSearch prior_search(const BandwidthOptions& options, const LooProblem& problem,
+                         const VectorXd& prior, double weight) {
+  PriorSearch p;
+  p.terms.prior = prior;
+  p.terms.weight = weight;
+  p.learn_prior = options.prior == PriorMode::kLearned;
+  // Under least squares the weight cannot be told from the prior's scale: the leave-one-out
+  // means (prior_c + w S_c) / (sum prior + w N) depend on prior / w only, so it stays as it is;
+  // so does the pseudo-likelihood of trials of one count each, which is the log of that mean.
+  // Learning it there would only let it drift along a valley where the loss does not change.
+  p.learn_weight =
+      p.learn_prior && options.loss == Loss::kPseudoLikelihood && problem.several_counts();
+  p.prior_lower = options.prior_lower;
+  p.prior_upper = options.prior_upper;
+  p.weight_lower = options.weight_lower;
+  p.weight_upper = options.weight_upper;
+  return p;
+}
+
 StartResult run_start(const LooProblem& problem, const std::vector<Index>& free, VectorXd start,
                       const VectorXd& lower, const VectorXd& upper, const BandwidthOptions& options,
-                      bool restrict_gradient) {
+                      const PriorSearch& prior, bool restrict_gradient) {
   const unsigned nfree = static_cast<unsigned>(free.size());
-  Search search{problem, free, start, restrict_gradient};
-  StartResult result{start, 0.0, 0, ""};
-  if (nfree == 0) {
-    result.value = problem.evaluate(start, nullptr);
+  Search search{problem, free, start, prior, restrict_gradient};
+  StartResult result{start, 0.0, 0, "", prior.terms};
+  const unsigned size = static_cast<unsigned>(search.size());
+  if (size == 0) {
+    result.value = problem.evaluate(start, nullptr, nullptr, &prior.terms);
     result.evaluations = 1;
     result.termination = "no feature varies: nothing to learn";
     return result;
   }
-  std::vector<double> x(nfree), lo(nfree), hi(nfree);
+  std::vector<double> x(size), lo(size), hi(size);
   for (unsigned i = 0; i < nfree; ++i) {
     lo[i] = lower(free[i]);
     hi[i] = upper(free[i]);
     x[i] = std::clamp(start(free[i]), lo[i], hi[i]);
   }
-  nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, nfree);
+  unsigned at = nfree;
+  const auto log_entry = [&](double value, double low, double high) {
+    lo[at] = std::log(low);
+    hi[at] = std::log(high);
+    x[at] = std::clamp(std::log(value), lo[at], hi[at]);
+    ++at;
+  };
+  if (prior.learn_prior)
+    for (Index c = 0; c < problem.classes(); ++c)
+      log_entry(prior.terms.prior(c), prior.prior_lower, prior.prior_upper);
+  if (prior.learn_weight) log_entry(prior.terms.weight, prior.weight_lower, prior.weight_upper);
+  nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, size);
   if (opt == nullptr) throw std::runtime_error("NLopt could not create the L-BFGS search");
   nlopt_set_lower_bounds(opt, lo.data());
   nlopt_set_upper_bounds(opt, hi.data());
@@ -152,13 +215,15 @@ StartResult run_start(const LooProblem& problem, const std::vector<Index>& free,
   // NLopt's line search may end on a failure code after good progress; the best point
   // evaluated is the answer either way.
   for (unsigned i = 0; i < nfree; ++i) result.v(free[i]) = search.best_x[i];
+  search.unpack(search.best_x.data());
+  result.terms = search.terms;
   result.value = search.best_value;
   result.evaluations = search.evaluations;
   result.termination = describe(status);
 
   // Precisions left just above the bound 0 become exactly 0 (Sec. 3.3; bandwidth_snap.hpp).
   result.evaluations += snap_to_zero(result.v, result.value, lower, free, [&](const VectorXd& v) {
-    return problem.evaluate(v, nullptr);
+    return problem.evaluate(v, nullptr, nullptr, &result.terms);
   });
   return result;
 }
@@ -188,6 +253,29 @@ void BandwidthOptions::validate(Index dims) const {
         "final_held_out >= 1, final_exact_limit >= 0");
   if (refine_rounds < 0)
     throw std::invalid_argument("BandwidthOptions::refine_rounds must be >= 0");
+  const auto positive_range = [](double low, double high, const char* name) {
+    if (!(low > 0.0 && low <= high && std::isfinite(high)))
+      throw std::invalid_argument(std::string("BandwidthOptions::") + name +
+                                  "_lower and _upper must be finite, > 0 and lower <= upper");
+  };
+  positive_range(prior_lower, prior_upper, "prior");
+  positive_range(weight_lower, weight_upper, "weight");
+}
+
+const char* to_string(PriorMode mode) noexcept {
+  switch (mode) {
+    case PriorMode::kFixed:
+      return "fixed";
+    case PriorMode::kLearned:
+      return "learned";
+  }
+  return "unknown";
+}
+
+PriorMode parse_prior_mode(const std::string& name) {
+  if (name == "fixed") return PriorMode::kFixed;
+  if (name == "learned") return PriorMode::kLearned;
+  throw std::invalid_argument("prior '" + name + "' is not one of: fixed, learned");
 }
 
 const char* to_string(SearchMethod method) noexcept {
@@ -238,7 +326,8 @@ BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions&
                              : space.base;
   BandwidthSummary summary;
   summary.loss_kind = options.loss;
-  summary.initial_loss = problem.evaluate(first, nullptr);
+  const PriorSearch prior = prior_search(options, problem, problem.prior(), problem.weight());
+  summary.initial_loss = problem.evaluate(first, nullptr, nullptr, &prior.terms);
   boost::random::mt19937_64 rng(options.seed);
   boost::random::uniform_real_distribution<double> log_factor(-std::log(100.0), std::log(100.0));
   StartResult best{};
@@ -246,7 +335,7 @@ BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions&
     VectorXd start = first;
     if (s > 0)
       for (Index k : space.free) start(k) = space.base(k) * std::exp(log_factor(rng));
-    StartResult r = run_start(problem, space.free, start, space.lower, space.upper, options);
+    StartResult r = run_start(problem, space.free, start, space.lower, space.upper, options, prior);
     summary.evaluations += r.evaluations;
     summary.start_losses.push_back(r.value);
     if (s == 0 || r.value < best.value) best = std::move(r);
@@ -258,6 +347,9 @@ BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions&
   summary.active = active_features(summary.precision);
   summary.method = SearchMethod::kExact;
   summary.loss_rows = problem.size();
+  summary.prior_mode = options.prior;
+  summary.prior = best.terms.prior;
+  summary.count_weight = best.terms.weight;
   return summary;
 }
 
@@ -280,12 +372,15 @@ BandwidthSummary learn(const SmoothedDirichlet& engine, bool binary,
 BandwidthSummary learn_precision(SmoothedDirichlet& model, const BandwidthOptions& options) {
   BandwidthSummary summary = learn(model, false, options);
   model.set_precision(summary.precision);
+  if (options.prior != PriorMode::kFixed) model.set_prior(summary.prior, summary.count_weight);
   return summary;
 }
 
 BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& options) {
   BandwidthSummary summary = learn(model.engine(), true, options);
   model.set_precision(summary.precision);
+  if (options.prior != PriorMode::kFixed)
+    model.set_prior(summary.prior(0), summary.prior(1), summary.count_weight);
   return summary;
 }
 
@@ -298,6 +393,11 @@ std::string BandwidthSummary::brief_report() const {
     out << " (" << evaluations << " over " << start_losses.size() << " starts)";
   out << ": " << termination << "; " << active.size() << " of " << precision.size()
       << " features active";
+  if (prior_mode == PriorMode::kLearned && prior.size() > 0) {
+    out << "; learned prior";
+    for (Index c = 0; c < prior.size(); ++c) out << (c == 0 ? " " : ", ") << prior(c);
+    out << ", count weight " << count_weight;
+  }
   if (method == SearchMethod::kStaged)
     out << " (staged: started on " << warm_start_trials << " trials, refined on " << held_out
         << " held-out rows" << (entered > 0 ? ", " + std::to_string(entered) + " switched on" : "")

@@ -15,17 +15,34 @@ struct StartResult {
   double value = 0.0;
   int evaluations = 0;
   std::string termination;
+  PriorTerms terms;  // the prior and count weight at v (learned, or as given)
 };
+
+// What a search does with the prior and the count weight (BandwidthOptions::prior, issue 15):
+// keeps `terms`, or learns the prior's M parameters and, if learn_weight, the weight, within
+// the options' bounds, in log coordinates (they are scales).
+struct PriorSearch {
+  PriorTerms terms;
+  bool learn_prior = false;
+  bool learn_weight = false;
+  double prior_lower = 0.0, prior_upper = 0.0, weight_lower = 0.0, weight_upper = 0.0;
+};
+// The prior search the options ask for on `problem`, starting from `prior` and `weight`.
+PriorSearch prior_search(const BandwidthOptions& options, const LooProblem& problem,
+                         const VectorXd& prior, double weight);
 
 // L-BFGS from `start` over the features `free` (the others keep their start value) within
 // [lower, upper], standardised units; then precisions left just above 0 are snapped to 0.
 // restrict_gradient: ask the problem for the gradient of the free features only (the staged
 // search's saving); otherwise it computes every feature's, as the exact search always has.
+// prior: the prior and weight, kept or learned jointly with the precisions (its terms are the
+// start).
 StartResult run_start(const LooProblem& problem, const std::vector<Index>& free, VectorXd start,
                       const VectorXd& lower, const VectorXd& upper, const BandwidthOptions& options,
-                      bool restrict_gradient = false);
+                      const PriorSearch& prior, bool restrict_gradient = false);
 
-// The exact search (every start) on `problem`, the summary in feature units.
+// The exact search (every start) on `problem`, the summary in feature units; its prior and
+// weight start from the problem's.
 BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions& options);
 
 // Options' bounds and starts in a problem's standardised units, and its non-constant features.

@@ -51,8 +51,9 @@ SmoothedDirichlet subset_engine(const SmoothedDirichlet& engine, const std::vect
     x.row(r) = engine.trials().row(rows[static_cast<std::size_t>(r)]);
     c.row(r) = engine.counts().row(rows[static_cast<std::size_t>(r)]);
   }
-  return SmoothedDirichlet(std::move(x), std::move(c), VectorXd::Ones(engine.dims()),
-                           engine.prior());
+  SmoothedDirichlet out(std::move(x), std::move(c), VectorXd::Ones(engine.dims()), engine.prior());
+  out.set_prior(engine.prior(), engine.count_weight());
+  return out;
 }
 
 double median_positive(const VectorXd& v) {
@@ -87,10 +88,13 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
     const LooProblem problem(engine, options.loss, binary,
                              random_subset(n, options.held_out, stream_seed(seed, kHeldOut)));
     const SearchSpace space = search_space(problem, options);
+    // Stage 1's prior and weight (learned on its subset, or the model's) are stage 2's start.
+    PriorSearch prior = prior_search(options, problem, summary.prior, summary.count_weight);
     result.v = problem.to_standard(summary.precision);
     for (Index k = 0; k < result.v.size(); ++k)
       result.v(k) = std::clamp(result.v(k), space.lower(k), space.upper(k));
-    result.value = problem.evaluate(result.v, nullptr);
+    result.terms = prior.terms;
+    result.value = problem.evaluate(result.v, nullptr, nullptr, &result.terms);
     result.termination = summary.termination;  // stage 1's, if stage 2 has nothing to search
     ++summary.evaluations;
     std::vector<Index> enter;
@@ -99,8 +103,9 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
       for (Index k : space.free)
         (result.v(k) > 0.0 || std::binary_search(enter.begin(), enter.end(), k) ? on : off)
             .push_back(k);
-      if (!on.empty()) {
-        result = run_start(problem, on, result.v, space.lower, space.upper, options, true);
+      if (!on.empty() || prior.learn_prior) {
+        prior.terms = result.terms;
+        result = run_start(problem, on, result.v, space.lower, space.upper, options, prior, true);
         summary.evaluations += result.evaluations;
       }
       if (round == options.refine_rounds) break;
@@ -109,7 +114,7 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
         if (result.v(k) == 0.0) off.push_back(k);
       if (off.empty()) break;
       VectorXd g;
-      problem.evaluate(result.v, &g, &off);
+      problem.evaluate(result.v, &g, &off, &result.terms);
       ++summary.evaluations;
       const double typical = median_positive(result.v);
       enter.clear();
@@ -132,7 +137,9 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
       engine, options.loss, binary,
       exact ? std::vector<Index>{}
             : random_subset(n, options.final_held_out, stream_seed(seed, kFinalRows)));
-  summary.loss = final_problem.evaluate(result.v, nullptr);
+  summary.loss = final_problem.evaluate(result.v, nullptr, nullptr, &result.terms);
+  summary.prior = result.terms.prior;
+  summary.count_weight = result.terms.weight;
   ++summary.evaluations;
   summary.loss_rows = final_problem.held_out_size();
   summary.active = active_features(summary.precision);

@@ -168,6 +168,8 @@ struct LooProblem::TileResult {
   VectorXd gradient;               // -2 x the tile's part of sum_ij c_ij (x_ik - x_jk)^2
                                    // without column terms
   std::vector<double> column_sum;  // sum over the tile's rows i of c_ij, for every j (padded)
+  std::vector<double> prior_gradient;  // M values: sum of the rows' d loss / d a_c; then the
+                                       // weight's: sum of d loss / d a_c times its kernel sum
 };
 
 // The standardised trials in the features the gradient is asked for: all of them in the
@@ -184,6 +186,7 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary,
       binary_(binary),
       counts_(engine.counts()),
       prior_(engine.prior()),
+      weight_(engine.count_weight()),
       rows_(std::move(held_out)) {
   const auto x = engine.trials();
   const Index n = x.rows();
@@ -223,6 +226,7 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary,
   for (Index i = 0; i < n; ++i) {
     double total = 0.0;
     for (Index j = 0; j < classes; ++j) total += counts_(i, j);
+    several_counts_ = several_counts_ || total != 1.0;
     double c = boost::math::lgamma(total + 1.0);
     for (Index j = 0; j < classes; ++j) c -= boost::math::lgamma(counts_(i, j) + 1.0);
     log_coefficient_(i) = c;
@@ -279,7 +283,8 @@ double LooProblem::row_loss(Index i, const double* a, double* partial) const {
 }
 
 void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes,
-                               const GradientColumns* columns, TileResult& out) const {
+                               const GradientColumns* columns, const PriorTerms& terms,
+                               bool prior_gradient, TileResult& out) const {
   const Index n = size(), np = n_padded_;
   const Index classes = counts_.cols();
   const Index a = lanes.active;
@@ -298,14 +303,28 @@ void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes,
   for (; r < rn; ++r) kernel_rows<1>(zq.data() + r * a, hq.data() + r, lanes, k.data() + r * np);
   for (r = 0; r < rn; ++r) k[r * rnp + rows[r]] = 0.0;  // leave each trial out of its own sum
 
-  // a_i = prior + sum_j k_ij y_j (Eq. 7 without trial i) and the loss of each row.
+  // a_i = prior + weight * sum_j k_ij y_j (Eq. 7 without trial i) and the loss of each row.
+  // (A weight of 1 multiplies exactly: the paper's model keeps its bits.)
+  const double count_weight = terms.weight;
   std::vector<double> alpha(static_cast<std::size_t>(classes)),
-      partial(static_cast<std::size_t>(rn * classes));
+      sum(static_cast<std::size_t>(classes)), partial(static_cast<std::size_t>(rn * classes));
   out.value = 0.0;
+  if (prior_gradient) out.prior_gradient.assign(static_cast<std::size_t>(classes + 1), 0.0);
   for (r = 0; r < rn; ++r) {
-    for (Index j = 0; j < classes; ++j)
-      alpha[j] = lane_dot(k.data() + r * np, counts_t_.data() + j * np, np) + prior_(j);
-    out.value += row_loss(rows[r], alpha.data(), partial.data() + r * classes);
+    for (Index j = 0; j < classes; ++j) {
+      sum[j] = lane_dot(k.data() + r * np, counts_t_.data() + j * np, np);
+      alpha[j] = count_weight * sum[j] + terms.prior(j);
+    }
+    double* p = partial.data() + r * classes;
+    out.value += row_loss(rows[r], alpha.data(), p);
+    if (prior_gradient)
+      for (Index j = 0; j < classes; ++j) {
+        out.prior_gradient[j] += p[j];
+        out.prior_gradient[classes] += p[j] * sum[j];
+      }
+    // The precisions reach a_c through weight * k_ij.
+    if (count_weight != 1.0)
+      for (Index j = 0; j < classes; ++j) p[j] *= count_weight;
   }
   if (columns == nullptr) return;
 
@@ -347,7 +366,8 @@ void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes,
 }
 
 double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
-                            const std::vector<Index>* gradient_features) const {
+                            const std::vector<Index>* gradient_features, const PriorTerms* terms,
+                            PriorGradient* prior_gradient) const {
   const Index n = size();
   const Index d = dims();
   const Index held = held_out_size();
@@ -359,6 +379,14 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
   const Index rows = row_tile(n);
   const Index tiles = (held + rows - 1) / rows;
   const bool with_gradient = gradient != nullptr;
+  const bool with_prior = prior_gradient != nullptr;
+  const PriorTerms engine_terms{prior_, weight_};
+  const PriorTerms& use = terms != nullptr ? *terms : engine_terms;
+  if (use.prior.size() != classes() || !(use.weight > 0.0) || !std::isfinite(use.weight) ||
+      !(use.prior.array() > 0.0).all() || !use.prior.allFinite())
+    throw std::invalid_argument("the leave-one-out loss needs " + std::to_string(classes()) +
+                                " prior values > 0 and a count weight > 0, all finite");
+  const Index pg = with_prior ? classes() + 1 : 0;  // the prior's gradient entries
 
   // The gradient's features: all (the padded trials as they are) or a packed copy of some.
   std::vector<double> packed;
@@ -378,6 +406,7 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
   double value = 0.0;
   VectorXd g = VectorXd::Zero(columns.count);
   std::vector<double> column_sum(static_cast<std::size_t>(n_padded_), 0.0);
+  std::vector<double> prior_sum(static_cast<std::size_t>(pg), 0.0);
   // Each tile's sums are added in tile order, also across processes (parallel.hpp): a rank
   // works on a contiguous share of the tiles, keeps its results, and adds them, in order, to
   // the sums of the ranks before it, which it receives from the previous rank; the last rank
@@ -387,6 +416,7 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
   const Share mine = share_of(tiles, me, ranks);
   const auto add = [&](const TileResult& r) {
     value += r.value;
+    for (Index j = 0; j < pg; ++j) prior_sum[j] += r.prior_gradient[j];
     if (with_gradient) {
       g += r.gradient;
       for (std::size_t c = 0; c < column_sum.size(); ++c) column_sum[c] += r.column_sum[c];
@@ -403,8 +433,8 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
     for (Index t = 0; t < wn; ++t) {
       if (stop.skip()) continue;
       const Index r0 = (w0 + t) * rows;
-      evaluate_tile(r0, std::min(rows, held - r0), lanes, with_gradient ? &columns : nullptr,
-                    results[static_cast<std::size_t>(t)]);
+      evaluate_tile(r0, std::min(rows, held - r0), lanes, with_gradient ? &columns : nullptr, use,
+                    with_prior, results[static_cast<std::size_t>(t)]);
     }
     stop.throw_if_stopped();
     for (Index t = 0; t < wn; ++t) {
@@ -414,12 +444,15 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
         kept.push_back(std::move(results[static_cast<std::size_t>(t)]));
     }
   }
-  // The chain: (value, gradient, column sums) from rank me - 1, this rank's tiles, to me + 1.
+  // The chain: (value, prior gradient, gradient, column sums) from rank me - 1, this rank's
+  // tiles, to me + 1.
   const std::size_t chained =
-      1 + (with_gradient ? static_cast<std::size_t>(columns.count) + column_sum.size() : 0);
+      1 + static_cast<std::size_t>(pg) +
+      (with_gradient ? static_cast<std::size_t>(columns.count) + column_sum.size() : 0);
   std::vector<double> buffer;
   const auto pack = [&] {
     buffer.assign(1, value);
+    buffer.insert(buffer.end(), prior_sum.begin(), prior_sum.end());
     if (!with_gradient) return;
     buffer.insert(buffer.end(), g.data(), g.data() + g.size());
     buffer.insert(buffer.end(), column_sum.begin(), column_sum.end());
@@ -429,9 +462,11 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
       buffer.resize(chained);
       group->receive(me - 1, buffer.data(), chained);
       value = buffer[0];
+      std::copy(buffer.begin() + 1, buffer.begin() + 1 + pg, prior_sum.begin());
       if (with_gradient) {
-        std::copy(buffer.begin() + 1, buffer.begin() + 1 + g.size(), g.data());
-        std::copy(buffer.begin() + 1 + g.size(), buffer.end(), column_sum.begin());
+        const auto at = buffer.begin() + 1 + pg;
+        std::copy(at, at + g.size(), g.data());
+        std::copy(at + g.size(), buffer.end(), column_sum.begin());
       }
     }
     for (const TileResult& r : kept) add(r);
@@ -447,12 +482,20 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
       for (Index f = 0; f < columns.count; ++f) g(f) += xc[f] * xc[f] * column_sum[c];
     }
   }
-  if (ranks > 1) {  // the last rank's value and gradient, to every rank
+  if (ranks > 1) {  // the last rank's value and gradients, to every rank
     buffer.assign(1, value);
+    buffer.insert(buffer.end(), prior_sum.begin(), prior_sum.end());
     if (with_gradient) buffer.insert(buffer.end(), g.data(), g.data() + g.size());
     group->broadcast(ranks - 1, buffer.data(), buffer.size());
     value = buffer[0];
-    if (with_gradient) std::copy(buffer.begin() + 1, buffer.end(), g.data());
+    std::copy(buffer.begin() + 1, buffer.begin() + 1 + pg, prior_sum.begin());
+    if (with_gradient) std::copy(buffer.begin() + 1 + pg, buffer.end(), g.data());
+  }
+  if (with_prior) {
+    prior_gradient->prior.resize(classes());
+    for (Index j = 0; j < classes(); ++j)
+      prior_gradient->prior(j) = prior_sum[j] / static_cast<double>(held);
+    prior_gradient->weight = prior_sum[classes()] / static_cast<double>(held);
   }
   if (with_gradient) {
     g *= -0.5 / static_cast<double>(held);
@@ -474,14 +517,22 @@ namespace {
 
 LossValue evaluate_in_feature_units(const SmoothedDirichlet& engine, const VectorXd& precision,
                                     Loss loss, bool binary, bool with_gradient,
-                                    const std::vector<Index>& held_out) {
+                                    const std::vector<Index>& held_out,
+                                    const internal::PriorTerms* terms = nullptr) {
   validate_precision(precision, engine.dims());
   const internal::LooProblem problem(engine, loss, binary, held_out);
   LossValue result;
   VectorXd g;
-  result.value = problem.evaluate(problem.to_standard(precision), with_gradient ? &g : nullptr);
+  internal::PriorGradient pg;
+  result.value =
+      problem.evaluate(problem.to_standard(precision), with_gradient ? &g : nullptr, nullptr, terms,
+                       with_gradient && terms != nullptr ? &pg : nullptr);
   // d loss / dw_k = d loss / dv_k * sd_k^2, since v_k = w_k sd_k^2.
   if (with_gradient) result.gradient = g.array() * problem.spread().array().square();
+  if (with_gradient && terms != nullptr) {
+    result.prior_gradient = pg.prior;
+    result.weight_gradient = pg.weight;
+  }
   return result;
 }
 
@@ -495,6 +546,21 @@ LossValue loo_loss(const SmoothedBeta& model, const VectorXd& precision, Loss lo
 LossValue loo_loss(const SmoothedDirichlet& model, const VectorXd& precision, Loss loss,
                    bool with_gradient, const std::vector<Index>& held_out) {
   return evaluate_in_feature_units(model, precision, loss, false, with_gradient, held_out);
+}
+
+LossValue loo_loss(const SmoothedBeta& model, const VectorXd& precision, const VectorXd& prior,
+                   double count_weight, Loss loss, bool with_gradient,
+                   const std::vector<Index>& held_out) {
+  const internal::PriorTerms terms{prior, count_weight};
+  return evaluate_in_feature_units(model.engine(), precision, loss, true, with_gradient, held_out,
+                                   &terms);
+}
+
+LossValue loo_loss(const SmoothedDirichlet& model, const VectorXd& precision, const VectorXd& prior,
+                   double count_weight, Loss loss, bool with_gradient,
+                   const std::vector<Index>& held_out) {
+  const internal::PriorTerms terms{prior, count_weight};
+  return evaluate_in_feature_units(model, precision, loss, false, with_gradient, held_out, &terms);
 }
 
 }  // namespace smoothbeta

@@ -15,6 +15,19 @@ namespace smoothbeta::internal {
 
 struct TrialLanes;
 
+// The prior and the count weight an evaluation uses (issue 15): row i's leave-one-out
+// parameters are a_ic = prior_c + weight * sum_{j != i} k_ij y_jc (Eq. 7 with every trial's
+// counts scaled by `weight`).
+struct PriorTerms {
+  VectorXd prior;       // M values > 0
+  double weight = 1.0;  // > 0
+};
+// d loss / d prior_c and d loss / d weight.
+struct PriorGradient {
+  VectorXd prior;
+  double weight = 0.0;
+};
+
 class LooProblem {
  public:
   // binary: the engine is a beta model, whose least-squares loss is Eq. 10 on the success
@@ -35,8 +48,17 @@ class LooProblem {
   // nullptr, also d loss / d v. If gradient_features is given, only those entries of the
   // gradient are computed (the others are 0): the gradient's cost is O(n |held_out| g) for g
   // features, against O(n |held_out| d) for all, which dominates once few features are active.
+  // terms: the prior and weight to use (nullptr: the engine's); prior_gradient,
+  // if not nullptr, receives their gradient.
   double evaluate(const VectorXd& v, VectorXd* gradient,
-                  const std::vector<Index>* gradient_features = nullptr) const;
+                  const std::vector<Index>* gradient_features = nullptr,
+                  const PriorTerms* terms = nullptr, PriorGradient* prior_gradient = nullptr) const;
+  const VectorXd& prior() const noexcept { return prior_; }
+  double weight() const noexcept { return weight_; }
+  // Whether some trial holds a total count other than 1 (only then can the pseudo-likelihood
+  // tell the count weight from the prior's scale).
+  bool several_counts() const noexcept { return several_counts_; }
+  Index classes() const noexcept { return counts_.cols(); }
 
   // Conversions between feature units (w) and standardised units (v = w * sd^2).
   VectorXd to_standard(const VectorXd& w) const;
@@ -46,7 +68,7 @@ class LooProblem {
   struct TileResult;
   struct GradientColumns;
   void evaluate_tile(Index r0, Index rn, const TrialLanes& lanes, const GradientColumns* columns,
-                     TileResult& out) const;
+                     const PriorTerms& terms, bool prior_gradient, TileResult& out) const;
   // Loss of row i given its leave-one-out parameters a (size M); fills d loss / d a.
   double row_loss(Index i, const double* a, double* partial) const;
 
@@ -54,6 +76,8 @@ class LooProblem {
   bool binary_;
   RowMatrix counts_;  // n x M
   VectorXd prior_;
+  double weight_ = 1.0;  // the engine's count weight
+  bool several_counts_ = false;
   VectorXd spread_;           // sd of each feature over the trials
   VectorXd log_coefficient_;  // per row: log of the multinomial coefficient (pseudo-likelihood)
   // The same in the padded layouts of the fixed-order sums (loo_loss.cpp): n_padded_ and

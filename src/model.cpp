@@ -13,6 +13,12 @@
 namespace smoothbeta {
 namespace {
 
+void validate_count_weight(double weight) {
+  if (!(weight > 0.0) || !(weight <= kMaxCount))
+    throw std::invalid_argument("count weight " + std::to_string(weight) +
+                                ": must be > 0 and at most 2^53");
+}
+
 void validate_prior(const VectorXd& prior) {
   if (prior.size() < 2) throw std::invalid_argument("prior: needs at least 2 classes");
   for (Index j = 0; j < prior.size(); ++j) {
@@ -134,8 +140,23 @@ RowMatrix SmoothedDirichlet::posterior(const Eigen::Ref<const RowMatrix>& querie
     columns.offset.push_back(prior_(j));
   }
   columns.stride = classes();
-  internal::weighted_sums(queries, trials(), counts(), precision_, options, columns);
+  if (count_weight_ == 1.0) {
+    internal::weighted_sums(queries, trials(), counts(), precision_, options, columns);
+  } else {
+    const RowMatrix weighted = count_weight_ * counts();
+    internal::weighted_sums(queries, trials(), weighted, precision_, options, columns);
+  }
   return out;
+}
+
+void SmoothedDirichlet::set_prior(VectorXd prior, double count_weight) {
+  validate_prior(prior);
+  if (prior.size() != classes())
+    throw std::invalid_argument("prior: " + std::to_string(prior.size()) +
+                                " values for a model of " + std::to_string(classes()) + " classes");
+  validate_count_weight(count_weight);
+  prior_ = std::move(prior);
+  count_weight_ = count_weight;
 }
 
 void SmoothedDirichlet::set_precision(VectorXd precision) {
@@ -196,9 +217,18 @@ BetaPosterior SmoothedBeta::posterior(const Eigen::Ref<const RowMatrix>& queries
   internal::OutputColumns columns;
   columns.column = {p.alpha.data(), p.beta.data()};
   columns.offset = {alpha0(), beta0()};
-  internal::weighted_sums(queries, engine_.trials(), engine_.counts(), precision(), options,
-                          columns);
+  if (count_weight() == 1.0) {
+    internal::weighted_sums(queries, engine_.trials(), engine_.counts(), precision(), options,
+                            columns);
+  } else {
+    const RowMatrix weighted = count_weight() * engine_.counts();
+    internal::weighted_sums(queries, engine_.trials(), weighted, precision(), options, columns);
+  }
   return p;
+}
+
+void SmoothedBeta::set_prior(double alpha0, double beta0, double count_weight) {
+  engine_.set_prior(Eigen::Vector2d(alpha0, beta0), count_weight);
 }
 
 BetaDist SmoothedBeta::posterior_at(const Eigen::Ref<const VectorXd>& x) const {

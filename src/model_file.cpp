@@ -14,6 +14,9 @@
 // Format version 2 appends:
 //   scaled      uint8   0: no standardisation; 1: followed by
 //   mean, sd    d doubles each (ModelMetadata::standardization)
+// Format version 3 appends:
+//   weight      double  the count weight (1 in the paper's model)
+//   prior       uint32 byte length, bytes (ModelMetadata::prior)
 // Every value is written byte by byte, never as a memory dump, so files move between machines.
 #include "smoothbeta/model_file.hpp"
 
@@ -210,6 +213,8 @@ std::string serialize_model(const SmoothedDirichlet& engine, ModelKind kind,
     payload.doubles(scaling.mean);
     payload.doubles(scaling.sd);
   }
+  payload.f64(engine.count_weight());
+  payload.text(metadata.prior);
 
   Writer file;
   file.bytes() = std::string(kMagic);
@@ -274,6 +279,8 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
       }
     }
   }
+  const double weight = version >= 3 ? in.f64() : 1.0;
+  if (version >= 3) metadata.prior = in.text("how the prior was chosen");
   if (in.left() != 0) in.fail(std::to_string(in.left()) + " unused bytes in the payload");
 
   // The checksum only proves the bytes are as written; the values still go through the
@@ -285,6 +292,7 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
                                            : SmoothedDirichlet(std::move(x), std::move(counts),
                                                                std::move(w), std::move(a));
     engine.set_feature_names(std::move(names));
+    engine.set_prior(engine.prior(), weight);
     return LoadedModel{kind, std::move(engine), std::move(metadata), version};
   } catch (const std::invalid_argument& e) {
     throw FileError(source, std::string("invalid model: ") + e.what());

@@ -407,6 +407,7 @@ ModelMetadata Session::metadata() {
   ModelMetadata meta;
   // The learner writes its precision key at the start too; the loss only after a search.
   meta.learned = store_->setting(kLearnerLossKey).has_value();
+  meta.prior = "fixed";  // a session's learner keeps the prior it was created with
   if (m.size() >= 2) {
     meta.loss = loo_loss(m, m.precision(), options_.loss, false).value;
     meta.loss_name = to_string(options_.loss);

@@ -59,6 +59,19 @@ json_check "$WORK/info.json" 'j["alpha0"] == 1 and j["beta0"] == 1'
 json_check "$WORK/info.json" 'j["trials"] == 40'
 json_check "$WORK/info.json" 'isinstance(j["loss"], float) and j["loss"] >= 0'
 json_check "$WORK/info.json" 'j["loss_name"] == "least-squares" and j["learned"] is True'
+json_check "$WORK/info.json" 'j["prior_mode"] == "fixed" and j["count_weight"] == 1'
+
+# A learned prior (issue 15): alpha0 and beta0 learned with the precisions, a lower loss than the
+# fixed Be(1, 1) of the same search, and info says so.
+expect_ok "fit --prior learned" fit --data "$TRAIN" --model "$WORK/learned.sbm" --prior learned \
+  --seed 3 --restarts 1
+grep -q "learned prior" "$OUT" || fail "fit --prior learned does not report its prior: $(cat "$OUT")"
+expect_ok "info (learned prior)" info --model "$WORK/learned.sbm"
+cp "$OUT" "$WORK/learned.json"
+json_check "$WORK/learned.json" 'j["prior_mode"] == "learned" and (j["alpha0"], j["beta0"]) != (1, 1)'
+json_check "$WORK/learned.json" 'j["format_version"] == 3 and j["count_weight"] == 1'
+"$PY" -c 'import json, sys; a, b = (json.load(open(f))["loss"] for f in sys.argv[1:]); assert b < a, (a, b)' \
+  "$WORK/info.json" "$WORK/learned.json" || fail "the learned prior did not lower the loss"
 
 expect_ok "predict" predict --model "$MODEL" --data "$QUERY" --out "$PRED" --level 0.9
 [ "$(head -n 1 "$PRED")" = "$HEADER" ] || fail "predict header is '$(head -n 1 "$PRED")'"
@@ -191,6 +204,10 @@ expect_error "--search fast" "$WORK/out.sbm" "--search: search method 'fast' is 
 expect_error "--held-out 1" "$WORK/out.sbm" "--held-out must be in [2, 2147483647]" \
   "${fit_args[@]}" --held-out 1
 expect_error "--warm-start x" "$WORK/out.sbm" "--warm-start" "${fit_args[@]}" --warm-start x
+expect_error "--prior flat" "$WORK/out.sbm" "--prior: prior 'flat' is not one of: fixed, learned" \
+  "${fit_args[@]}" --prior flat
+expect_error "--prior learned --precision" "$WORK/out.sbm" "leave out --precision" \
+  "${fit_args[@]}" --prior learned --precision 1,1
 expect_ok "fit --help" fit --help
 grep -q "extra random starts of the search (from 0 to 1000)" "$OUT" || fail "fit --help does not state --restarts' bound"
 grep -q -- "--max-input-bytes BYTES=4294967296" "$OUT" || fail "fit --help does not show the input limit"

@@ -104,6 +104,7 @@ void expect_same(const SmoothedDirichlet& a, const SmoothedDirichlet& b) {
   expect_bitwise_equal(a.counts(), b.counts());
   expect_bitwise_equal(a.precision().transpose(), b.precision().transpose());
   expect_bitwise_equal(a.prior().transpose(), b.prior().transpose());
+  EXPECT_EQ(bits_of(a.count_weight()), bits_of(b.count_weight()));
   EXPECT_EQ(a.feature_names(), b.feature_names());
 }
 
@@ -151,14 +152,16 @@ TEST(ModelFile, LargeModelRoundTrip) {
   const RowMatrix sf = testing::random_matrix(n, 2, 32, 0.0, 5.0);
   const SmoothedBeta model(x, sf.col(0), sf.col(1), VectorXd::Constant(1, 3.0));
   const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, {});
-  EXPECT_EQ(bytes.size(), 24 + 4 + 24 + (4 + 2) + 8 + 16 + 8 * 3 * n + 8 + 4 + 1 + 1);
+  // ... the loss, its empty name, the learned and standardisation flags, the count weight and
+  // the prior's empty text.
+  EXPECT_EQ(bytes.size(), 24 + 4 + 24 + (4 + 2) + 8 + 16 + 8 * 3 * n + 8 + 4 + 1 + 1 + 8 + 4);
   expect_same(model.engine(), deserialize_model(bytes, "large.sbm").engine);
 }
 
 TEST(ModelFile, FrameMatchesTheDocumentedLayout) {
   const std::string bytes = serialize_model(beta_model(3).engine(), ModelKind::kBeta, {});
   EXPECT_EQ(bytes.substr(0, 8), std::string("SMBETA\r\n"));
-  EXPECT_EQ(bytes[kVersionAt], 2);
+  EXPECT_EQ(bytes[kVersionAt], static_cast<char>(kModelFormatVersion));
   EXPECT_EQ(bytes[kVersionAt + 1], 0);
   std::uint64_t length = 0;
   for (int b = 7; b >= 0; --b)
@@ -216,10 +219,10 @@ TEST(ModelFile, ForeignFilesAreNotModels) {
 
 TEST(ModelFile, NewerVersionSaysSo) {
   std::string bytes = serialize_model(beta_model(4).engine(), ModelKind::kBeta, {});
-  put_le(bytes, kVersionAt, 3, 4);
+  put_le(bytes, kVersionAt, 4, 4);
   reseal(bytes);
   expect_rejected(bytes,
-                  "written by a newer smoothbeta (format version 3, this build reads up to 2)");
+                  "written by a newer smoothbeta (format version 4, this build reads up to 3)");
   put_le(bytes, kVersionAt, 0, 4);
   reseal(bytes);
   expect_rejected(bytes, "format version 0");
@@ -307,11 +310,57 @@ TEST(ModelFile, VersionOneFilesStillLoad) {
   EXPECT_FALSE(loaded.metadata.learned);
   EXPECT_EQ(loaded.metadata.loss_name, "least-squares");
   EXPECT_NEAR(loaded.metadata.loss, loo_loss(want, w, Loss::kLeastSquares, false).value, 1e-12);
-  // Saved again, it is a version 2 file of the same contents.
+  // Saved again, it is a file of the current version with the same contents.
   const LoadedModel again =
       deserialize_model(serialize_model(loaded.engine, loaded.kind, loaded.metadata), "again");
-  EXPECT_EQ(again.format_version, 2u);
+  EXPECT_EQ(again.format_version, kModelFormatVersion);
   expect_same(loaded.engine, again.engine);
+}
+
+// tests/data/model_v2.sbm was written by the version 2 code (tests/data/make_model_v2.py, which
+// holds the numbers rebuilt here): a Dirichlet model with a standardisation. It loads with a
+// count weight of 1 and no word on how its prior was chosen.
+TEST(ModelFile, VersionTwoFilesStillLoad) {
+  const std::string path = std::string(SMOOTHBETA_TEST_DATA) + "/model_v2.sbm";
+  ASSERT_EQ(read_file(path)[kVersionAt], 2);
+  const LoadedModel loaded = load_model(path);
+  EXPECT_EQ(loaded.format_version, 2u);
+  EXPECT_EQ(loaded.kind, ModelKind::kDirichlet);
+  RowMatrix x(5, 2), counts(5, 3);
+  x << 0.5, -1.0, 1.5, 0.25, -0.75, 2.0, 0.0, 0.0, 2.5, -0.5;
+  counts << 1, 0, 0, 0, 2, 1, 0, 0, 1, 1.5, 0.5, 0, 0, 1, 0;
+  VectorXd prior(3);
+  prior << 0.5, 1.0, 2.0;
+  SmoothedDirichlet want(x, counts, Eigen::Vector2d(0.8, 1.25), prior);
+  want.set_feature_names({"u", "v"});
+  expect_same(want, loaded.engine);
+  EXPECT_EQ(loaded.metadata.loss, 0.375);
+  EXPECT_EQ(loaded.metadata.loss_name, "pseudo-likelihood");
+  EXPECT_TRUE(loaded.metadata.learned);
+  EXPECT_EQ(loaded.metadata.prior, "");
+  ASSERT_FALSE(loaded.metadata.standardization.empty());
+  EXPECT_EQ(loaded.metadata.standardization.mean(1), -2.0);
+  EXPECT_EQ(loaded.metadata.standardization.sd(1), 0.0);
+}
+
+TEST(ModelFile, CountWeightAndPriorModeRoundTrip) {
+  SmoothedBeta model = beta_model(20);
+  model.set_prior(0.25, 3.5, 0.4375);
+  ModelMetadata meta = metadata();
+  meta.prior = "learned";
+  const LoadedModel back =
+      deserialize_model(serialize_model(model.engine(), ModelKind::kBeta, meta), "weighted");
+  expect_same(model.engine(), back.engine);
+  EXPECT_EQ(back.metadata.prior, "learned");
+  // A weight that is not a count weight is refused, naming the problem.
+  std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, meta);
+  const std::size_t at = bytes.size() - 4 - (4 + 7) - 8;  // before crc, the prior's text
+  double stored = 0.0;  // the file is little-endian, as this machine
+  std::memcpy(&stored, bytes.data() + at, 8);
+  ASSERT_EQ(stored, 0.4375);
+  put_le(bytes, at, bits_of(-1.0), 8);
+  reseal(bytes);
+  expect_rejected(bytes, "count weight");
 }
 
 Standardization standardization_of(Index d, unsigned seed) {
@@ -348,10 +397,12 @@ TEST(ModelFile, DamagedStandardisationIsRejected) {
   ModelMetadata meta = metadata();
   meta.standardization = standardization_of(3, 51);
   const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, meta);
+  // Version 3's count weight and the prior's empty text come after the standardisation.
+  const std::size_t tail = 8 + 4;
   // Every truncation, and a flipped bit anywhere in the new fields.
-  for (std::size_t size = bytes.size() - 4 - 8 * 6 - 1; size < bytes.size(); ++size)
+  for (std::size_t size = bytes.size() - 4 - tail - 8 * 6 - 1; size < bytes.size(); ++size)
     expect_rejected(bytes.substr(0, size), "truncated");
-  const std::size_t flag_at = bytes.size() - 4 - 8 * 6 - 1;
+  const std::size_t flag_at = bytes.size() - 4 - tail - 8 * 6 - 1;
   for (std::size_t bit = 8 * flag_at; bit < 8 * (bytes.size() - 4); bit += 7) {
     std::string copy = bytes;
     copy[bit / 8] = static_cast<char>(copy[bit / 8] ^ (1 << (bit % 8)));

@@ -46,8 +46,9 @@ class PoolCache {
   BetaPosterior posterior() const { return {alpha_, beta_}; }
 
   // Adds K(x_i, x) s to alpha(i) and K(x_i, x) f to beta(i) for every pool point i (arrays of
-  // size m), at the cache's precisions: a trial the cache does not hold, as the fantasised
-  // outcomes of a greedy batch. The cache itself is unchanged. x: d finite values; s, f >= 0.
+  // size m), at the cache's precisions and times the model's count weight: a trial the cache
+  // does not hold, as the fantasised outcomes of a greedy batch. The cache itself is unchanged.
+  // x: d finite values; s, f >= 0.
   void accumulate(const Eigen::Ref<const VectorXd>& x, double s, double f,
                   Eigen::Ref<VectorXd> alpha, Eigen::Ref<VectorXd> beta) const;
   // The same for a trial at pool point `index`.
@@ -65,7 +66,7 @@ class PoolCache {
   const RowMatrix* pool_;
   Index m_ = 0;
   VectorXd precision_;
-  double alpha0_ = 0.0, beta0_ = 0.0;
+  double alpha0_ = 0.0, beta0_ = 0.0, weight_ = 1.0;  // the model's prior and count weight
   std::vector<Index> active_;
   VectorXd scale_;        // sqrt(w_k) of the active features
   std::vector<double> zt_;  // z_jp = sqrt(w_k) x_pk in blocks of points (active.cpp)

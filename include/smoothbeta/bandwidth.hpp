@@ -35,6 +35,23 @@ enum class SearchMethod {
 const char* to_string(SearchMethod method) noexcept;
 SearchMethod parse_search_method(const std::string& name);
 
+// What the search does with the prior (issue 15; docs/RESULTS.md, "Calibration").
+enum class PriorMode {
+  // The model's prior as it is (Be(1, 1) unless given): the paper's model.
+  kFixed,
+  // The prior's M parameters (alpha0 and beta0: its strength alpha0 + beta0 and its mean) are
+  // learned jointly with the precisions, by the same leave-one-out loss, within
+  // [prior_lower, prior_upper] each. Under the pseudo-likelihood the count weight (every
+  // trial's counts in Eq. 7 scaled by it, SmoothedDirichlet::count_weight) is learned too,
+  // within [weight_lower, weight_upper], where some trial holds a total count other than 1;
+  // otherwise, and under least squares, it stays as it is: the leave-one-out means depend on
+  // prior / weight only, and the pseudo-likelihood of a single count is the log of that mean.
+  kLearned,
+};
+// "fixed" / "learned"; parse_prior_mode throws std::invalid_argument otherwise.
+const char* to_string(PriorMode mode) noexcept;
+PriorMode parse_prior_mode(const std::string& name);
+
 struct BandwidthOptions {
   Loss loss = Loss::kLeastSquares;
   // Starting precisions in feature units (empty: the default start). The default is
@@ -62,6 +79,10 @@ struct BandwidthOptions {
   Index final_exact_limit = 20000;
   Index final_held_out = 10000;
 
+  PriorMode prior = PriorMode::kFixed;
+  double prior_lower = 1e-3, prior_upper = 1e4;    // each learned prior parameter (> 0)
+  double weight_lower = 1e-2, weight_upper = 1e2;  // the learned count weight (> 0)
+
   void validate(Index dims) const;  // std::invalid_argument naming the bad option
 };
 
@@ -83,6 +104,10 @@ struct BandwidthSummary {
   Index warm_start_trials = 0, held_out = 0;  // kStaged: stage 1's trials, stage 2's rows
   double held_out_loss = 0.0;                 // kStaged: stage 2's loss at the result
   int entered = 0;  // kStaged: features switched on by stage 2's gradient checks
+  // The prior and count weight at `precision`: learned (PriorMode::kLearned) or the model's.
+  PriorMode prior_mode = PriorMode::kFixed;
+  VectorXd prior;
+  double count_weight = 1.0;
 
   std::string brief_report() const;
   // Multi-line: the brief report plus one line per active feature (name and precision).
@@ -99,7 +124,8 @@ std::string active_precision_report(const VectorXd& precision,
 // search's default start above, for unit spreads). dims >= 1.
 VectorXd default_precision(Index dims);
 
-// Finds the precisions and sets them on the model. Needs at least 2 trials.
+// Finds the precisions and sets them on the model, and the prior and count weight where they
+// are learned (BandwidthOptions::prior). Needs at least 2 trials.
 BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& options = {});
 BandwidthSummary learn_precision(SmoothedDirichlet& model, const BandwidthOptions& options = {});
 

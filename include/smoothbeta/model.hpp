@@ -6,8 +6,9 @@
 //
 //   alpha_j(x*) = alpha0_j + sum_i K(x*, x_i) y_ij          (Eq. 7, Eq. 9)
 //
-// Nothing is fitted besides the precisions of K (see bandwidth.hpp), so adding a trial is
-// appending a row: a model built by add() equals one built from all trials at once.
+// Nothing is fitted besides the precisions of K (see bandwidth.hpp) and, where asked, the prior
+// and a weight of the counts (issue 15), so adding a trial is appending a row: a model built by
+// add() equals one built from all trials at once.
 #pragma once
 
 #include <Eigen/Core>
@@ -49,7 +50,14 @@ class SmoothedDirichlet {
   Eigen::Ref<const RowMatrix> counts() const { return counts_.topRows(size_); }
   const VectorXd& precision() const noexcept { return precision_; }
   const VectorXd& prior() const noexcept { return prior_; }
+  // The weight of every trial's counts in Eq. 7 (issue 15): alpha_j(x*) = alpha0_j +
+  // count_weight * sum_i K(x*, x_i) y_ij. 1 (the paper's model) unless learned
+  // (BandwidthOptions::prior): below 1 a trial counts for less than one observation.
+  double count_weight() const noexcept { return count_weight_; }
   void set_precision(VectorXd precision);
+  // M values as the constructor takes them, and a count weight in (0, 2^53]
+  // (std::invalid_argument otherwise; the model is then unchanged).
+  void set_prior(VectorXd prior, double count_weight = 1.0);
 
   // Names of the d features; "x0", "x1", ... unless set. Saved with the model, and used to find
   // the feature columns of a query file. set_feature_names: std::invalid_argument unless there
@@ -62,6 +70,7 @@ class SmoothedDirichlet {
 
   VectorXd precision_;
   VectorXd prior_;
+  double count_weight_ = 1.0;
   // Storage grows geometrically, so n single-row add() calls cost O(n d) amortised in total;
   // rows [0, size_) are the trials.
   RowMatrix trials_;
@@ -102,6 +111,8 @@ class SmoothedBeta {
   Index size() const noexcept { return engine_.size(); }
   double alpha0() const noexcept { return engine_.prior()(0); }
   double beta0() const noexcept { return engine_.prior()(1); }
+  double count_weight() const noexcept { return engine_.count_weight(); }
+  void set_prior(double alpha0, double beta0, double count_weight = 1.0);
   Eigen::Ref<const RowMatrix> trials() const { return engine_.trials(); }
   // (An empty model's counts have no storage, and a column of it would offset a null pointer.)
   VectorXd successes() const { return size() == 0 ? VectorXd() : engine_.counts().col(0); }

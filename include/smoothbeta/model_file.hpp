@@ -19,9 +19,10 @@
 
 namespace smoothbeta {
 
-// 2: the payload may carry the features' standardisation. Version 1 files still load (with
-// none).
-inline constexpr std::uint32_t kModelFormatVersion = 2;
+// 2: the payload may carry the features' standardisation. 3: the count weight
+// (SmoothedDirichlet::count_weight, issue 15). Version 1 and 2 files still load (with no
+// standardisation, and a weight of 1).
+inline constexpr std::uint32_t kModelFormatVersion = 3;
 
 enum class ModelKind : std::uint32_t { kBeta = 1, kDirichlet = 2 };
 
@@ -47,6 +48,9 @@ struct ModelMetadata {
   // Empty when the file carries none (every version 1 file, and models fitted on features
   // given as they are).
   Standardization standardization;
+  // How the prior was chosen: "fixed" (given), "learned" (BandwidthOptions::prior), or empty
+  // when unknown (files before version 3).
+  std::string prior;
 };
 
 struct LoadedModel {

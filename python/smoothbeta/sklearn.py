@@ -84,6 +84,12 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
         (``"exact"``), or for many trials in stages on random subsets (``"staged"``, see
         ``smoothbeta.learn_precision`` and docs/SCALING.md); ``"auto"`` is exact up to 3000
         trials. Only used when ``precision=None``.
+    prior_mode : {"fixed", "learned"}, default="fixed"
+        ``"fixed"``: the prior as given (``alpha0``, ``beta0`` or ``prior``), the paper's
+        model. ``"learned"``: its parameters are learned with the precisions by the same
+        leave-one-out loss, starting from the given ones (and, under the pseudo-likelihood of
+        samples with several counts, the weight of every trial's counts;
+        ``model_.count_weight``). Needs ``precision=None``.
     random_state : int, RandomState instance or None, default=None
         Seeds the restarts of the precision search and the staged search's subsets (turned
         into the 64-bit ``seed`` of ``smoothbeta.learn_precision``). With ``restarts=0`` and an
@@ -159,6 +165,7 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
         restarts=0,
         max_evaluations=None,
         search="auto",
+        prior_mode="fixed",
         random_state=None,
     ):
         # scikit-learn's rule: store as given, validate in fit (so set_params and clone work).
@@ -170,6 +177,7 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
         self.restarts = restarts
         self.max_evaluations = max_evaluations
         self.search = search
+        self.prior_mode = prior_mode
         self.random_state = random_state
 
     def fit(self, X, y, sample_weight=None):
@@ -235,7 +243,7 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
             seed = int(check_random_state(self.random_state).randint(
                 np.iinfo(np.uint64).max, dtype=np.uint64))
             options = {"loss": self.loss, "restarts": int(self.restarts), "seed": seed,
-                       "method": self.search}
+                       "method": self.search, "prior": self.prior_mode}
             if self.max_evaluations is not None:
                 options["max_evaluations"] = int(self.max_evaluations)
             search = learn_precision(model, **options)  # sets the model's precision
@@ -341,6 +349,13 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
             raise ValueError(f"restarts must be an integer >= 0; got {self.restarts!r}")
         if not isinstance(self.search, str) or self.search not in ("auto", "exact", "staged"):
             raise ValueError(f"search must be 'auto', 'exact' or 'staged'; got {self.search!r}")
+        if not isinstance(self.prior_mode, str) or self.prior_mode not in ("fixed", "learned"):
+            raise ValueError(f"prior_mode must be 'fixed' or 'learned'; got {self.prior_mode!r}")
+        if self.prior_mode != "fixed" and self.precision is not None:
+            raise ValueError(
+                f"prior_mode={self.prior_mode!r} learns the prior with the precisions: "
+                "give precision=None"
+            )
         if self.max_evaluations is not None and (
             not _is_int(self.max_evaluations) or self.max_evaluations < 1
         ):
@@ -389,7 +404,7 @@ class _SearchRecord:
     """A BandwidthSummary's fields and reports, as a picklable record (see __getstate__)."""
 
     _FIELDS = ("precision", "loss", "initial_loss", "evaluations", "iterations", "termination",
-               "active", "start_losses", "loss_name")
+               "active", "start_losses", "loss_name", "prior_mode", "prior", "count_weight")
 
     def __init__(self, summary):
         for field in self._FIELDS:

@@ -17,7 +17,7 @@ BandwidthOptions make_options(const std::string& loss, const ArrayLike& initial_
                               const ArrayLike& lower_bound, const ArrayLike& upper_bound,
                               int max_evaluations, double relative_tolerance, double max_seconds,
                               int restarts, std::uint64_t seed, const std::string& method,
-                              Index held_out, Index warm_start_trials) {
+                              Index held_out, Index warm_start_trials, const std::string& prior) {
   BandwidthOptions o;
   o.loss = parse_loss(loss);
   o.initial_precision = optional_vector(initial_precision, "initial_precision");
@@ -31,6 +31,7 @@ BandwidthOptions make_options(const std::string& loss, const ArrayLike& initial_
   o.method = parse_search_method(method);
   o.held_out = held_out;
   o.warm_start_trials = warm_start_trials;
+  o.prior = parse_prior_mode(prior);
   return o;
 }
 
@@ -46,7 +47,8 @@ BandwidthOptions make_options(const std::string& loss, const ArrayLike& initial_
                  py::arg("seed") = BandwidthOptions{}.seed,                                      \
                  py::arg("method") = to_string(BandwidthOptions{}.method),                       \
                  py::arg("held_out") = BandwidthOptions{}.held_out,                              \
-                 py::arg("warm_start_trials") = BandwidthOptions{}.warm_start_trials
+                 py::arg("warm_start_trials") = BandwidthOptions{}.warm_start_trials,            \
+                 py::arg("prior") = to_string(BandwidthOptions{}.prior)
 
 template <class Model>
 void def_learn(py::module_& m) {
@@ -55,10 +57,11 @@ void def_learn(py::module_& m) {
       [](Model& model, const std::string& loss, const ArrayLike& initial_precision,
          const ArrayLike& lower_bound, const ArrayLike& upper_bound, int max_evaluations,
          double relative_tolerance, double max_seconds, int restarts, std::uint64_t seed,
-         const std::string& method, Index held_out, Index warm_start_trials) {
+         const std::string& method, Index held_out, Index warm_start_trials,
+         const std::string& prior) {
         const BandwidthOptions options = make_options(
             loss, initial_precision, lower_bound, upper_bound, max_evaluations, relative_tolerance,
-            max_seconds, restarts, seed, method, held_out, warm_start_trials);
+            max_seconds, restarts, seed, method, held_out, warm_start_trials, prior);
         return interruptible([&] { return learn_precision(model, options); });
       },
       py::arg("model"), SMOOTHBETA_BANDWIDTH_ARGS,
@@ -68,8 +71,10 @@ void def_learn(py::module_& m) {
       "None: the defaults (bandwidth.hpp). `restarts` extra starts are drawn from `seed`. Needs "
       "at least 2 trials. `method`: 'exact', 'staged' (for many trials: an exact start on "
       "`warm_start_trials` of them, refined on `held_out` held-out trials predicted from all) or "
-      "'auto' (exact up to 3000 trials). Runs without the GIL; Ctrl-C stops it with "
-      "KeyboardInterrupt and the model keeps its precisions.");
+      "'auto' (exact up to 3000 trials). `prior`: 'fixed' (the model's, the paper's) or "
+      "'learned' (its parameters learned with the precisions, and under the pseudo-likelihood "
+      "of trials with several counts the count weight too; set on the model). Runs without the "
+      "GIL; Ctrl-C stops it with KeyboardInterrupt and the model keeps its precisions.");
 }
 
 }  // namespace
@@ -82,10 +87,10 @@ void bind_bandwidth(py::module_& m) {
                        const ArrayLike& lower_bound, const ArrayLike& upper_bound,
                        int max_evaluations, double relative_tolerance, double max_seconds,
                        int restarts, std::uint64_t seed, const std::string& method, Index held_out,
-                       Index warm_start_trials) {
+                       Index warm_start_trials, const std::string& prior) {
              return make_options(loss, initial_precision, lower_bound, upper_bound, max_evaluations,
                                  relative_tolerance, max_seconds, restarts, seed, method, held_out,
-                                 warm_start_trials);
+                                 warm_start_trials, prior);
            }),
            SMOOTHBETA_BANDWIDTH_ARGS)
       .def_property(
@@ -104,6 +109,13 @@ void bind_bandwidth(py::module_& m) {
           [](BandwidthOptions& o, const std::string& m) { o.method = parse_search_method(m); })
       .def_readwrite("held_out", &BandwidthOptions::held_out)
       .def_readwrite("warm_start_trials", &BandwidthOptions::warm_start_trials)
+      .def_property(
+          "prior", [](const BandwidthOptions& o) { return std::string(to_string(o.prior)); },
+          [](BandwidthOptions& o, const std::string& p) { o.prior = parse_prior_mode(p); })
+      .def_readwrite("prior_lower", &BandwidthOptions::prior_lower)
+      .def_readwrite("prior_upper", &BandwidthOptions::prior_upper)
+      .def_readwrite("weight_lower", &BandwidthOptions::weight_lower)
+      .def_readwrite("weight_upper", &BandwidthOptions::weight_upper)
       .def("validate", &BandwidthOptions::validate, py::arg("dims"),
            "ValueError naming the bad option.");
 
@@ -136,6 +148,13 @@ void bind_bandwidth(py::module_& m) {
                     "Staged: the second stage's loss at the result.")
       .def_readonly("entered", &BandwidthSummary::entered,
                     "Staged: features switched on by its gradient checks.")
+      .def_property_readonly(
+          "prior_mode",
+          [](const BandwidthSummary& s) { return std::string(to_string(s.prior_mode)); })
+      .def_readonly("prior", &BandwidthSummary::prior,
+                    "The prior's parameters at `precision` (learned, or the model's).")
+      .def_readonly("count_weight", &BandwidthSummary::count_weight,
+                    "The weight of every trial's counts at `precision` (learned, or the model's).")
       .def("brief_report", &BandwidthSummary::brief_report,
            "One line: the loss, its start, the evaluations, why it stopped, the active count.")
       .def("full_report", &BandwidthSummary::full_report, py::arg("feature_names"),
@@ -148,11 +167,13 @@ void bind_bandwidth(py::module_& m) {
                                   s.termination, s.active, s.start_losses,
                                   std::string(to_string(s.loss_kind)),
                                   std::string(to_string(s.method)), s.loss_rows, s.held_out,
-                                  s.warm_start_trials, s.held_out_loss, s.entered);
+                                  s.warm_start_trials, s.held_out_loss, s.entered,
+                                  std::string(to_string(s.prior_mode)), s.prior, s.count_weight);
           },
           [](const py::tuple& t) {
-            // 9 entries: pickled before the staged search (issue 14), an exact search.
-            if (t.size() != 9 && t.size() != 15)
+            // 9 entries: pickled before the staged search (issue 14), an exact search; 15:
+            // before the learned prior (issue 15), a fixed one.
+            if (t.size() != 9 && t.size() != 15 && t.size() != 18)
               throw std::invalid_argument("not a pickled BandwidthSummary");
             BandwidthSummary s;
             s.precision = t[0].cast<VectorXd>();
@@ -164,13 +185,18 @@ void bind_bandwidth(py::module_& m) {
             s.active = t[6].cast<std::vector<Index>>();
             s.start_losses = t[7].cast<std::vector<double>>();
             s.loss_kind = parse_loss(t[8].cast<std::string>());
-            if (t.size() == 15) {
+            if (t.size() >= 15) {
               s.method = parse_search_method(t[9].cast<std::string>());
               s.loss_rows = t[10].cast<Index>();
               s.held_out = t[11].cast<Index>();
               s.warm_start_trials = t[12].cast<Index>();
               s.held_out_loss = t[13].cast<double>();
               s.entered = t[14].cast<int>();
+            }
+            if (t.size() == 18) {
+              s.prior_mode = parse_prior_mode(t[15].cast<std::string>());
+              s.prior = t[16].cast<VectorXd>();
+              s.count_weight = t[17].cast<double>();
             }
             return s;
           }));

@@ -144,6 +144,15 @@ void bind_model(py::module_& m) {
           },
           "The kernel's precisions w_k = 1 / bandwidth_k^2 (0 switches a feature off).")
       .def_property_readonly("prior", &SmoothedDirichlet::prior)
+      .def_property_readonly("count_weight", &SmoothedDirichlet::count_weight,
+                             "The weight of every trial's counts in Eq. 7 (1: the paper's model).")
+      .def(
+          "set_prior",
+          [](SmoothedDirichlet& s, const ArrayLike& prior, double count_weight) {
+            s.set_prior(vector_arg(prior, "prior"), count_weight);
+          },
+          py::arg("prior"), py::arg("count_weight") = 1.0,
+          "M prior parameters > 0 and a count weight in (0, 2^53] (ValueError otherwise).")
       .def_property("feature_names", &SmoothedDirichlet::feature_names,
                     &SmoothedDirichlet::set_feature_names)
       .def(
@@ -225,6 +234,11 @@ void bind_model(py::module_& m) {
       .def("__len__", &SmoothedBeta::size)
       .def_property_readonly("alpha0", &SmoothedBeta::alpha0)
       .def_property_readonly("beta0", &SmoothedBeta::beta0)
+      .def_property_readonly("count_weight", &SmoothedBeta::count_weight,
+                             "The weight of every trial's counts in Eq. 7 (1: the paper's model).")
+      .def("set_prior", &SmoothedBeta::set_prior, py::arg("alpha0"), py::arg("beta0"),
+           py::arg("count_weight") = 1.0,
+           "Be(alpha0, beta0), both > 0, and a count weight in (0, 2^53] (ValueError otherwise).")
       .def_property_readonly("trials", &SmoothedBeta::trials,
                              py::return_value_policy::reference_internal,
                              "The n x d trials (a read-only view of the model's memory).")

@@ -37,19 +37,22 @@ void bind_model_file(py::module_& m) {
                             "What a model file says about how the precisions were chosen and "
                             "how the features were scaled.")
       .def(py::init([](double loss, const std::string& loss_name, bool learned,
-                       const Standardization& standardization) {
-             return ModelMetadata{loss, loss_name, learned, standardization};
+                       const Standardization& standardization, const std::string& prior) {
+             return ModelMetadata{loss, loss_name, learned, standardization, prior};
            }),
            py::kw_only(), py::arg("loss") = ModelMetadata{}.loss,
            py::arg("loss_name") = ModelMetadata{}.loss_name,
            py::arg("learned") = ModelMetadata{}.learned,
-           py::arg("standardization") = Standardization{})
+           py::arg("standardization") = Standardization{}, py::arg("prior") = std::string())
       .def_readwrite("loss", &ModelMetadata::loss,
                      "Leave-one-out loss at the saved precisions (NaN if unknown).")
       .def_readwrite("loss_name", &ModelMetadata::loss_name)
       .def_readwrite("learned", &ModelMetadata::learned,
                      "Whether the precisions came from the precision search.")
-      .def_readwrite("standardization", &ModelMetadata::standardization);
+      .def_readwrite("standardization", &ModelMetadata::standardization)
+      .def_readwrite("prior", &ModelMetadata::prior,
+                     "How the prior was chosen: 'fixed', 'learned', or '' (files before "
+                     "format version 3).");
 
   py::class_<LoadedModel>(m, "LoadedModel", "A model file's content.")
       .def_property_readonly("model", &model_object,

@@ -79,6 +79,45 @@ def test_staged_search_and_held_out_rows():
     assert clone.method == "staged" and clone.loss_rows == 1500 and clone.entered == summary.entered
 
 
+def test_learned_prior_and_count_weight():
+    """A learned prior (issue 15): set on the model, lower loss, gradients in the prior's
+    parameters and the count weight against central differences of loo_loss itself."""
+    rng = np.random.default_rng(8)
+    x = rng.uniform(size=(200, 3))
+    s = (rng.uniform(size=200) < np.where((x[:, 0] > 0.8) & (x[:, 1] > 0.8), 0.9, 0.1)).astype(float)
+    fixed = sb.SmoothedBeta(x, s, 1 - s, np.ones(3))
+    learned = sb.SmoothedBeta(x, s, 1 - s, np.ones(3))
+    a = sb.learn_precision(fixed)
+    b = sb.learn_precision(learned, prior="learned")
+    assert b.loss < a.loss and b.prior_mode == "learned" and a.prior_mode == "fixed"
+    assert (learned.alpha0, learned.beta0) == tuple(b.prior) and learned.count_weight == 1.0
+    assert (fixed.alpha0, fixed.beta0) == (1.0, 1.0)
+    clone = pickle.loads(pickle.dumps(b))
+    assert clone.prior_mode == "learned" and list(clone.prior) == list(b.prior)
+    # Several counts per trial: the weight has a gradient the pseudo-likelihood sees.
+    counts = sb.SmoothedBeta(x, 3 * s + 1, 4 - 3 * s, np.ones(3))
+    w, prior, weight = np.array([2.0, 1.0, 0.5]), np.array([0.6, 1.7]), 0.8
+    got = sb.loo_loss(counts, w, loss="pseudo-likelihood", gradient=True, prior=prior,
+                      count_weight=weight)
+
+    def at(p, c):
+        return sb.loo_loss(counts, w, loss="pseudo-likelihood", prior=p, count_weight=c).value
+
+    def stencil(f, h=1e-2):  # five points: O(h^4), steps large beside the loss's rounding
+        return (f(-2 * h) - 8 * f(-h) + 8 * f(h) - f(2 * h)) / (12 * h)
+
+    for c in range(2):
+        fd = stencil(lambda t: at(prior + np.eye(2)[c] * t, weight))
+        assert got.prior_gradient[c] == pytest.approx(fd, rel=1e-6)
+    assert got.weight_gradient == pytest.approx(stencil(lambda t: at(prior, weight + t)), rel=1e-6)
+    counts.set_prior(0.6, 1.7, 0.8)
+    assert sb.loo_loss(counts, w, loss="pseudo-likelihood").value == got.value
+    with pytest.raises(ValueError, match="count weight"):
+        counts.set_prior(1.0, 1.0, 0.0)
+    with pytest.raises(ValueError, match="prior 'flat'"):
+        sb.learn_precision(fixed, prior="flat")
+
+
 def test_search_options_are_checked():
     m = sb.SmoothedBeta(np.zeros((3, 2)), [1, 0, 1], [0, 1, 0], [1.0, 1.0])
     with pytest.raises(ValueError, match="unknown loss|least-squares"):
@@ -108,7 +147,9 @@ def test_ctrl_c_stops_the_search_within_a_second():
 
     threading.Thread(target=interrupt).start()
     with pytest.raises(KeyboardInterrupt):
-        sb.learn_precision(model, max_evaluations=10_000, relative_tolerance=0.0)
+        # The exact search: the staged one ("auto" above 3,000 trials) may end within the
+        # half second before the signal, and the signal then lands in pytest itself.
+        sb.learn_precision(model, method="exact", max_evaluations=10_000, relative_tolerance=0.0)
     stopped = time.monotonic() - sent["at"]
     assert stopped < 1.0, f"stopped {stopped:.2f} s after the signal"
     np.testing.assert_array_equal(model.precision, start)  # nothing half-changed

@@ -336,3 +336,19 @@ def test_loss_of_given_precision_is_computed_when_read(binary_data):
     assert clf.loss_ == expected
     assert clf.loss_ == expected  # cached
     assert not hasattr(SmoothedBetaClassifier(), "loss_")  # NotFittedError is an AttributeError
+
+
+def test_learned_prior_mode(binary_data):
+    X, y, queries = binary_data
+    fixed = SmoothedBetaClassifier().fit(X, y)
+    learned = SmoothedBetaClassifier(prior_mode="learned").fit(X, y)
+    assert learned.loss_ <= fixed.loss_
+    assert learned.search_.prior_mode == "learned"
+    assert (learned.model_.alpha0, learned.model_.beta0) == tuple(learned.search_.prior)
+    again = pickle.loads(pickle.dumps(learned))
+    assert_array_equal(again.predict_proba(queries), learned.predict_proba(queries))
+    assert again.search_.prior_mode == "learned"
+    with pytest.raises(ValueError, match="prior_mode must be"):
+        SmoothedBetaClassifier(prior_mode="adaptive?").fit(X, y)
+    with pytest.raises(ValueError, match="precision=None"):
+        SmoothedBetaClassifier(prior_mode="learned", precision=1.0).fit(X, y)
