@@ -60,6 +60,7 @@ add_library(smoothbeta_core
   src/kernel_tree.cpp
   src/parallel.cpp
   src/model.cpp
+  src/prior_mean.cpp
   src/bandwidth.cpp
   src/bandwidth_staged.cpp
   src/loo_loss.cpp
@@ -85,8 +86,9 @@ add_library(smoothbeta::core ALIAS smoothbeta_core)
 # The kernel sums and the criteria (kernel.cpp, active.cpp) likewise since issue 13, so that the
 # posterior scores, and with them the pixels a run of Table 2 picks, are the same bits on both
 # kinds of machine; docs/PERFORMANCE.md gives what it costs. The tree path of the sums
-# (kernel_tree.cpp, issue 14) too.
-set_source_files_properties(src/loo_loss.cpp src/kernel.cpp src/kernel_tree.cpp src/active.cpp PROPERTIES
+# (kernel_tree.cpp, issue 14) too, and the adaptive prior's regression (prior_mean.cpp, issue 15).
+set_source_files_properties(src/loo_loss.cpp src/kernel.cpp src/kernel_tree.cpp src/active.cpp
+                            src/prior_mean.cpp PROPERTIES
                             COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(smoothbeta_core PROPERTIES EXPORT_NAME core OUTPUT_NAME smoothbeta)
 target_include_directories(smoothbeta_core PUBLIC

@@ -237,9 +237,11 @@ CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
       ->capture_default_str()
       ->type_name("N");
   cmd->add_option("--prior", args.prior,
-                  "fixed (the paper's: Be(--alpha0, --beta0)) or learned (alpha0 and beta0 "
+                  "fixed (the paper's: Be(--alpha0, --beta0)), learned (alpha0 and beta0 "
                   "learned with the precisions by the same loss, starting from --alpha0 and "
-                  "--beta0; with the pseudo-likelihood also the weight of the trials' counts)")
+                  "--beta0; with the pseudo-likelihood of trials of several counts also the "
+                  "weight of the trials' counts) or adaptive (Be(r m(x), r (1 - m(x))), m a "
+                  "logistic regression on the features the kernel keeps, r learned)")
       ->capture_default_str()
       ->type_name("NAME");
   return cmd;

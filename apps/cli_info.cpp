@@ -41,6 +41,21 @@ Json describe(const LoadedModel& loaded) {
   out["trials"] = engine.size();
   const ModelMetadata& meta = loaded.metadata;
   out["prior_mode"] = meta.prior.empty() ? Json(nullptr) : Json(meta.prior);
+  // The adaptive prior (format version 3): its strength and the regression of its mean, in the
+  // units of the standardised features it reads.
+  if (const AdaptivePrior* a = engine.adaptive_prior()) {
+    Json features = Json::array();
+    for (const Index k : a->mean.features)
+      features.push_back(engine.feature_names()[static_cast<std::size_t>(k)]);
+    Json rows = Json::array();
+    for (Index c = 0; c < a->mean.coefficients.rows(); ++c)
+      rows.push_back(numbers(a->mean.coefficients.row(c).transpose()));
+    out["adaptive_prior"] = {{"strength", a->strength},           {"features", std::move(features)},
+                             {"center", numbers(a->mean.center)}, {"scale", numbers(a->mean.scale)},
+                             {"coefficients", std::move(rows)},   {"penalty", a->mean.lambda}};
+  } else {
+    out["adaptive_prior"] = nullptr;
+  }
   out["loss"] = std::isnan(meta.loss) ? Json(nullptr) : Json(meta.loss);
   out["loss_name"] = meta.loss_name.empty() ? Json(nullptr) : Json(meta.loss_name);
   out["learned"] = meta.learned;

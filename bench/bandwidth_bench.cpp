@@ -27,6 +27,30 @@ void BM_BandwidthFit(benchmark::State& state) {
 }
 BENCHMARK(BM_BandwidthFit)->Args({550, 151})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The search with each prior option (issue 15): fixed (as BM_BandwidthFit), learned, adaptive
+// (its regression fitted twice, then the strength learned again); the issue asks the adaptive
+// one at most twice the fixed one's time.
+void BM_BandwidthFitPrior(benchmark::State& state) {
+  const SmoothedBeta data = grasp_like_model(550, 151, 12, 3);
+  BandwidthOptions options;
+  options.prior = static_cast<PriorMode>(state.range(0));
+  BandwidthSummary summary;
+  for (auto _ : state) {
+    SmoothedBeta model = data;
+    summary = learn_precision(model, options);
+  }
+  state.SetLabel(to_string(options.prior));
+  state.counters["evaluations"] = summary.evaluations;
+  state.counters["active"] = static_cast<double>(summary.active.size());
+  state.counters["loss"] = summary.loss;
+}
+BENCHMARK(BM_BandwidthFitPrior)
+    ->Arg(static_cast<int>(PriorMode::kFixed))
+    ->Arg(static_cast<int>(PriorMode::kLearned))
+    ->Arg(static_cast<int>(PriorMode::kAdaptive))
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // The staged search for many trials (issue 14; docs/SCALING.md has the exact search beside it,
 // from bench/scaling.sh: 6 minutes at n = 10,000 would make `make bench` too long).
 void BM_BandwidthFitStaged(benchmark::State& state) {

@@ -10,12 +10,14 @@ the five folds, the expected calibration error over 10 equal-width bins.
 
 Methods:
   - smoothbeta with each prior option (SmoothedBetaClassifier, precisions learned with the
-    default least-squares loss): fixed Be(1, 1) (the paper's), learned;
+    default least-squares loss): fixed Be(1, 1) (the paper's), learned, adaptive;
   - smoothbeta "chosen": per training fold, the option with the lowest leave-one-out loss on
     that training fold (the user's rule: nothing of the test fold is used);
   - learning nothing: the training fold's rate of the positive class, everywhere;
   - k-NN (k = 15, distance weights), logistic regression (scikit-learn's defaults, C = 1),
-  - scikit-learn's GaussianProcessClassifier (1.0 * RBF(1.0), its defaults), where it finishes.
+  - scikit-learn's GaussianProcessClassifier with its defaults (1.0 * RBF(1.0), the kernel's
+    hyperparameters fitted by its optimiser), and the same started at a length scale of sqrt(d)
+    (the typical distance between standardised samples is about sqrt(2 d)).
 
     /usr/bin/python3 experiments/calibration.py [--out docs/results] [--build build]
 
@@ -25,7 +27,6 @@ digits) to --out, and prints the table of docs/RESULTS.md.
 import argparse
 import os
 import sys
-import time
 
 import numpy as np
 
@@ -53,6 +54,7 @@ def main():
     args = parser.parse_args()
     sys.path.insert(0, os.path.join(args.build, "python"))
     from sklearn.gaussian_process import GaussianProcessClassifier
+    from sklearn.gaussian_process.kernels import RBF
     from sklearn.linear_model import LogisticRegression
     from sklearn.model_selection import StratifiedKFold
     from sklearn.neighbors import KNeighborsClassifier
@@ -61,24 +63,21 @@ def main():
     from smoothbeta.calibration import reliability_diagram, scores
     from smoothbeta.sklearn import SmoothedBetaClassifier
 
-    options = ("fixed", "learned")
+    options = ("fixed", "learned", "adaptive")
     methods = [f"smoothbeta {o}" for o in options] + [
         "smoothbeta chosen", "learning nothing (the rate)", "k-NN (k = 15, distance)",
-        "logistic regression", "Gaussian process"]
+        "logistic regression", "Gaussian process", "Gaussian process, length scale sqrt(d)"]
     rows = []
     os.makedirs(args.out, exist_ok=True)
     for name, x, y in datasets():
         predicted = {m: np.zeros(y.size) for m in methods}
         chosen = []
-        seconds = {m: 0.0 for m in methods}
         for train, test in StratifiedKFold(5, shuffle=True, random_state=0).split(x, y):
             scaler = StandardScaler().fit(x[train])
             xt, xs = scaler.transform(x[train]), scaler.transform(x[test])
             losses = {}
             for option in options:
-                start = time.perf_counter()
                 clf = SmoothedBetaClassifier(prior_mode=option).fit(xt, y[train])
-                seconds[f"smoothbeta {option}"] += time.perf_counter() - start
                 predicted[f"smoothbeta {option}"][test] = clf.predict_proba(xs)[:, 1]
                 losses[option] = clf.loss_
             best = min(options, key=lambda o: losses[o])
@@ -89,28 +88,29 @@ def main():
                     ("k-NN (k = 15, distance)",
                      lambda: KNeighborsClassifier(15, weights="distance")),
                     ("logistic regression", lambda: LogisticRegression(max_iter=5000)),
-                    ("Gaussian process", lambda: GaussianProcessClassifier(random_state=0))):
-                start = time.perf_counter()
+                    ("Gaussian process", lambda: GaussianProcessClassifier(random_state=0)),
+                    ("Gaussian process, length scale sqrt(d)",
+                     lambda: GaussianProcessClassifier(
+                         1.0 * RBF(np.sqrt(x.shape[1])), random_state=0))):
                 model = make().fit(xt, y[train])
-                seconds[method] += time.perf_counter() - start
                 predicted[method][test] = model.predict_proba(xs)[:, 1]
         for method in methods:
             s = scores(y, predicted[method])
             rows.append({"data set": name, "method": method, **s,
-                         "fit seconds": seconds[method],
                          "chosen": ",".join(chosen) if method == "smoothbeta chosen" else ""})
         if name.startswith(("breast", "digits")):
             tag = name.split(",")[0].replace(" ", "_")
             curves = {m.replace("smoothbeta ", "sb "): (y, predicted[m]) for m in methods
-                      if m not in ("smoothbeta chosen", "learning nothing (the rate)")}
+                      if m not in ("smoothbeta chosen", "learning nothing (the rate)",
+                                   "Gaussian process")}
             reliability_diagram(curves, os.path.join(args.out, f"calibration_{tag}.png"),
                                 title=f"{name}: 5-fold test predictions")
 
     with open(os.path.join(args.out, "calibration.csv"), "w") as f:
-        f.write("data_set,method,brier,log_loss,ece,fit_seconds,chosen\n")
+        f.write("data_set,method,brier,log_loss,ece,chosen\n")
         for r in rows:
             f.write(f"\"{r['data set']}\",\"{r['method']}\",{r['brier']:.6f},{r['log_loss']:.6f},"
-                    f"{r['ece']:.6f},{r['fit seconds']:.2f},\"{r['chosen']}\"\n")
+                    f"{r['ece']:.6f},\"{r['chosen']}\"\n")
     print("| data set | method | Brier | log loss | ECE |")
     print("|---|---|---|---|---|")
     for r in rows:

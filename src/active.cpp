@@ -121,6 +121,8 @@ void PoolCache::rebuild(const SmoothedBeta& model) {
   alpha0_ = model.alpha0();
   beta0_ = model.beta0();
   weight_ = model.count_weight();
+  adaptive_.reset();
+  if (const AdaptivePrior* a = model.adaptive_prior()) adaptive_ = *a;
   seen_ = model.size();
   if (seen_ > 0) {
     last_trial_ = model.trials().row(seen_ - 1).transpose();
@@ -134,8 +136,11 @@ void PoolCache::sync(const SmoothedBeta& model) {
     throw std::invalid_argument("PoolCache::sync: the model has " +
                                 std::to_string(model.dims()) + " features, the pool " +
                                 std::to_string(dims()));
+  const AdaptivePrior* adaptive = model.adaptive_prior();
   bool same = model.precision() == precision_ && model.alpha0() == alpha0_ &&
-              model.beta0() == beta0_ && model.count_weight() == weight_ && model.size() >= seen_;
+              model.beta0() == beta0_ && model.count_weight() == weight_ &&
+              (adaptive == nullptr ? !adaptive_ : adaptive_ && *adaptive_ == *adaptive) &&
+              model.size() >= seen_;
   if (same && seen_ > 0) {
     const Index last = seen_ - 1;
     same = model.trials().row(last).transpose() == last_trial_ &&

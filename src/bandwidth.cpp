@@ -98,21 +98,22 @@ struct Search {
 
   std::size_t size() const {
     return free.size() + (prior.learn_prior ? static_cast<std::size_t>(problem.classes()) : 0) +
-           (prior.learn_weight ? 1 : 0);
+           (prior.learn_weight ? 1 : 0) + (prior.learn_strength ? 1 : 0);
   }
-  // The prior and weight of point x (their entries after the precisions').
+  // The prior, weight and strength of point x (their entries after the precisions').
   void unpack(const double* x) {
     std::size_t at = free.size();
     if (prior.learn_prior)
       for (Index c = 0; c < problem.classes(); ++c) terms.prior(c) = std::exp(x[at++]);
-    if (prior.learn_weight) terms.weight = std::exp(x[at]);
+    if (prior.learn_weight) terms.weight = std::exp(x[at++]);
+    if (prior.learn_strength) terms.strength = std::exp(x[at]);
   }
 
   double evaluate(const double* x, double* grad) {
     throw_if_interrupted();  // interrupt.hpp; loo_loss also polls inside an evaluation
     for (std::size_t i = 0; i < free.size(); ++i) full(free[i]) = x[i];
     unpack(x);
-    const bool learns = prior.learn_prior || prior.learn_weight;
+    const bool learns = prior.learn_prior || prior.learn_weight || prior.learn_strength;
     const double value =
         problem.evaluate(full, grad != nullptr ? &gradient : nullptr, restrict ? &free : nullptr,
                          &terms, grad != nullptr && learns ? &prior_gradient : nullptr);
@@ -124,7 +125,8 @@ struct Search {
       if (prior.learn_prior)
         for (Index c = 0; c < problem.classes(); ++c)
           grad[at++] = terms.prior(c) * prior_gradient.prior(c);
-      if (prior.learn_weight) grad[at] = terms.weight * prior_gradient.weight;
+      if (prior.learn_weight) grad[at++] = terms.weight * prior_gradient.weight;
+      if (prior.learn_strength) grad[at] = terms.strength * prior_gradient.strength;
     }
     if (value < best_value) {
       best_value = value;
@@ -198,6 +200,7 @@ StartResult run_start(const LooProblem& problem, const std::vector<Index>& free,
     for (Index c = 0; c < problem.classes(); ++c)
       log_entry(prior.terms.prior(c), prior.prior_lower, prior.prior_upper);
   if (prior.learn_weight) log_entry(prior.terms.weight, prior.weight_lower, prior.weight_upper);
+  if (prior.learn_strength) log_entry(prior.terms.strength, prior.prior_lower, prior.prior_upper);
   nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, size);
   if (opt == nullptr) throw std::runtime_error("NLopt could not create the L-BFGS search");
   nlopt_set_lower_bounds(opt, lo.data());
@@ -268,6 +271,8 @@ const char* to_string(PriorMode mode) noexcept {
       return "fixed";
     case PriorMode::kLearned:
       return "learned";
+    case PriorMode::kAdaptive:
+      return "adaptive";
   }
   return "unknown";
 }
@@ -275,7 +280,8 @@ const char* to_string(PriorMode mode) noexcept {
 PriorMode parse_prior_mode(const std::string& name) {
   if (name == "fixed") return PriorMode::kFixed;
   if (name == "learned") return PriorMode::kLearned;
-  throw std::invalid_argument("prior '" + name + "' is not one of: fixed, learned");
+  if (name == "adaptive") return PriorMode::kAdaptive;
+  throw std::invalid_argument("prior '" + name + "' is not one of: fixed, learned, adaptive");
 }
 
 const char* to_string(SearchMethod method) noexcept {
@@ -319,14 +325,20 @@ SearchSpace search_space(const LooProblem& problem, const BandwidthOptions& opti
   return space;
 }
 
-BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions& options) {
+BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions& options,
+                              std::shared_ptr<const RowMatrix> row_mean, double strength) {
   const SearchSpace space = search_space(problem, options);
   const VectorXd first = options.initial_precision.size() > 0
                              ? problem.to_standard(options.initial_precision)
                              : space.base;
   BandwidthSummary summary;
   summary.loss_kind = options.loss;
-  const PriorSearch prior = prior_search(options, problem, problem.prior(), problem.weight());
+  PriorSearch prior = prior_search(options, problem, problem.prior(), problem.weight());
+  if (row_mean) {
+    prior.terms.row_mean = std::move(row_mean);
+    prior.terms.strength = strength;
+    prior.learn_strength = true;
+  }
   summary.initial_loss = problem.evaluate(first, nullptr, nullptr, &prior.terms);
   boost::random::mt19937_64 rng(options.seed);
   boost::random::uniform_real_distribution<double> log_factor(-std::log(100.0), std::log(100.0));
@@ -350,6 +362,7 @@ BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions&
   summary.prior_mode = options.prior;
   summary.prior = best.terms.prior;
   summary.count_weight = best.terms.weight;
+  summary.prior_strength = best.terms.strength;
   return summary;
 }
 
@@ -357,11 +370,53 @@ BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions&
 
 namespace {
 
+// PriorMode::kAdaptive (bandwidth.hpp says the steps).
+BandwidthSummary learn_adaptive(const SmoothedDirichlet& engine, bool binary,
+                                const BandwidthOptions& options, bool staged) {
+  // The regression on every feature that varies; each trial's mean without it.
+  std::vector<Index> varying;
+  const auto x = engine.trials();
+  for (Index k = 0; k < engine.dims(); ++k)
+    if ((x.col(k).array() != x(0, k)).any()) varying.push_back(k);
+  const PriorMeanFit all = fit_prior_mean(x, engine.counts(), varying, options.loss);
+  const double start = engine.prior().sum();  // the strength of the constant prior
+  auto mean = std::make_shared<const RowMatrix>(all.loo_mean);
+  BandwidthSummary summary =
+      staged ? internal::search_staged(engine, binary, options, mean, start)
+             : internal::search_exact(internal::LooProblem(engine, options.loss, binary), options,
+                                      mean, start);
+  // The regression again on the features kept, and its strength for the precisions found.
+  const PriorMeanFit kept = fit_prior_mean(x, engine.counts(), summary.active, options.loss);
+  const bool exact = !staged || engine.size() <= options.final_exact_limit;
+  std::vector<Index> rows;
+  if (!exact)
+    for (Index i = 0; i < engine.size();
+         i += std::max<Index>(1, engine.size() / options.final_held_out))
+      rows.push_back(i);
+  const internal::LooProblem problem(engine, options.loss, binary, rows);
+  internal::PriorSearch strength =
+      internal::prior_search(options, problem, engine.prior(), engine.count_weight());
+  strength.learn_prior = strength.learn_weight = false;
+  strength.learn_strength = true;
+  strength.terms.row_mean = std::make_shared<const RowMatrix>(kept.loo_mean);
+  strength.terms.strength = summary.prior_strength;
+  const internal::StartResult r = internal::run_start(
+      problem, {}, problem.to_standard(summary.precision), VectorXd::Zero(engine.dims()),
+      VectorXd::Zero(engine.dims()), options, strength);
+  summary.evaluations += r.evaluations;
+  summary.loss = r.value;
+  summary.prior_mode = PriorMode::kAdaptive;
+  summary.prior_strength = r.terms.strength;
+  summary.adaptive = AdaptivePrior{r.terms.strength, kept.mean};
+  return summary;
+}
+
 BandwidthSummary learn(const SmoothedDirichlet& engine, bool binary,
                        const BandwidthOptions& options) {
   options.validate(engine.dims());
   const bool staged = options.method == SearchMethod::kStaged ||
                       (options.method == SearchMethod::kAuto && engine.size() > options.auto_limit);
+  if (options.prior == PriorMode::kAdaptive) return learn_adaptive(engine, binary, options, staged);
   if (staged) return internal::search_staged(engine, binary, options);
   const internal::LooProblem problem(engine, options.loss, binary);
   return internal::search_exact(problem, options);
@@ -372,15 +427,17 @@ BandwidthSummary learn(const SmoothedDirichlet& engine, bool binary,
 BandwidthSummary learn_precision(SmoothedDirichlet& model, const BandwidthOptions& options) {
   BandwidthSummary summary = learn(model, false, options);
   model.set_precision(summary.precision);
-  if (options.prior != PriorMode::kFixed) model.set_prior(summary.prior, summary.count_weight);
+  if (options.prior == PriorMode::kLearned) model.set_prior(summary.prior, summary.count_weight);
+  if (options.prior == PriorMode::kAdaptive) model.set_adaptive_prior(*summary.adaptive);
   return summary;
 }
 
 BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& options) {
   BandwidthSummary summary = learn(model.engine(), true, options);
   model.set_precision(summary.precision);
-  if (options.prior != PriorMode::kFixed)
+  if (options.prior == PriorMode::kLearned)
     model.set_prior(summary.prior(0), summary.prior(1), summary.count_weight);
+  if (options.prior == PriorMode::kAdaptive) model.set_adaptive_prior(*summary.adaptive);
   return summary;
 }
 
@@ -398,6 +455,9 @@ std::string BandwidthSummary::brief_report() const {
     for (Index c = 0; c < prior.size(); ++c) out << (c == 0 ? " " : ", ") << prior(c);
     out << ", count weight " << count_weight;
   }
+  if (prior_mode == PriorMode::kAdaptive && adaptive)
+    out << "; adaptive prior of strength " << prior_strength << " (a logistic regression on "
+        << adaptive->mean.features.size() << " features, penalty " << adaptive->mean.lambda << ")";
   if (method == SearchMethod::kStaged)
     out << " (staged: started on " << warm_start_trials << " trials, refined on " << held_out
         << " held-out rows" << (entered > 0 ? ", " + std::to_string(entered) + " switched on" : "")

@@ -25,6 +25,7 @@ struct PriorSearch {
   PriorTerms terms;
   bool learn_prior = false;
   bool learn_weight = false;
+  bool learn_strength = false;  // the adaptive prior's (terms.row_mean set)
   double prior_lower = 0.0, prior_upper = 0.0, weight_lower = 0.0, weight_upper = 0.0;
 };
 // The prior search the options ask for on `problem`, starting from `prior` and `weight`.
@@ -42,8 +43,11 @@ StartResult run_start(const LooProblem& problem, const std::vector<Index>& free,
                       const PriorSearch& prior, bool restrict_gradient = false);
 
 // The exact search (every start) on `problem`, the summary in feature units; its prior and
-// weight start from the problem's.
-BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions& options);
+// weight start from the problem's. row_mean: the adaptive prior's means at the problem's
+// trials (PriorMode::kAdaptive), whose strength is learned from `strength`.
+BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions& options,
+                              std::shared_ptr<const RowMatrix> row_mean = nullptr,
+                              double strength = 0.0);
 
 // Options' bounds and starts in a problem's standardised units, and its non-constant features.
 struct SearchSpace {
@@ -53,8 +57,10 @@ struct SearchSpace {
 };
 SearchSpace search_space(const LooProblem& problem, const BandwidthOptions& options);
 
-// The staged search of SearchMethod::kStaged.
+// The staged search of SearchMethod::kStaged (row_mean and strength as search_exact's).
 BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
-                               const BandwidthOptions& options);
+                               const BandwidthOptions& options,
+                               std::shared_ptr<const RowMatrix> row_mean = nullptr,
+                               double strength = 0.0);
 
 }  // namespace smoothbeta::internal

@@ -68,7 +68,8 @@ double median_positive(const VectorXd& v) {
 }  // namespace
 
 BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
-                               const BandwidthOptions& options) {
+                               const BandwidthOptions& options,
+                               std::shared_ptr<const RowMatrix> row_mean, double strength) {
   const Index n = engine.size();
   const std::uint64_t seed = options.seed;
   // Stage 1: the exact search, restarts and all, on a subset of the trials.
@@ -77,7 +78,14 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
   BandwidthSummary summary;
   {
     const SmoothedDirichlet warm = subset_engine(engine, warm_rows);
-    summary = search_exact(LooProblem(warm, options.loss, binary), options);
+    std::shared_ptr<const RowMatrix> warm_mean;
+    if (row_mean) {
+      RowMatrix m(static_cast<Index>(warm_rows.size()), row_mean->cols());
+      for (std::size_t r = 0; r < warm_rows.size(); ++r)
+        m.row(static_cast<Index>(r)) = row_mean->row(warm_rows[r]);
+      warm_mean = std::make_shared<const RowMatrix>(std::move(m));
+    }
+    summary = search_exact(LooProblem(warm, options.loss, binary), options, warm_mean, strength);
   }
   summary.method = SearchMethod::kStaged;
   summary.warm_start_trials = static_cast<Index>(warm_rows.size());
@@ -90,6 +98,11 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
     const SearchSpace space = search_space(problem, options);
     // Stage 1's prior and weight (learned on its subset, or the model's) are stage 2's start.
     PriorSearch prior = prior_search(options, problem, summary.prior, summary.count_weight);
+    if (row_mean) {
+      prior.terms.row_mean = row_mean;
+      prior.terms.strength = summary.prior_strength;
+      prior.learn_strength = true;
+    }
     result.v = problem.to_standard(summary.precision);
     for (Index k = 0; k < result.v.size(); ++k)
       result.v(k) = std::clamp(result.v(k), space.lower(k), space.upper(k));
@@ -103,7 +116,7 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
       for (Index k : space.free)
         (result.v(k) > 0.0 || std::binary_search(enter.begin(), enter.end(), k) ? on : off)
             .push_back(k);
-      if (!on.empty() || prior.learn_prior) {
+      if (!on.empty() || prior.learn_prior || prior.learn_strength) {
         prior.terms = result.terms;
         result = run_start(problem, on, result.v, space.lower, space.upper, options, prior, true);
         summary.evaluations += result.evaluations;
@@ -140,6 +153,7 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
   summary.loss = final_problem.evaluate(result.v, nullptr, nullptr, &result.terms);
   summary.prior = result.terms.prior;
   summary.count_weight = result.terms.weight;
+  summary.prior_strength = result.terms.strength;
   ++summary.evaluations;
   summary.loss_rows = final_problem.held_out_size();
   summary.active = active_features(summary.precision);

@@ -188,6 +188,10 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary,
       prior_(engine.prior()),
       weight_(engine.count_weight()),
       rows_(std::move(held_out)) {
+  if (const AdaptivePrior* adaptive = engine.adaptive_prior()) {
+    row_mean_ = std::make_shared<const RowMatrix>(adaptive->mean.mean(engine.trials()));
+    strength_ = adaptive->strength;
+  }
   const auto x = engine.trials();
   const Index n = x.rows();
   const Index d = x.cols();
@@ -309,11 +313,13 @@ void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes,
   std::vector<double> alpha(static_cast<std::size_t>(classes)),
       sum(static_cast<std::size_t>(classes)), partial(static_cast<std::size_t>(rn * classes));
   out.value = 0.0;
-  if (prior_gradient) out.prior_gradient.assign(static_cast<std::size_t>(classes + 1), 0.0);
+  if (prior_gradient) out.prior_gradient.assign(static_cast<std::size_t>(classes + 2), 0.0);
+  const RowMatrix* mean = terms.row_mean.get();
   for (r = 0; r < rn; ++r) {
     for (Index j = 0; j < classes; ++j) {
       sum[j] = lane_dot(k.data() + r * np, counts_t_.data() + j * np, np);
-      alpha[j] = count_weight * sum[j] + terms.prior(j);
+      const double prior = mean != nullptr ? terms.strength * (*mean)(rows[r], j) : terms.prior(j);
+      alpha[j] = count_weight * sum[j] + prior;
     }
     double* p = partial.data() + r * classes;
     out.value += row_loss(rows[r], alpha.data(), p);
@@ -321,6 +327,7 @@ void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes,
       for (Index j = 0; j < classes; ++j) {
         out.prior_gradient[j] += p[j];
         out.prior_gradient[classes] += p[j] * sum[j];
+        if (mean != nullptr) out.prior_gradient[classes + 1] += p[j] * (*mean)(rows[r], j);
       }
     // The precisions reach a_c through weight * k_ij.
     if (count_weight != 1.0)
@@ -380,13 +387,19 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
   const Index tiles = (held + rows - 1) / rows;
   const bool with_gradient = gradient != nullptr;
   const bool with_prior = prior_gradient != nullptr;
-  const PriorTerms engine_terms{prior_, weight_};
+  const PriorTerms engine_terms{prior_, weight_, row_mean_, strength_};
   const PriorTerms& use = terms != nullptr ? *terms : engine_terms;
   if (use.prior.size() != classes() || !(use.weight > 0.0) || !std::isfinite(use.weight) ||
       !(use.prior.array() > 0.0).all() || !use.prior.allFinite())
     throw std::invalid_argument("the leave-one-out loss needs " + std::to_string(classes()) +
                                 " prior values > 0 and a count weight > 0, all finite");
-  const Index pg = with_prior ? classes() + 1 : 0;  // the prior's gradient entries
+  if (use.row_mean &&
+      (use.row_mean->rows() != n || use.row_mean->cols() != classes() || !(use.strength > 0.0) ||
+       !std::isfinite(use.strength) || !(use.row_mean->array() > 0.0).all()))
+    throw std::invalid_argument(
+        "the leave-one-out loss needs a prior mean > 0 for every trial "
+        "and every class, and a strength > 0");
+  const Index pg = with_prior ? classes() + 2 : 0;  // the prior's gradient entries
 
   // The gradient's features: all (the padded trials as they are) or a packed copy of some.
   std::vector<double> packed;
@@ -496,6 +509,7 @@ double LooProblem::evaluate(const VectorXd& v, VectorXd* gradient,
     for (Index j = 0; j < classes(); ++j)
       prior_gradient->prior(j) = prior_sum[j] / static_cast<double>(held);
     prior_gradient->weight = prior_sum[classes()] / static_cast<double>(held);
+    prior_gradient->strength = prior_sum[classes() + 1] / static_cast<double>(held);
   }
   if (with_gradient) {
     g *= -0.5 / static_cast<double>(held);
@@ -551,7 +565,7 @@ LossValue loo_loss(const SmoothedDirichlet& model, const VectorXd& precision, Lo
 LossValue loo_loss(const SmoothedBeta& model, const VectorXd& precision, const VectorXd& prior,
                    double count_weight, Loss loss, bool with_gradient,
                    const std::vector<Index>& held_out) {
-  const internal::PriorTerms terms{prior, count_weight};
+  const internal::PriorTerms terms{prior, count_weight, nullptr, 0.0};
   return evaluate_in_feature_units(model.engine(), precision, loss, true, with_gradient, held_out,
                                    &terms);
 }
@@ -559,7 +573,7 @@ LossValue loo_loss(const SmoothedBeta& model, const VectorXd& precision, const V
 LossValue loo_loss(const SmoothedDirichlet& model, const VectorXd& precision, const VectorXd& prior,
                    double count_weight, Loss loss, bool with_gradient,
                    const std::vector<Index>& held_out) {
-  const internal::PriorTerms terms{prior, count_weight};
+  const internal::PriorTerms terms{prior, count_weight, nullptr, 0.0};
   return evaluate_in_feature_units(model, precision, loss, false, with_gradient, held_out, &terms);
 }
 

@@ -6,6 +6,7 @@
 // zero spread never change a kernel, so their gradient is exactly 0.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "kernel_internal.hpp"
@@ -16,16 +17,20 @@ namespace smoothbeta::internal {
 struct TrialLanes;
 
 // The prior and the count weight an evaluation uses (issue 15): row i's leave-one-out
-// parameters are a_ic = prior_c + weight * sum_{j != i} k_ij y_jc (Eq. 7 with every trial's
-// counts scaled by `weight`).
+// parameters are a_ic = prior_ic + weight * sum_{j != i} k_ij y_jc (Eq. 7 with every trial's
+// counts scaled by `weight`), prior_ic = prior_c, or with row means (the adaptive prior)
+// strength * row_mean(i, c).
 struct PriorTerms {
   VectorXd prior;       // M values > 0
   double weight = 1.0;  // > 0
+  std::shared_ptr<const RowMatrix> row_mean;  // n x M, rows of positive means; or none
+  double strength = 0.0;                      // > 0 with row means
 };
-// d loss / d prior_c and d loss / d weight.
+// d loss / d prior_c, d loss / d weight and d loss / d strength.
 struct PriorGradient {
   VectorXd prior;
   double weight = 0.0;
+  double strength = 0.0;
 };
 
 class LooProblem {
@@ -77,6 +82,9 @@ class LooProblem {
   RowMatrix counts_;  // n x M
   VectorXd prior_;
   double weight_ = 1.0;  // the engine's count weight
+  // The engine's adaptive prior at its trials (from all of them), if it has one.
+  std::shared_ptr<const RowMatrix> row_mean_;
+  double strength_ = 0.0;
   bool several_counts_ = false;
   VectorXd spread_;           // sd of each feature over the trials
   VectorXd log_coefficient_;  // per row: log of the multinomial coefficient (pseudo-likelihood)

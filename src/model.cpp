@@ -140,13 +140,32 @@ RowMatrix SmoothedDirichlet::posterior(const Eigen::Ref<const RowMatrix>& querie
     columns.offset.push_back(prior_(j));
   }
   columns.stride = classes();
+  if (adaptive_) columns.offset.clear();  // added below, per query
   if (count_weight_ == 1.0) {
     internal::weighted_sums(queries, trials(), counts(), precision_, options, columns);
   } else {
     const RowMatrix weighted = count_weight_ * counts();
     internal::weighted_sums(queries, trials(), weighted, precision_, options, columns);
   }
+  if (adaptive_) out += prior_at(queries);
   return out;
+}
+
+RowMatrix SmoothedDirichlet::prior_at(const Eigen::Ref<const RowMatrix>& queries) const {
+  if (!adaptive_) return prior_.transpose().replicate(queries.rows(), 1);
+  for (const Index k : adaptive_->mean.features)
+    if (!queries.col(k).allFinite())
+      throw std::invalid_argument("the adaptive prior reads feature " + std::to_string(k) +
+                                  ", which is NaN or infinite in a query");
+  return adaptive_->strength * adaptive_->mean.mean(queries);
+}
+
+void SmoothedDirichlet::set_adaptive_prior(AdaptivePrior prior) {
+  if (!(prior.strength > 0.0) || !(prior.strength <= kMaxCount))
+    throw std::invalid_argument("adaptive prior: strength " + std::to_string(prior.strength) +
+                                " must be > 0 and at most 2^53");
+  prior.mean.validate(dims(), classes());
+  adaptive_ = std::make_shared<const AdaptivePrior>(std::move(prior));
 }
 
 void SmoothedDirichlet::set_prior(VectorXd prior, double count_weight) {
@@ -157,6 +176,7 @@ void SmoothedDirichlet::set_prior(VectorXd prior, double count_weight) {
   validate_count_weight(count_weight);
   prior_ = std::move(prior);
   count_weight_ = count_weight;
+  adaptive_.reset();
 }
 
 void SmoothedDirichlet::set_precision(VectorXd precision) {
@@ -217,12 +237,18 @@ BetaPosterior SmoothedBeta::posterior(const Eigen::Ref<const RowMatrix>& queries
   internal::OutputColumns columns;
   columns.column = {p.alpha.data(), p.beta.data()};
   columns.offset = {alpha0(), beta0()};
+  if (adaptive_prior() != nullptr) columns.offset.clear();  // added below, per query
   if (count_weight() == 1.0) {
     internal::weighted_sums(queries, engine_.trials(), engine_.counts(), precision(), options,
                             columns);
   } else {
     const RowMatrix weighted = count_weight() * engine_.counts();
     internal::weighted_sums(queries, engine_.trials(), weighted, precision(), options, columns);
+  }
+  if (adaptive_prior() != nullptr) {
+    const RowMatrix prior = engine_.prior_at(queries);
+    p.alpha += prior.col(0);
+    p.beta += prior.col(1);
   }
   return p;
 }

@@ -17,6 +17,13 @@
 // Format version 3 appends:
 //   weight      double  the count weight (1 in the paper's model)
 //   prior       uint32 byte length, bytes (ModelMetadata::prior)
+//   adaptive    uint8   0: none; 1: followed by (AdaptivePrior, model.hpp)
+//     strength  double
+//     q         uint64  the regression's features
+//     features  q uint64, increasing
+//     center, scale      q doubles each
+//     coefficients       (M - 1) x (q + 1) doubles, row-major
+//     lambda    double
 // Every value is written byte by byte, never as a memory dump, so files move between machines.
 #include "smoothbeta/model_file.hpp"
 
@@ -24,6 +31,7 @@
 #include <boost/crc.hpp>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string_view>
 #include <utility>
@@ -215,6 +223,17 @@ std::string serialize_model(const SmoothedDirichlet& engine, ModelKind kind,
   }
   payload.f64(engine.count_weight());
   payload.text(metadata.prior);
+  const AdaptivePrior* adaptive = engine.adaptive_prior();
+  payload.u8(adaptive != nullptr ? 1 : 0);
+  if (adaptive != nullptr) {
+    payload.f64(adaptive->strength);
+    payload.u64(adaptive->mean.features.size());
+    for (const Index k : adaptive->mean.features) payload.u64(static_cast<std::uint64_t>(k));
+    payload.doubles(adaptive->mean.center);
+    payload.doubles(adaptive->mean.scale);
+    payload.doubles(adaptive->mean.coefficients);
+    payload.f64(adaptive->mean.lambda);
+  }
 
   Writer file;
   file.bytes() = std::string(kMagic);
@@ -280,7 +299,28 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
     }
   }
   const double weight = version >= 3 ? in.f64() : 1.0;
-  if (version >= 3) metadata.prior = in.text("how the prior was chosen");
+  std::optional<AdaptivePrior> adaptive;
+  if (version >= 3) {
+    metadata.prior = in.text("how the prior was chosen");
+    const std::uint8_t flag = in.u8();
+    if (flag > 1) in.fail("the adaptive prior's flag is " + std::to_string(flag) + ", not 0 or 1");
+    if (flag == 1) {
+      AdaptivePrior a;
+      a.strength = in.f64();
+      // Each feature takes 8 bytes (its index) + 16 (centre, scale) + 8 per free class.
+      const std::uint64_t q = in.count("the adaptive prior's features", 24 + 8 * (classes - 1));
+      for (std::uint64_t k = 0; k < q; ++k) {
+        const std::uint64_t f = in.u64();
+        if (f >= dims) in.fail("the adaptive prior reads feature " + std::to_string(f));
+        a.mean.features.push_back(static_cast<Index>(f));
+      }
+      a.mean.center = in.doubles(q, 1, "the adaptive prior's centres").col(0);
+      a.mean.scale = in.doubles(q, 1, "the adaptive prior's scales").col(0);
+      a.mean.coefficients = in.doubles(classes - 1, q + 1, "the adaptive prior's coefficients");
+      a.mean.lambda = in.f64();
+      adaptive = std::move(a);
+    }
+  }
   if (in.left() != 0) in.fail(std::to_string(in.left()) + " unused bytes in the payload");
 
   // The checksum only proves the bytes are as written; the values still go through the
@@ -293,6 +333,7 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
                                                                std::move(w), std::move(a));
     engine.set_feature_names(std::move(names));
     engine.set_prior(engine.prior(), weight);
+    if (adaptive) engine.set_adaptive_prior(std::move(*adaptive));
     return LoadedModel{kind, std::move(engine), std::move(metadata), version};
   } catch (const std::invalid_argument& e) {
     throw FileError(source, std::string("invalid model: ") + e.what());

@@ -72,6 +72,15 @@ json_check "$WORK/learned.json" 'j["prior_mode"] == "learned" and (j["alpha0"], 
 json_check "$WORK/learned.json" 'j["format_version"] == 3 and j["count_weight"] == 1'
 "$PY" -c 'import json, sys; a, b = (json.load(open(f))["loss"] for f in sys.argv[1:]); assert b < a, (a, b)' \
   "$WORK/info.json" "$WORK/learned.json" || fail "the learned prior did not lower the loss"
+# The adaptive prior: info shows its regression, on the features the kernel keeps.
+expect_ok "fit --prior adaptive" fit --data "$TRAIN" --model "$WORK/adaptive.sbm" --prior adaptive
+grep -q "adaptive prior of strength" "$OUT" || fail "fit --prior adaptive does not say so: $(cat "$OUT")"
+expect_ok "info (adaptive prior)" info --model "$WORK/adaptive.sbm"
+cp "$OUT" "$WORK/adaptive.json"
+json_check "$WORK/adaptive.json" 'j["prior_mode"] == "adaptive" and j["adaptive_prior"]["strength"] > 0'
+json_check "$WORK/adaptive.json" 'set(j["adaptive_prior"]["features"]) <= set(j["active_features"])'
+json_check "$WORK/adaptive.json" 'len(j["adaptive_prior"]["coefficients"]) == 1'
+expect_ok "predict (adaptive prior)" predict --model "$WORK/adaptive.sbm" --data "$QUERY" --out "$WORK/adaptive.csv"
 
 expect_ok "predict" predict --model "$MODEL" --data "$QUERY" --out "$PRED" --level 0.9
 [ "$(head -n 1 "$PRED")" = "$HEADER" ] || fail "predict header is '$(head -n 1 "$PRED")'"
@@ -204,7 +213,7 @@ expect_error "--search fast" "$WORK/out.sbm" "--search: search method 'fast' is 
 expect_error "--held-out 1" "$WORK/out.sbm" "--held-out must be in [2, 2147483647]" \
   "${fit_args[@]}" --held-out 1
 expect_error "--warm-start x" "$WORK/out.sbm" "--warm-start" "${fit_args[@]}" --warm-start x
-expect_error "--prior flat" "$WORK/out.sbm" "--prior: prior 'flat' is not one of: fixed, learned" \
+expect_error "--prior flat" "$WORK/out.sbm" "--prior: prior 'flat' is not one of: fixed, learned, adaptive" \
   "${fit_args[@]}" --prior flat
 expect_error "--prior learned --precision" "$WORK/out.sbm" "leave out --precision" \
   "${fit_args[@]}" --prior learned --precision 1,1

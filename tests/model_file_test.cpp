@@ -152,9 +152,9 @@ TEST(ModelFile, LargeModelRoundTrip) {
   const RowMatrix sf = testing::random_matrix(n, 2, 32, 0.0, 5.0);
   const SmoothedBeta model(x, sf.col(0), sf.col(1), VectorXd::Constant(1, 3.0));
   const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, {});
-  // ... the loss, its empty name, the learned and standardisation flags, the count weight and
-  // the prior's empty text.
-  EXPECT_EQ(bytes.size(), 24 + 4 + 24 + (4 + 2) + 8 + 16 + 8 * 3 * n + 8 + 4 + 1 + 1 + 8 + 4);
+  // ... the loss, its empty name, the learned and standardisation flags, the count weight, the
+  // prior's empty text and the adaptive prior's flag.
+  EXPECT_EQ(bytes.size(), 24 + 4 + 24 + (4 + 2) + 8 + 16 + 8 * 3 * n + 8 + 4 + 1 + 1 + 8 + 4 + 1);
   expect_same(model.engine(), deserialize_model(bytes, "large.sbm").engine);
 }
 
@@ -354,13 +354,18 @@ TEST(ModelFile, CountWeightAndPriorModeRoundTrip) {
   EXPECT_EQ(back.metadata.prior, "learned");
   // A weight that is not a count weight is refused, naming the problem.
   std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, meta);
-  const std::size_t at = bytes.size() - 4 - (4 + 7) - 8;  // before crc, the prior's text
+  // Before the crc, the adaptive prior's flag and the prior's text.
+  const std::size_t at = bytes.size() - 4 - 1 - (4 + 7) - 8;
   double stored = 0.0;  // the file is little-endian, as this machine
   std::memcpy(&stored, bytes.data() + at, 8);
   ASSERT_EQ(stored, 0.4375);
+  std::string flag = bytes;
   put_le(bytes, at, bits_of(-1.0), 8);
   reseal(bytes);
   expect_rejected(bytes, "count weight");
+  put_le(flag, flag.size() - 5, 2, 1);  // the adaptive prior's flag
+  reseal(flag);
+  expect_rejected(flag, "the adaptive prior's flag is 2");
 }
 
 Standardization standardization_of(Index d, unsigned seed) {
@@ -397,8 +402,8 @@ TEST(ModelFile, DamagedStandardisationIsRejected) {
   ModelMetadata meta = metadata();
   meta.standardization = standardization_of(3, 51);
   const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, meta);
-  // Version 3's count weight and the prior's empty text come after the standardisation.
-  const std::size_t tail = 8 + 4;
+  // Version 3's count weight, the prior's empty text and the adaptive flag come after it.
+  const std::size_t tail = 8 + 4 + 1;
   // Every truncation, and a flipped bit anywhere in the new fields.
   for (std::size_t size = bytes.size() - 4 - tail - 8 * 6 - 1; size < bytes.size(); ++size)
     expect_rejected(bytes.substr(0, size), "truncated");

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "smoothbeta/acquisition.hpp"
@@ -67,6 +68,7 @@ class PoolCache {
   Index m_ = 0;
   VectorXd precision_;
   double alpha0_ = 0.0, beta0_ = 0.0, weight_ = 1.0;  // the model's prior and count weight
+  std::optional<AdaptivePrior> adaptive_;             // and its adaptive prior, if any
   std::vector<Index> active_;
   VectorXd scale_;        // sqrt(w_k) of the active features
   std::vector<double> zt_;  // z_jp = sqrt(w_k) x_pk in blocks of points (active.cpp)

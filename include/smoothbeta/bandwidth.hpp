@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,8 +48,15 @@ enum class PriorMode {
   // otherwise, and under least squares, it stays as it is: the leave-one-out means depend on
   // prior / weight only, and the pseudo-likelihood of a single count is the log of that mean.
   kLearned,
+  // The adaptive prior (issue 15, item 2; AdaptivePrior in model.hpp): strength r times a
+  // logistic regression's mean m(x), set on the model. The regression is fitted on every
+  // feature that varies (its penalty chosen by its own leave-one-out loss), the precisions and
+  // r are then learned together with each trial's prior mean from the regression without that
+  // trial; finally the regression is refitted on the features the precisions kept (so that a
+  // pool holding only those, as an image pool does, can be scored) and r learned again for it.
+  kAdaptive,
 };
-// "fixed" / "learned"; parse_prior_mode throws std::invalid_argument otherwise.
+// "fixed" / "learned" / "adaptive"; parse_prior_mode throws std::invalid_argument otherwise.
 const char* to_string(PriorMode mode) noexcept;
 PriorMode parse_prior_mode(const std::string& name);
 
@@ -108,6 +116,8 @@ struct BandwidthSummary {
   PriorMode prior_mode = PriorMode::kFixed;
   VectorXd prior;
   double count_weight = 1.0;
+  double prior_strength = 0.0;            // kAdaptive: r
+  std::optional<AdaptivePrior> adaptive;  // kAdaptive: the prior set on the model
 
   std::string brief_report() const;
   // Multi-line: the brief report plus one line per active feature (name and precision).

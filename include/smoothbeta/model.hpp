@@ -12,11 +12,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "smoothbeta/beta.hpp"
 #include "smoothbeta/kernel.hpp"
+#include "smoothbeta/prior_mean.hpp"
 
 namespace smoothbeta {
 
@@ -24,6 +26,15 @@ namespace smoothbeta {
 // longer changes a double. Larger values are refused: they are not counts of trials, and
 // log-gamma terms of the losses overflow near 1e305.
 inline constexpr double kMaxCount = 9007199254740992.0;
+
+// The adaptive prior (issue 15, item 2): at x the prior is strength * m(x), m the regression
+// of prior_mean.hpp, instead of the same M parameters everywhere: Be(r m(x), r (1 - m(x))) for
+// a beta model.
+struct AdaptivePrior {
+  double strength = 1.0;  // r, in (0, 2^53]
+  PriorMean mean;
+  bool operator==(const AdaptivePrior& o) const { return strength == o.strength && mean == o.mean; }
+};
 
 // The Dirichlet posterior of M outcome classes over d features (Eq. 9). The binary SmoothedBeta
 // below is this model with M = 2; both share every computation.
@@ -56,8 +67,16 @@ class SmoothedDirichlet {
   double count_weight() const noexcept { return count_weight_; }
   void set_precision(VectorXd precision);
   // M values as the constructor takes them, and a count weight in (0, 2^53]
-  // (std::invalid_argument otherwise; the model is then unchanged).
+  // (std::invalid_argument otherwise; the model is then unchanged). Ends an adaptive prior.
   void set_prior(VectorXd prior, double count_weight = 1.0);
+  // The adaptive prior, if the model has one (nullptr: the constant prior() everywhere). With
+  // one, posteriors and the leave-one-out losses use strength * m(x) in place of prior().
+  const AdaptivePrior* adaptive_prior() const noexcept { return adaptive_.get(); }
+  // std::invalid_argument (the model unchanged) unless the strength is in (0, 2^53] and the
+  // mean fits the model's features and classes (PriorMean::validate).
+  void set_adaptive_prior(AdaptivePrior prior);
+  // The prior at each query row (m x M): prior() in every row, or the adaptive prior's.
+  RowMatrix prior_at(const Eigen::Ref<const RowMatrix>& queries) const;
 
   // Names of the d features; "x0", "x1", ... unless set. Saved with the model, and used to find
   // the feature columns of a query file. set_feature_names: std::invalid_argument unless there
@@ -71,6 +90,7 @@ class SmoothedDirichlet {
   VectorXd precision_;
   VectorXd prior_;
   double count_weight_ = 1.0;
+  std::shared_ptr<const AdaptivePrior> adaptive_;  // shared by copies: it never changes
   // Storage grows geometrically, so n single-row add() calls cost O(n d) amortised in total;
   // rows [0, size_) are the trials.
   RowMatrix trials_;
@@ -113,6 +133,8 @@ class SmoothedBeta {
   double beta0() const noexcept { return engine_.prior()(1); }
   double count_weight() const noexcept { return engine_.count_weight(); }
   void set_prior(double alpha0, double beta0, double count_weight = 1.0);
+  const AdaptivePrior* adaptive_prior() const noexcept { return engine_.adaptive_prior(); }
+  void set_adaptive_prior(AdaptivePrior prior) { engine_.set_adaptive_prior(std::move(prior)); }
   Eigen::Ref<const RowMatrix> trials() const { return engine_.trials(); }
   // (An empty model's counts have no storage, and a column of it would offset a null pointer.)
   VectorXd successes() const { return size() == 0 ? VectorXd() : engine_.counts().col(0); }

@@ -84,12 +84,15 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
         (``"exact"``), or for many trials in stages on random subsets (``"staged"``, see
         ``smoothbeta.learn_precision`` and docs/SCALING.md); ``"auto"`` is exact up to 3000
         trials. Only used when ``precision=None``.
-    prior_mode : {"fixed", "learned"}, default="fixed"
+    prior_mode : {"fixed", "learned", "adaptive"}, default="fixed"
         ``"fixed"``: the prior as given (``alpha0``, ``beta0`` or ``prior``), the paper's
         model. ``"learned"``: its parameters are learned with the precisions by the same
         leave-one-out loss, starting from the given ones (and, under the pseudo-likelihood of
         samples with several counts, the weight of every trial's counts;
-        ``model_.count_weight``). Needs ``precision=None``.
+        ``model_.count_weight``). ``"adaptive"``: the prior at x is its strength r times a
+        (multinomial) logistic regression's probabilities m(x), so that far from the samples
+        the model follows the regression's trend; r is learned with the precisions
+        (``model_.adaptive_prior``). Needs ``precision=None``.
     random_state : int, RandomState instance or None, default=None
         Seeds the restarts of the precision search and the staged search's subsets (turned
         into the 64-bit ``seed`` of ``smoothbeta.learn_precision``). With ``restarts=0`` and an
@@ -349,8 +352,10 @@ class SmoothedBetaClassifier(ClassifierMixin, BaseEstimator):
             raise ValueError(f"restarts must be an integer >= 0; got {self.restarts!r}")
         if not isinstance(self.search, str) or self.search not in ("auto", "exact", "staged"):
             raise ValueError(f"search must be 'auto', 'exact' or 'staged'; got {self.search!r}")
-        if not isinstance(self.prior_mode, str) or self.prior_mode not in ("fixed", "learned"):
-            raise ValueError(f"prior_mode must be 'fixed' or 'learned'; got {self.prior_mode!r}")
+        if not isinstance(self.prior_mode, str) or self.prior_mode not in (
+                "fixed", "learned", "adaptive"):
+            raise ValueError(
+                f"prior_mode must be 'fixed', 'learned' or 'adaptive'; got {self.prior_mode!r}")
         if self.prior_mode != "fixed" and self.precision is not None:
             raise ValueError(
                 f"prior_mode={self.prior_mode!r} learns the prior with the precisions: "

@@ -71,10 +71,11 @@ void def_learn(py::module_& m) {
       "None: the defaults (bandwidth.hpp). `restarts` extra starts are drawn from `seed`. Needs "
       "at least 2 trials. `method`: 'exact', 'staged' (for many trials: an exact start on "
       "`warm_start_trials` of them, refined on `held_out` held-out trials predicted from all) or "
-      "'auto' (exact up to 3000 trials). `prior`: 'fixed' (the model's, the paper's) or "
+      "'auto' (exact up to 3000 trials). `prior`: 'fixed' (the model's, the paper's), "
       "'learned' (its parameters learned with the precisions, and under the pseudo-likelihood "
-      "of trials with several counts the count weight too; set on the model). Runs without the "
-      "GIL; Ctrl-C stops it with KeyboardInterrupt and the model keeps its precisions.");
+      "of trials with several counts the count weight too) or 'adaptive' (strength times a "
+      "logistic regression's mean; bandwidth.hpp), set on the model. Runs without the GIL; "
+      "Ctrl-C stops it with KeyboardInterrupt and the model keeps its precisions.");
 }
 
 }  // namespace
@@ -155,6 +156,8 @@ void bind_bandwidth(py::module_& m) {
                     "The prior's parameters at `precision` (learned, or the model's).")
       .def_readonly("count_weight", &BandwidthSummary::count_weight,
                     "The weight of every trial's counts at `precision` (learned, or the model's).")
+      .def_readonly("prior_strength", &BandwidthSummary::prior_strength,
+                    "The adaptive prior's strength (prior='adaptive'; else 0).")
       .def("brief_report", &BandwidthSummary::brief_report,
            "One line: the loss, its start, the evaluations, why it stopped, the active count.")
       .def("full_report", &BandwidthSummary::full_report, py::arg("feature_names"),

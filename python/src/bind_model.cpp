@@ -13,6 +13,24 @@ namespace smoothbeta::python {
 
 namespace {
 
+// The adaptive prior as a dict (None without one): strength, features, center, scale,
+// coefficients ((M - 1) x (features + 1)), penalty.
+py::object adaptive_dict(const AdaptivePrior* a) {
+  if (a == nullptr) return py::none();
+  py::dict d;
+  d["strength"] = a->strength;
+  d["features"] = a->mean.features;
+  d["center"] = a->mean.center;
+  d["scale"] = a->mean.scale;
+  d["coefficients"] = a->mean.coefficients;
+  d["penalty"] = a->mean.lambda;
+  return std::move(d);
+}
+
+}  // namespace
+
+namespace {
+
 py::bytes to_bytes(const SmoothedDirichlet& engine, ModelKind kind) {
   std::string bytes;
   {
@@ -146,6 +164,18 @@ void bind_model(py::module_& m) {
       .def_property_readonly("prior", &SmoothedDirichlet::prior)
       .def_property_readonly("count_weight", &SmoothedDirichlet::count_weight,
                              "The weight of every trial's counts in Eq. 7 (1: the paper's model).")
+      .def_property_readonly(
+          "adaptive_prior",
+          [](const SmoothedDirichlet& s) { return adaptive_dict(s.adaptive_prior()); },
+          "The adaptive prior (learn_precision(prior='adaptive')) as a dict: strength, "
+          "features, center, scale, coefficients, penalty; None with a constant prior.")
+      .def(
+          "prior_at",
+          [](const SmoothedDirichlet& s, const ArrayLike& queries) {
+            const Rows q = rows_arg(queries, "queries");
+            return s.prior_at(q.view());
+          },
+          py::arg("queries"), "The prior at each query row (m x M).")
       .def(
           "set_prior",
           [](SmoothedDirichlet& s, const ArrayLike& prior, double count_weight) {
@@ -236,6 +266,10 @@ void bind_model(py::module_& m) {
       .def_property_readonly("beta0", &SmoothedBeta::beta0)
       .def_property_readonly("count_weight", &SmoothedBeta::count_weight,
                              "The weight of every trial's counts in Eq. 7 (1: the paper's model).")
+      .def_property_readonly(
+          "adaptive_prior", [](const SmoothedBeta& s) { return adaptive_dict(s.adaptive_prior()); },
+          "The adaptive prior (learn_precision(prior='adaptive')) as a dict: strength, "
+          "features, center, scale, coefficients, penalty; None with a constant prior.")
       .def("set_prior", &SmoothedBeta::set_prior, py::arg("alpha0"), py::arg("beta0"),
            py::arg("count_weight") = 1.0,
            "Be(alpha0, beta0), both > 0, and a count weight in (0, 2^53] (ValueError otherwise).")

@@ -118,6 +118,31 @@ def test_learned_prior_and_count_weight():
         sb.learn_precision(fixed, prior="flat")
 
 
+def test_adaptive_prior():
+    """The adaptive prior (issue 15, item 2): far from the trials the posterior mean is the
+    regression's; the model file keeps it; the loss is below the fixed prior's."""
+    rng = np.random.default_rng(9)
+    x = rng.uniform(-2, 2, size=(150, 2))
+    s = (rng.uniform(size=150) < 1 / (1 + np.exp(-2 * x[:, 0]))).astype(float)
+    fixed = sb.SmoothedBeta(x, s, 1 - s, np.ones(2))
+    adaptive = sb.SmoothedBeta(x, s, 1 - s, np.ones(2))
+    a = sb.learn_precision(fixed)
+    b = sb.learn_precision(adaptive, prior="adaptive")
+    assert b.loss < a.loss and b.prior_mode == "adaptive" and b.prior_strength > 0
+    prior = adaptive.adaptive_prior
+    assert prior["strength"] == b.prior_strength and set(prior["features"]) <= {0, 1}
+    far = np.array([[40.0, -40.0], [-40.0, 40.0]])
+    mean = adaptive.posterior(far).mean()
+    z = (far[:, prior["features"]] - prior["center"]) / prior["scale"]
+    logit = prior["coefficients"][0, 0] + z @ prior["coefficients"][0, 1:]
+    np.testing.assert_allclose(mean, 1 / (1 + np.exp(-logit)), rtol=1e-12, atol=1e-12)
+    assert mean[0] > 0.99 and mean[1] < 0.01  # the trend, where Be(1, 1) would say 1/2
+    back = sb.SmoothedBeta.from_bytes(adaptive.to_bytes())
+    assert back.adaptive_prior["strength"] == prior["strength"]
+    np.testing.assert_array_equal(back.posterior(far).mean(), mean)
+    assert fixed.adaptive_prior is None
+
+
 def test_search_options_are_checked():
     m = sb.SmoothedBeta(np.zeros((3, 2)), [1, 0, 1], [0, 1, 0], [1.0, 1.0])
     with pytest.raises(ValueError, match="unknown loss|least-squares"):

@@ -348,6 +348,10 @@ def test_learned_prior_mode(binary_data):
     again = pickle.loads(pickle.dumps(learned))
     assert_array_equal(again.predict_proba(queries), learned.predict_proba(queries))
     assert again.search_.prior_mode == "learned"
+    adaptive = SmoothedBetaClassifier(prior_mode="adaptive").fit(X, y)
+    assert adaptive.search_.prior_mode == "adaptive" and adaptive.model_.adaptive_prior
+    assert_array_equal(pickle.loads(pickle.dumps(adaptive)).predict_proba(queries),
+                       adaptive.predict_proba(queries))
     with pytest.raises(ValueError, match="prior_mode must be"):
         SmoothedBetaClassifier(prior_mode="adaptive?").fit(X, y)
     with pytest.raises(ValueError, match="precision=None"):

@@ -1,0 +1,214 @@
+// The adaptive prior (issue 15, item 2): the logistic regression of its mean and its
+// approximate leave-one-out against refits, the strength's gradient, the model far from every
+// trial, the search, the pool cache and model files.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "loo_problem.hpp"  // white-box: the strength's gradient
+#include "smoothbeta/active.hpp"
+#include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/loo_loss.hpp"
+#include "smoothbeta/model.hpp"
+#include "smoothbeta/model_file.hpp"
+#include "smoothbeta/prior_mean.hpp"
+#include "test_util.hpp"
+
+namespace smoothbeta {
+namespace {
+
+using testing::random_matrix;
+
+// Outcomes of a logistic trend in the first two features (classes = 2) or a softmax of three
+// linear logits (classes = 3), with the third feature irrelevant.
+struct Data {
+  RowMatrix x, counts;
+};
+Data trend(Index n, Index classes, std::uint64_t seed) {
+  Data d{random_matrix(n, 3, seed, -2.0, 2.0), RowMatrix::Zero(n, classes)};
+  const RowMatrix u = random_matrix(n, 1, seed + 1, 0.0, 1.0);
+  for (Index i = 0; i < n; ++i) {
+    std::vector<double> logit = {1.5 * d.x(i, 0) - d.x(i, 1), 0.0, 0.7 * d.x(i, 1)};
+    double total = 0.0;
+    for (Index c = 0; c < classes; ++c) total += std::exp(logit[static_cast<std::size_t>(c)]);
+    double acc = 0.0;
+    Index pick = classes - 1;
+    for (Index c = 0; c < classes; ++c) {
+      acc += std::exp(logit[static_cast<std::size_t>(c)]) / total;
+      if (u(i, 0) < acc) {
+        pick = c;
+        break;
+      }
+    }
+    d.counts(i, pick) = 1.0;
+  }
+  return d;
+}
+
+RowMatrix without(const RowMatrix& m, Index row) {
+  RowMatrix out(m.rows() - 1, m.cols());
+  out << m.topRows(row), m.bottomRows(m.rows() - row - 1);
+  return out;
+}
+
+// The approximate leave-one-out mean of a trial against the regression refitted without it at
+// the same penalty: one Newton step from the full fit is close for a smooth penalised loss.
+TEST(AdaptivePrior, ApproximateLeaveOneOutIsCloseToRefits) {
+  for (Index classes : {2, 3}) {
+    const Data d = trend(120, classes, 3);
+    const std::vector<Index> features = {0, 1, 2};
+    const PriorMeanFit fit =
+        fit_prior_mean(d.x, d.counts, features, Loss::kPseudoLikelihood, {1.0});
+    ASSERT_EQ(fit.loo_mean.rows(), 120);
+    double worst = 0.0;
+    for (Index i : {0, 7, 33, 64, 119}) {
+      const PriorMeanFit refit = fit_prior_mean(without(d.x, i), without(d.counts, i), features,
+                                                Loss::kPseudoLikelihood, {1.0});
+      const RowMatrix m = refit.mean.mean(d.x.row(i));
+      for (Index c = 0; c < classes; ++c)
+        worst = std::max(worst, std::abs(m(0, c) - fit.loo_mean(i, c)));
+    }
+    EXPECT_LT(worst, 2e-3) << classes << " classes";
+    // And the full fit's own means differ from both by more: the approximation is not a copy.
+    EXPECT_GT((fit.mean.mean(d.x) - fit.loo_mean).cwiseAbs().maxCoeff(), 5 * worst);
+  }
+}
+
+TEST(AdaptivePrior, TheRegressionFindsTheTrendAndItsPenalty) {
+  const Data d = trend(400, 2, 5);
+  const PriorMeanFit fit = fit_prior_mean(d.x, d.counts, {0, 1, 2}, Loss::kLeastSquares);
+  // Standardised weights: about 1.5 sd(x0) and -sd(x1) (sd of U(-2, 2) is 1.15), nothing for x2.
+  const RowMatrix& b = fit.mean.coefficients;
+  EXPECT_NEAR(b(0, 1), 1.5 * 1.155, 0.6);
+  EXPECT_NEAR(b(0, 2), -1.155, 0.5);
+  EXPECT_LT(std::abs(b(0, 3)), 0.3);
+  EXPECT_GT(fit.mean.lambda, 0.0);
+  // With no feature, the overall rate.
+  const PriorMeanFit flat = fit_prior_mean(d.x, d.counts, {}, Loss::kLeastSquares);
+  const double rate = d.counts.col(0).mean();
+  EXPECT_NEAR(flat.mean.mean(d.x.topRows(1))(0, 0), rate, 1e-9);
+  EXPECT_THROW(fit_prior_mean(d.x.topRows(1), d.counts.topRows(1), {0}, Loss::kLeastSquares),
+               std::invalid_argument);
+}
+
+SmoothedBeta beta_of(const Data& d, const VectorXd& w) {
+  return SmoothedBeta(d.x, d.counts.col(0), d.counts.col(1), w);
+}
+
+// Far from every trial the kernel sums vanish and the posterior mean is the regression's.
+TEST(AdaptivePrior, FarFromTheTrialsThePosteriorMeanIsTheRegressions) {
+  const Data d = trend(150, 2, 7);
+  SmoothedBeta model = beta_of(d, VectorXd::Constant(3, 50.0));
+  const PriorMeanFit fit = fit_prior_mean(d.x, d.counts, {0, 1}, Loss::kLeastSquares);
+  model.set_adaptive_prior(AdaptivePrior{3.0, fit.mean});
+  RowMatrix far(2, 3);
+  far << 40.0, -35.0, 0.0, -30.0, 30.0, 60.0;
+  const BetaPosterior p = model.posterior(far);
+  const RowMatrix m = fit.mean.mean(far);
+  for (Index q = 0; q < 2; ++q) {
+    EXPECT_DOUBLE_EQ(p.alpha(q), 3.0 * m(q, 0));
+    EXPECT_DOUBLE_EQ(p.beta(q), 3.0 * m(q, 1));
+    EXPECT_NEAR(p.mean()(q), m(q, 0), 1e-15);
+  }
+  // A constant prior would have said 1/2 there.
+  SmoothedBeta fixed = beta_of(d, VectorXd::Constant(3, 50.0));
+  EXPECT_DOUBLE_EQ(fixed.posterior(far).mean()(0), 0.5);
+  // Near the trials: prior plus kernel counts, the pool cache agreeing.
+  const RowMatrix pool = random_matrix(40, 3, 9, -2.0, 2.0);
+  const BetaPosterior near = model.posterior(pool);
+  fixed.set_precision(model.precision());
+  const BetaPosterior counts = fixed.posterior(pool);
+  const RowMatrix mp = fit.mean.mean(pool);
+  PoolCache cache(model, pool);
+  for (Index q = 0; q < pool.rows(); ++q) {
+    EXPECT_NEAR(near.alpha(q), counts.alpha(q) - 1.0 + 3.0 * mp(q, 0), 1e-12);
+    EXPECT_NEAR(cache.alpha()(q), near.alpha(q), 1e-12);
+  }
+  // Bad priors are refused, and a constant prior ends the adaptive one.
+  PriorMean bad = fit.mean;
+  bad.features = {0, 5};
+  EXPECT_THROW(model.set_adaptive_prior(AdaptivePrior{3.0, bad}), std::invalid_argument);
+  EXPECT_THROW(model.set_adaptive_prior(AdaptivePrior{0.0, fit.mean}), std::invalid_argument);
+  model.set_prior(1.0, 1.0);
+  EXPECT_EQ(model.adaptive_prior(), nullptr);
+}
+
+// d loss / d strength against central differences of the loss itself (row means fixed).
+TEST(AdaptivePrior, TheStrengthsGradientMatchesFiniteDifferences) {
+  const Data d = trend(90, 2, 11);
+  const SmoothedBeta model = beta_of(d, VectorXd::Constant(3, 2.0));
+  const PriorMeanFit fit = fit_prior_mean(d.x, d.counts, {0, 1, 2}, Loss::kLeastSquares);
+  for (Loss loss : {Loss::kLeastSquares, Loss::kPseudoLikelihood}) {
+    const internal::LooProblem problem(model.engine(), loss, true);
+    const VectorXd v = problem.to_standard(VectorXd::Constant(3, 2.0));
+    internal::PriorTerms terms{Eigen::Vector2d(1.0, 1.0), 1.0,
+                               std::make_shared<const RowMatrix>(fit.loo_mean), 2.5};
+    internal::PriorGradient g;
+    problem.evaluate(v, nullptr, nullptr, &terms, &g);
+    const auto at = [&](double s) {
+      internal::PriorTerms t = terms;
+      t.strength = s;
+      return problem.evaluate(v, nullptr, nullptr, &t);
+    };
+    const double h = 1e-2;
+    const double fd =
+        (at(2.5 - 2 * h) - 8 * at(2.5 - h) + 8 * at(2.5 + h) - at(2.5 + 2 * h)) / (12 * h);
+    EXPECT_NEAR(g.strength, fd, 1e-6 * std::max(1.0, std::abs(fd))) << to_string(loss);
+  }
+}
+
+// Sparse trials of a logistic trend: the adaptive prior carries the trend where the kernels
+// see no trial, and the loss falls below both other options'.
+TEST(AdaptivePrior, TheSearchLearnsItAndLowersTheLoss) {
+  const Data d = trend(120, 2, 13);
+  BandwidthOptions o;
+  SmoothedBeta fixed = beta_of(d, VectorXd::Ones(3)), learned = fixed, adaptive = fixed;
+  const double a = learn_precision(fixed, o).loss;
+  o.prior = PriorMode::kLearned;
+  const double b = learn_precision(learned, o).loss;
+  o.prior = PriorMode::kAdaptive;
+  const BandwidthSummary c = learn_precision(adaptive, o);
+  EXPECT_LT(c.loss, a);
+  EXPECT_LT(c.loss, b);
+  ASSERT_NE(adaptive.adaptive_prior(), nullptr);
+  EXPECT_EQ(adaptive.adaptive_prior()->strength, c.prior_strength);
+  // The regression reads only features the kernel uses.
+  for (const Index k : adaptive.adaptive_prior()->mean.features)
+    EXPECT_GT(adaptive.precision()(k), 0.0);
+  EXPECT_NE(c.brief_report().find("adaptive prior"), std::string::npos);
+  // The loss reported is the search's (leave-one-out means of the regression); the model's
+  // own loss uses the regression fitted on all trials, and is lower.
+  EXPECT_LE(loo_loss(adaptive, adaptive.precision(), o.loss, false).value, c.loss + 1e-12);
+  // A Dirichlet model of 3 classes too, through the staged search.
+  const Data d3 = trend(300, 3, 17);
+  SmoothedDirichlet dir(d3.x, d3.counts, VectorXd::Ones(3), VectorXd::Ones(3)), dir_fixed = dir;
+  o.method = SearchMethod::kStaged;
+  o.warm_start_trials = 100;
+  o.held_out = 150;
+  const BandwidthSummary s = learn_precision(dir, o);
+  o.prior = PriorMode::kFixed;
+  EXPECT_LT(s.loss, learn_precision(dir_fixed, o).loss);
+  EXPECT_EQ(dir.adaptive_prior()->mean.classes(), 3);
+}
+
+TEST(AdaptivePrior, ModelFilesKeepIt) {
+  const Data d = trend(60, 3, 19);
+  SmoothedDirichlet model(d.x, d.counts, VectorXd::Constant(3, 0.5), VectorXd::Ones(3));
+  model.set_adaptive_prior(
+      AdaptivePrior{4.25, fit_prior_mean(d.x, d.counts, {0, 2}, Loss::kLeastSquares).mean});
+  ModelMetadata meta;
+  meta.prior = "adaptive";
+  const LoadedModel back =
+      deserialize_model(serialize_model(model, ModelKind::kDirichlet, meta), "adaptive.sbm");
+  ASSERT_NE(back.engine.adaptive_prior(), nullptr);
+  EXPECT_TRUE(*back.engine.adaptive_prior() == *model.adaptive_prior());
+  EXPECT_EQ(back.metadata.prior, "adaptive");
+  const RowMatrix q = random_matrix(5, 3, 21, -3.0, 3.0);
+  EXPECT_TRUE(back.engine.posterior(q) == model.posterior(q));
+}
+
+}  // namespace
+}  // namespace smoothbeta
