@@ -388,11 +388,12 @@ BandwidthSummary learn_adaptive(const SmoothedDirichlet& engine, bool binary,
   // The regression again on the features kept, and its strength for the precisions found.
   const PriorMeanFit kept = fit_prior_mean(x, engine.counts(), summary.active, options.loss);
   const bool exact = !staged || engine.size() <= options.final_exact_limit;
+  // Past the staged search's final_exact_limit, final_held_out rows spread evenly over the
+  // trials (increasing, distinct since there are fewer of them than trials).
   std::vector<Index> rows;
   if (!exact)
-    for (Index i = 0; i < engine.size();
-         i += std::max<Index>(1, engine.size() / options.final_held_out))
-      rows.push_back(i);
+    for (Index r = 0; r < options.final_held_out; ++r)
+      rows.push_back(r * engine.size() / options.final_held_out);
   const internal::LooProblem problem(engine, options.loss, binary, rows);
   internal::PriorSearch strength =
       internal::prior_search(options, problem, engine.prior(), engine.count_weight());
@@ -405,6 +406,7 @@ BandwidthSummary learn_adaptive(const SmoothedDirichlet& engine, bool binary,
       VectorXd::Zero(engine.dims()), options, strength);
   summary.evaluations += r.evaluations;
   summary.loss = r.value;
+  summary.loss_rows = problem.held_out_size();
   summary.prior_mode = PriorMode::kAdaptive;
   summary.prior_strength = r.terms.strength;
   summary.adaptive = AdaptivePrior{r.terms.strength, kept.mean};

@@ -53,6 +53,7 @@ SmoothedDirichlet subset_engine(const SmoothedDirichlet& engine, const std::vect
   }
   SmoothedDirichlet out(std::move(x), std::move(c), VectorXd::Ones(engine.dims()), engine.prior());
   out.set_prior(engine.prior(), engine.count_weight());
+  if (const AdaptivePrior* adaptive = engine.adaptive_prior()) out.set_adaptive_prior(*adaptive);
   return out;
 }
 

@@ -192,6 +192,14 @@ TEST(AdaptivePrior, TheSearchLearnsItAndLowersTheLoss) {
   o.prior = PriorMode::kFixed;
   EXPECT_LT(s.loss, learn_precision(dir_fixed, o).loss);
   EXPECT_EQ(dir.adaptive_prior()->mean.classes(), 3);
+  // Past final_exact_limit the reported loss is over final_held_out rows.
+  SmoothedDirichlet subset = dir_fixed;
+  o.prior = PriorMode::kAdaptive;
+  o.final_exact_limit = 200;
+  o.final_held_out = 150;
+  const BandwidthSummary t = learn_precision(subset, o);
+  EXPECT_EQ(t.loss_rows, 150);
+  EXPECT_TRUE(std::isfinite(t.loss) && t.prior_strength > 0.0);
 }
 
 TEST(AdaptivePrior, ModelFilesKeepIt) {
