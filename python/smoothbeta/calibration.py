@@ -91,12 +91,10 @@ def reliability_diagram(curves, path, title="", bins=10):
 
     fig, ax = plt.subplots(figsize=(4.6, 4.6), dpi=110)
     ax.plot([0, 1], [0, 1], color="0.6", lw=1, ls="--", label="calibrated")
-    for name, data in curves.items():
-        mean, rate, _ = reliability(*data, bins=bins) if len(data) == 3 else reliability(
-            data[0], data[1], bins=bins)
-        s = scores(*data, bins=bins) if len(data) == 3 else scores(data[0], data[1], bins=bins)
-        ax.plot(mean, rate, marker="o", ms=3, lw=1.2,
-                label=f"{name} (ECE {s['ece']:.3f})")
+    for name, data in curves.items():  # (y, p) or (y, p, weight)
+        mean, rate, _ = reliability(*data, bins=bins)
+        ece = scores(*data, bins=bins)["ece"]
+        ax.plot(mean, rate, marker="o", ms=3, lw=1.2, label=f"{name} (ECE {ece:.3f})")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1)
     ax.set_xlabel("predicted probability (bin mean)")
