@@ -5,7 +5,8 @@ Scores of probabilities p against binary outcomes, each outcome an observation o
 
 - Brier score: the weighted mean of (y - p)^2;
 - log loss: the weighted mean of -(y log p + (1 - y) log(1 - p)), p clipped to [1e-15, 1 - 1e-15]
-  as scikit-learn does;
+  (scikit-learn's log_loss, as Debian ships it, clips at 2.2e-16 instead: the two differ only
+  where a prediction is within 1e-15 of 0 or 1);
 - expected calibration error (ECE): predictions in ``bins`` equal-width bins of [0, 1]; the
   weighted mean over bins of |observed rate - mean prediction|, each bin weighted by its share of
   the observations.
