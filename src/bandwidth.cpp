@@ -9,6 +9,8 @@
 #include <exception>
 #include <iomanip>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -152,10 +154,14 @@ struct Search {
 namespace internal {
 
 PriorSearch prior_search(const BandwidthOptions& options, const LooProblem& problem,
-                         const VectorXd& prior, double weight) {
+                         const VectorXd& prior, double weight,
+                         std::shared_ptr<const RowMatrix> row_mean, double strength) {
   PriorSearch p;
   p.terms.prior = prior;
   p.terms.weight = weight;
+  p.learn_strength = row_mean != nullptr;
+  p.terms.row_mean = std::move(row_mean);
+  p.terms.strength = strength;
   p.learn_prior = options.prior == PriorMode::kLearned;
   // Under least squares the weight cannot be told from the prior's scale: the leave-one-out
   // means (prior_c + w S_c) / (sum prior + w N) depend on prior / w only, so it stays as it is;
@@ -333,12 +339,8 @@ BandwidthSummary search_exact(const LooProblem& problem, const BandwidthOptions&
                              : space.base;
   BandwidthSummary summary;
   summary.loss_kind = options.loss;
-  PriorSearch prior = prior_search(options, problem, problem.prior(), problem.weight());
-  if (row_mean) {
-    prior.terms.row_mean = std::move(row_mean);
-    prior.terms.strength = strength;
-    prior.learn_strength = true;
-  }
+  const PriorSearch prior = prior_search(options, problem, problem.prior(), problem.weight(),
+                                         std::move(row_mean), strength);
   summary.initial_loss = problem.evaluate(first, nullptr, nullptr, &prior.terms);
   boost::random::mt19937_64 rng(options.seed);
   boost::random::uniform_real_distribution<double> log_factor(-std::log(100.0), std::log(100.0));
@@ -381,26 +383,30 @@ BandwidthSummary learn_adaptive(const SmoothedDirichlet& engine, bool binary,
   const PriorMeanFit all = fit_prior_mean(x, engine.counts(), varying, options.loss);
   const double start = engine.prior().sum();  // the strength of the constant prior
   auto mean = std::make_shared<const RowMatrix>(all.loo_mean);
-  BandwidthSummary summary =
-      staged ? internal::search_staged(engine, binary, options, mean, start)
-             : internal::search_exact(internal::LooProblem(engine, options.loss, binary), options,
-                                      mean, start);
-  // The regression again on the features kept, and its strength for the precisions found.
-  const PriorMeanFit kept = fit_prior_mean(x, engine.counts(), summary.active, options.loss);
+  // Every trial held out: the exact search's problem, and the final strength's unless the
+  // staged search's final loss is over a subset.
   const bool exact = !staged || engine.size() <= options.final_exact_limit;
+  std::optional<internal::LooProblem> loss_problem;
+  if (exact) loss_problem.emplace(engine, options.loss, binary);
+  BandwidthSummary summary = staged ? internal::search_staged(engine, binary, options, mean, start)
+                                    : internal::search_exact(*loss_problem, options, mean, start);
+  // The regression again on the features kept (the same fit if all were), and its strength
+  // for the precisions found.
+  const PriorMeanFit kept = summary.active == varying
+                                ? all
+                                : fit_prior_mean(x, engine.counts(), summary.active, options.loss);
   // Past the staged search's final_exact_limit, final_held_out rows spread evenly over the
   // trials (increasing, distinct since there are fewer of them than trials).
-  std::vector<Index> rows;
-  if (!exact)
+  if (!exact) {
+    std::vector<Index> rows;
     for (Index r = 0; r < options.final_held_out; ++r)
       rows.push_back(r * engine.size() / options.final_held_out);
-  const internal::LooProblem problem(engine, options.loss, binary, rows);
-  internal::PriorSearch strength =
-      internal::prior_search(options, problem, engine.prior(), engine.count_weight());
-  strength.learn_prior = strength.learn_weight = false;
-  strength.learn_strength = true;
-  strength.terms.row_mean = std::make_shared<const RowMatrix>(kept.loo_mean);
-  strength.terms.strength = summary.prior_strength;
+    loss_problem.emplace(engine, options.loss, binary, std::move(rows));
+  }
+  const internal::LooProblem& problem = *loss_problem;
+  const internal::PriorSearch strength = internal::prior_search(
+      options, problem, engine.prior(), engine.count_weight(),
+      std::make_shared<const RowMatrix>(kept.loo_mean), summary.prior_strength);
   const internal::StartResult r = internal::run_start(
       problem, {}, problem.to_standard(summary.precision), VectorXd::Zero(engine.dims()),
       VectorXd::Zero(engine.dims()), options, strength);

@@ -2,6 +2,7 @@
 // shared by the exact search and the staged one for many trials (bandwidth_staged.cpp).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,9 +29,13 @@ struct PriorSearch {
   bool learn_strength = false;  // the adaptive prior's (terms.row_mean set)
   double prior_lower = 0.0, prior_upper = 0.0, weight_lower = 0.0, weight_upper = 0.0;
 };
-// The prior search the options ask for on `problem`, starting from `prior` and `weight`.
+// The prior search the options ask for on `problem`, starting from `prior` and `weight`; with
+// row_mean (the adaptive prior's means at the problem's trials), the strength is learned from
+// `strength`.
 PriorSearch prior_search(const BandwidthOptions& options, const LooProblem& problem,
-                         const VectorXd& prior, double weight);
+                         const VectorXd& prior, double weight,
+                         std::shared_ptr<const RowMatrix> row_mean = nullptr,
+                         double strength = 0.0);
 
 // L-BFGS from `start` over the features `free` (the others keep their start value) within
 // [lower, upper], standardised units; then precisions left just above 0 are snapped to 0.

@@ -98,12 +98,8 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
                              random_subset(n, options.held_out, stream_seed(seed, kHeldOut)));
     const SearchSpace space = search_space(problem, options);
     // Stage 1's prior and weight (learned on its subset, or the model's) are stage 2's start.
-    PriorSearch prior = prior_search(options, problem, summary.prior, summary.count_weight);
-    if (row_mean) {
-      prior.terms.row_mean = row_mean;
-      prior.terms.strength = summary.prior_strength;
-      prior.learn_strength = true;
-    }
+    PriorSearch prior = prior_search(options, problem, summary.prior, summary.count_weight,
+                                     row_mean, summary.prior_strength);
     result.v = problem.to_standard(summary.precision);
     for (Index k = 0; k < result.v.size(); ++k)
       result.v(k) = std::clamp(result.v(k), space.lower(k), space.upper(k));

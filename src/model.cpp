@@ -13,6 +13,22 @@
 namespace smoothbeta {
 namespace {
 
+// Eq. 7's kernel-weighted counts of every trial, times the count weight, into `columns`, with
+// the constant prior as their offsets; with an adaptive prior none (the caller adds it per
+// query). A weight of 1 sums the counts as they are, so the paper's model keeps its bits.
+void kernel_counts(const SmoothedDirichlet& model, const Eigen::Ref<const RowMatrix>& queries,
+                   const KernelSumOptions& options, internal::OutputColumns& columns) {
+  if (model.adaptive_prior() == nullptr)
+    columns.offset.assign(model.prior().data(), model.prior().data() + model.classes());
+  if (model.count_weight() == 1.0) {
+    internal::weighted_sums(queries, model.trials(), model.counts(), model.precision(), options,
+                            columns);
+    return;
+  }
+  const RowMatrix weighted = model.count_weight() * model.counts();
+  internal::weighted_sums(queries, model.trials(), weighted, model.precision(), options, columns);
+}
+
 void validate_count_weight(double weight) {
   if (!(weight > 0.0) || !(weight <= kMaxCount))
     throw std::invalid_argument("count weight " + std::to_string(weight) +
@@ -135,18 +151,9 @@ RowMatrix SmoothedDirichlet::posterior(const Eigen::Ref<const RowMatrix>& querie
   // Eq. 7 / Eq. 9: prior plus the kernel-weighted counts of every trial.
   RowMatrix out(queries.rows(), classes());
   internal::OutputColumns columns;
-  for (Index j = 0; j < classes(); ++j) {
-    columns.column.push_back(out.data() + j);
-    columns.offset.push_back(prior_(j));
-  }
+  for (Index j = 0; j < classes(); ++j) columns.column.push_back(out.data() + j);
   columns.stride = classes();
-  if (adaptive_) columns.offset.clear();  // added below, per query
-  if (count_weight_ == 1.0) {
-    internal::weighted_sums(queries, trials(), counts(), precision_, options, columns);
-  } else {
-    const RowMatrix weighted = count_weight_ * counts();
-    internal::weighted_sums(queries, trials(), weighted, precision_, options, columns);
-  }
+  kernel_counts(*this, queries, options, columns);
   if (adaptive_) out += prior_at(queries);
   return out;
 }
@@ -236,15 +243,7 @@ BetaPosterior SmoothedBeta::posterior(const Eigen::Ref<const RowMatrix>& queries
   BetaPosterior p{VectorXd(queries.rows()), VectorXd(queries.rows())};
   internal::OutputColumns columns;
   columns.column = {p.alpha.data(), p.beta.data()};
-  columns.offset = {alpha0(), beta0()};
-  if (adaptive_prior() != nullptr) columns.offset.clear();  // added below, per query
-  if (count_weight() == 1.0) {
-    internal::weighted_sums(queries, engine_.trials(), engine_.counts(), precision(), options,
-                            columns);
-  } else {
-    const RowMatrix weighted = count_weight() * engine_.counts();
-    internal::weighted_sums(queries, engine_.trials(), weighted, precision(), options, columns);
-  }
+  kernel_counts(engine_, queries, options, columns);
   if (adaptive_prior() != nullptr) {
     const RowMatrix prior = engine_.prior_at(queries);
     p.alpha += prior.col(0);

@@ -152,19 +152,26 @@ struct Problem {
 
 // Newton's method with halving steps from `beta`; returns the Hessian's Cholesky factor at the
 // result in `factor`.
+// The gradient g at beta, and the Hessian's Cholesky factor in `factor`.
+void factor_at(const Problem& pr, const std::vector<double>& beta, double lambda,
+               std::vector<double>& g, std::vector<double>& factor) {
+  pr.derivatives(beta, lambda, g, factor);
+  if (cholesky(factor, pr.p)) return;
+  // The intercepts of a class no trial holds have no curvature: a tiny ridge on every
+  // parameter keeps the step defined.
+  pr.derivatives(beta, lambda, g, factor);
+  for (Index j = 0; j < pr.p; ++j) factor[j * pr.p + j] += 1e-8;
+  if (!cholesky(factor, pr.p)) throw std::runtime_error("prior mean: singular Hessian");
+}
+
 void newton(const Problem& pr, double lambda, std::vector<double>& beta,
             std::vector<double>& factor) {
   std::vector<double> g;
   double f = pr.objective(beta, lambda);
+  bool current = false;  // factor is the Hessian's at beta
   for (int it = 0; it < kMaxNewton; ++it) {
-    pr.derivatives(beta, lambda, g, factor);
-    if (!cholesky(factor, pr.p)) {
-      // The intercepts of a class no trial holds have no curvature: a tiny ridge on every
-      // parameter keeps the step defined.
-      pr.derivatives(beta, lambda, g, factor);
-      for (Index j = 0; j < pr.p; ++j) factor[j * pr.p + j] += 1e-8;
-      if (!cholesky(factor, pr.p)) throw std::runtime_error("prior mean: singular Hessian");
-    }
+    factor_at(pr, beta, lambda, g, factor);
+    current = true;
     std::vector<double> step = g;
     solve(factor, pr.p, step.data(), true);
     double size = 0.0;
@@ -179,15 +186,12 @@ void newton(const Problem& pr, double lambda, std::vector<double>& beta,
     }
     if (!(next <= f)) break;  // no decrease along the Newton direction: at the minimum
     beta = trial;
+    current = false;
     const bool flat = f - next <= 1e-14 * std::max(1.0, std::abs(f));
     f = next;
     if (flat) break;
   }
-  pr.derivatives(beta, lambda, g, factor);
-  if (!cholesky(factor, pr.p)) {
-    for (Index j = 0; j < pr.p; ++j) factor[j * pr.p + j] += 1e-8;
-    cholesky(factor, pr.p);
-  }
+  if (!current) factor_at(pr, beta, lambda, g, factor);
 }
 
 // Each trial's mean without it: eta_-i = eta_i + A_i (I - G_i A_i)^-1 g_i, A_i = X_i K^-1 X_i^T.
