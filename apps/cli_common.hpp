@@ -130,6 +130,7 @@ struct ExperimentArgs {
   std::string object;         // grasp-active, grasp-single: render this object's views
   std::string cache;          // ground-truth cache (as render's --cache)
   std::string width, height;  // of rendered views (empty: render's defaults)
+  std::string prior;          // grasp-*: fixed, learned or adaptive (empty: fixed)
   // sine
   std::string c;
   std::string precision;

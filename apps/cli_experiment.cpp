@@ -103,7 +103,8 @@ std::string grasp_option_given(const ExperimentArgs& args) {
       {"--epochs", &args.epochs},
       {"--trials", &args.trials},
       {"--stride", &args.stride},
-      {"--control-sigma", &args.control_sigma}};
+      {"--control-sigma", &args.control_sigma},
+      {"--prior", &args.prior}};
   for (const auto& [name, value] : options)
     if (!value->empty()) return name;
   return args.criteria_given ? "--criteria" : "";

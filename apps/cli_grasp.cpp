@@ -195,6 +195,11 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
                   "grasp-transfer: the robot's positioning error in pixels (" +
                       format_number(transfer.control_sigma) + ")")
       ->type_name("PX");
+  cmd->add_option("--prior", args.prior,
+                  "grasp-*: what every leave-one-out learning does with the prior, as fit's "
+                  "--prior: fixed (the paper's Be(1, 1)), learned or adaptive (" +
+                      std::string(to_string(active.prior)) + ")")
+      ->type_name("NAME");
 }
 
 void run_grasp_experiment(const ExperimentArgs& args,
@@ -209,6 +214,12 @@ void run_grasp_experiment(const ExperimentArgs& args,
       args.stride.empty()
           ? std::nullopt
           : std::optional<int>(integer("--stride", args.stride, kGraspStrideBounds));
+  PriorMode prior = PriorMode::kFixed;
+  if (!args.prior.empty()) try {
+      prior = parse_prior_mode(args.prior);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--prior: ") + e.what());
+    }
   if (args.name == "grasp-active" || args.name == "grasp-single") {
     if (!args.train.empty() || !args.test.empty() || !args.control_sigma.empty())
       throw std::invalid_argument("--train, --test and --control-sigma apply to grasp-transfer");
@@ -221,6 +232,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
     if (!args.runs.empty() || !args.trials.empty())
       throw std::invalid_argument("--runs and --trials do not apply to grasp-active");
     experiments::GraspActiveOptions g;
+    g.prior = prior;
     if (stride) g.stride = *stride;
     if (!args.epochs.empty()) g.epochs = integer("--epochs", args.epochs, kEpochsBounds);
     if (!args.relearn.empty()) g.relearn_every = integer("--relearn", args.relearn, kRelearnBounds);
@@ -232,6 +244,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
     if (!args.epochs.empty())
       throw std::invalid_argument("--epochs does not apply to grasp-single");
     experiments::GraspSingleOptions g;
+    g.prior = prior;
     if (stride) g.stride = *stride;
     if (!args.relearn.empty()) g.relearn_every = integer("--relearn", args.relearn, kRelearnBounds);
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, kSingleTrialsBounds);
@@ -245,6 +258,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
           "grasp-transfer takes --train and --test, not --views, --object, --epochs, "
           "--criteria, --relearn or --runs");
     experiments::GraspTransferOptions g;
+    g.prior = prior;
     if (stride) g.stride = *stride;
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, kTransferTrialsBounds);
     if (!args.control_sigma.empty()) {

@@ -130,6 +130,7 @@ LearnerOptions grasp_active_learner_options(const GraspActiveOptions& g, std::si
   LearnerOptions o;
   o.relearn_every = static_cast<Index>(g.relearn_every) * static_cast<Index>(views);
   o.bandwidth.max_evaluations = g.max_evaluations;
+  o.bandwidth.prior = g.prior;
   o.seed = run_seed;  // selections from stream_seed(stream_seed(run_seed, kSelectStream), n)
   return o;
 }
@@ -143,6 +144,9 @@ void GraspActiveOptions::validate() const {
     throw std::invalid_argument("grasp-active: random_sigma must be > 0");
   if (relearn_every < 0) throw std::invalid_argument("grasp-active: --relearn must be >= 0");
   if (max_evaluations < 1) throw std::invalid_argument("grasp-active: max_evaluations >= 1");
+  if (prior != PriorMode::kFixed && relearn_every == 0)
+    throw std::invalid_argument(std::string("grasp-active: --prior ") + to_string(prior) +
+                                " is learned with the precisions: --relearn 0 never learns");
 }
 
 std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& oracle,
@@ -186,6 +190,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
   }
   const double expected_uniform = write_difficulty(views, truths, dir + "/difficulty.csv");
   Table precision_table({"criterion", "epoch", "active", "features"});
+  Table prior_table = prior_rows_table("criterion", {"epoch"});
   std::vector<CriterionScore> scores;
   // Every criterion meets the same outcome draws for its k-th trial.
   const std::uint64_t run_seed = stream_seed(options.seed, 1);
@@ -228,6 +233,8 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
           precision_table.text(name).integer(epoch);
           precision_table.integer(static_cast<long long>(told.search->active.size()));
           precision_table.text(active.empty() ? "none" : active).end_row();
+          prior_table.text(name).integer(epoch);
+          add_prior_row(prior_table, *told.search);
         }
       }
       std::ostringstream line;
@@ -303,12 +310,14 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
   per_view.write(dir + "/views.csv");
   table2.write(dir + "/table2.csv");
   precision_table.write(dir + "/precision.csv");
+  if (g.prior != PriorMode::kFixed) prior_table.write(dir + "/prior.csv");
   Table settings = view_settings(set, oracle, options.seed);
   settings.text("epochs").integer(g.epochs).end_row();
   settings.text("stride").integer(g.stride).end_row();
   settings.text("random_sigma").number(g.random_sigma).end_row();
   settings.text("relearn_every").integer(g.relearn_every).end_row();
   settings.text("max_evaluations").integer(g.max_evaluations).end_row();
+  settings.text("prior").text(to_string(g.prior)).end_row();
   settings.write(dir + "/settings.csv");
   if (options.plots) {
     draw_figures("grasp_active.py", dir);

@@ -48,6 +48,9 @@ struct GraspActiveOptions {
   // initial precision default_precision(151) = 3 / 151 (standardised features) throughout.
   int relearn_every = 2;
   int max_evaluations = 150;  // of the leave-one-out search, per learning
+  // What each learning does with the prior (issue 15; BandwidthOptions::prior): the paper's
+  // fixed Be(1, 1), or learned / adaptive with the precisions (needs relearn_every > 0).
+  PriorMode prior = PriorMode::kFixed;
 
   void validate() const;  // std::invalid_argument naming the bad option
 };
@@ -102,6 +105,8 @@ struct CriterionScore {
 //                  object; the last row, view "total", sums over the graspable views (graspable:
 //                  their number; fraction: the pooled one)
 //   precision.csv  criterion,epoch,active,features (names of the active features)
+//   prior.csv      (a learned or adaptive prior only) criterion,epoch,alpha0,beta0,count_weight,
+//                  strength: what each learning chose (prior_rows in grasp_common.hpp)
 //   maps/<criterion>_view<i>.npy  the predicted mean on the candidate grid, float32
 //   models/<criterion>.sbm  each criterion's final model, with the features' standardisation;
 //                  model.sbm is the first criterion's (smoothbeta predict --image applies it)

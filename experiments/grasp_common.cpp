@@ -42,6 +42,30 @@ Table view_settings(const ViewSet& views, const GraspOracle& oracle, std::uint64
   return settings;
 }
 
+Table prior_rows_table(const std::string& key, const std::vector<std::string>& more) {
+  std::vector<std::string> header{key};
+  header.insert(header.end(), more.begin(), more.end());
+  for (const char* c :
+       {"alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty"})
+    header.emplace_back(c);
+  return Table(std::move(header));
+}
+
+void add_prior_row(Table& table, const BandwidthSummary& search) {
+  const bool learned = search.prior_mode == PriorMode::kLearned && search.prior.size() == 2;
+  const AdaptivePrior* adaptive =
+      search.prior_mode == PriorMode::kAdaptive && search.adaptive ? &*search.adaptive : nullptr;
+  table.number(learned ? search.prior(0) : NAN).number(learned ? search.prior(1) : NAN);
+  table.number(search.count_weight);
+  table.number(learned ? search.prior.sum() : adaptive ? adaptive->strength : NAN);
+  if (adaptive)
+    table.integer(static_cast<long long>(adaptive->mean.features.size()))
+        .number(adaptive->mean.lambda);
+  else
+    table.number(NAN).number(NAN);
+  table.end_row();
+}
+
 Pixel pixel_of(const PreparedView& v, Index k) {
   return {static_cast<int>(k / v.cols) * v.stride, static_cast<int>(k % v.cols) * v.stride};
 }
@@ -63,6 +87,7 @@ void save_grasp_model(const std::string& path, const SmoothedBeta& model,
     metadata.loss = search->loss;
     metadata.loss_name = to_string(search->loss_kind);
     metadata.learned = true;
+    metadata.prior = to_string(search->prior_mode);
   }
   save_model(path, model, metadata);
 }

@@ -93,6 +93,14 @@ void save_grasp_model(const std::string& path, const SmoothedBeta& model,
                       const vision::FeatureScaler& scaler,
                       const std::optional<BandwidthSummary>& search);
 
+// What a learned or adaptive prior (issue 15) came out as, one row per search: a table whose
+// first column is `key` (the caller writes it and any others before add_prior_row), then
+// alpha0,beta0,count_weight,strength,regression_features,penalty. A learned prior has its
+// alpha0 and beta0 (strength: their sum); an adaptive one its strength r, the features its
+// logistic regression uses and its L2 penalty; the columns a mode does not have are nan.
+Table prior_rows_table(const std::string& key, const std::vector<std::string>& more = {});
+void add_prior_row(Table& table, const BandwidthSummary& search);
+
 // The paper's bootstrap (Sec. 6.3): four failures on the background and one success, the same
 // for every criterion. From the first view with a grasp point: the success at its most likely
 // grasp point (the probability map's largest value inside the mask, else the mask point nearest

@@ -47,6 +47,7 @@ LearnerOptions single_learner_options(const GraspSingleOptions& g, Index relearn
   LearnerOptions o;
   o.relearn_every = relearn_every;
   o.bandwidth.max_evaluations = g.max_evaluations;
+  o.bandwidth.prior = g.prior;
   o.seed = seed;
   return o;
 }
@@ -95,6 +96,9 @@ void GraspSingleOptions::validate() const {
                                 std::to_string(relearn_every));
   if (!(random_sigma > 0.0 && std::isfinite(random_sigma)))
     throw std::invalid_argument("grasp-single: random_sigma must be > 0");
+  if (prior != PriorMode::kFixed && relearn_every == 0)
+    throw std::invalid_argument(std::string("grasp-single: --prior ") + to_string(prior) +
+                                " is learned with the precisions: --relearn 0 never learns");
 }
 
 void run_grasp_single(const ViewSet& set, GraspOracle& oracle, const ExperimentOptions& options,
@@ -209,6 +213,7 @@ void run_grasp_single(const ViewSet& set, GraspOracle& oracle, const ExperimentO
   settings.text("stride").integer(g.stride).end_row();
   settings.text("random_sigma").number(g.random_sigma).end_row();
   settings.text("reference_trials").integer(g.reference_trials).end_row();
+  settings.text("prior").text(to_string(g.prior)).end_row();
   settings.text("reference_active").integer(static_cast<long long>(learned.active.size())).end_row();
   settings.text("reference_object_error_true").number(reference_true.object).end_row();
   settings.text("reference_table_error_true").number(reference_true.table).end_row();

@@ -29,6 +29,10 @@ struct GraspSingleOptions {
   // precisions learned from the earlier ones, at little cost (a search over some 25 trials is
   // quick beside the reference's over 505). 0 keeps 3 / 151 throughout.
   int relearn_every = 5;
+  // What every learning, the reference's and the runs', does with the prior (issue 15;
+  // BandwidthOptions::prior): the paper's fixed Be(1, 1), or learned / adaptive with the
+  // precisions (the runs then need relearn_every > 0).
+  PriorMode prior = PriorMode::kFixed;
 
   void validate() const;  // std::invalid_argument naming the bad option
 };

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -126,12 +127,15 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
 
   // Leave-one-out from random starts (Sec. 6.3.2: "initialized with random values").
   Table starts({"start", "loss", "active", "features"});
+  Table priors = prior_rows_table("start");
   std::vector<int> active_count(static_cast<std::size_t>(d), 0);
   BandwidthSummary best;
+  std::optional<SmoothedBeta> best_model;      // the trained trials at the best start's result
   const VectorXd base = default_precision(d);  // the starts are spread around it
   for (int s = 0; s < g.starts; ++s) {
     BandwidthOptions b;
     b.max_evaluations = g.max_evaluations;
+    b.prior = g.prior;
     b.initial_precision.resize(d);
     for (Index k = 0; k < d; ++k) {
       const double u = uniform01(seed, kStart, static_cast<std::uint64_t>(s * d + k));
@@ -142,13 +146,17 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
     for (const Index a : summary.active) ++active_count[static_cast<std::size_t>(a)];
     starts.integer(s).number(summary.loss).integer(static_cast<long long>(summary.active.size()));
     starts.text(join_names(summary.active, names)).end_row();
-    if (s == 0 || summary.loss < best.loss) best = summary;
+    priors.integer(s);
+    add_prior_row(priors, summary);
+    if (s == 0 || summary.loss < best.loss) {
+      best = summary;
+      best_model = std::move(trial_model);
+    }
     report(options, "grasp-transfer: start " + std::to_string(s + 1) + "/" +
                         std::to_string(g.starts) + ": " + std::to_string(summary.active.size()) +
                         " active features, loss " + std::to_string(summary.loss));
   }
-  SmoothedBeta model = trained;
-  model.set_precision(best.precision);
+  const SmoothedBeta& model = *best_model;
   save_grasp_model(dir + "/model.sbm", model, scaler, best);
   Table features({"feature", "precision", "starts_active"});
   for (Index k = 0; k < d; ++k)
@@ -203,6 +211,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   }
   trials.write(dir + "/trials.csv");
   starts.write(dir + "/starts.csv");
+  if (g.prior != PriorMode::kFixed) priors.write(dir + "/prior.csv");
   features.write(dir + "/features.csv");
   table3.write(dir + "/table3.csv");
   Table settings({"name", "value"});
@@ -218,6 +227,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   settings.text("stride").integer(g.stride).end_row();
   settings.text("control_sigma").number(g.control_sigma).end_row();
   settings.text("test_trials").integer(g.test_trials).end_row();
+  settings.text("prior").text(to_string(g.prior)).end_row();
   settings.text("success_rate").number(success_rate).end_row();
   settings.text("active").integer(static_cast<long long>(best.active.size())).end_row();
   settings.write(dir + "/settings.csv");

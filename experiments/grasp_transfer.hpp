@@ -24,6 +24,9 @@ struct GraspTransferOptions {
   double random_sigma = 0.15;    // the batch trials: the random baseline around the centre
   double control_sigma = 4.0;    // the positioning error, in image pixels (Fig. 12's asterisk)
   int test_trials = 5;           // grasps at each chosen point of each test object (Table 3)
+  // What every start does with the prior (issue 15; BandwidthOptions::prior): the paper's fixed
+  // Be(1, 1), or learned / adaptive with the precisions.
+  PriorMode prior = PriorMode::kFixed;
 
   void validate() const;  // std::invalid_argument naming the bad option
 };
@@ -32,6 +35,8 @@ struct GraspTransferOptions {
 //   trials.csv     trial,object,view,row,col,outcome: the batch trials, in the model's order
 //                  (trial t on training object t mod n, at its view (t div n) mod its views)
 //   starts.csv     start,loss,active,features: every leave-one-out start's result
+//   prior.csv      (a learned or adaptive prior only) start,alpha0,beta0,count_weight,strength,
+//                  regression_features,penalty: each start's prior (prior_rows in grasp_common)
 //   features.csv   feature,precision,starts_active: the winning precisions (non-zero only) and
 //                  in how many starts each feature was active
 //   table3.csv     object,view,point,row,col,predicted,expected,variance,successes,trials,true,
@@ -44,7 +49,8 @@ struct GraspTransferOptions {
 //                  point, and no choice of point could succeed there
 //   maps/<object>.npy  predicted mean on the test view's candidate grid (the test view: the
 //                  object's first view with a true grasp point, else its first view)
-//   model.sbm      the trained model at the best start's precisions, with the standardisation
+//   model.sbm      the trained model at the best start's precisions (and prior), with the
+//                  standardisation
 //   settings.csv
 // and, if options.plots, fig9.png (the training objects) and fig12.png. The model is fitted on
 // the training objects (features standardised with the first training view's statistics,

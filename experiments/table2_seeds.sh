@@ -6,7 +6,9 @@
 # baseline's picks, the uniform-silhouette baseline's draws and the tie-breaks), then one CSV of every run and one of the spread per object and criterion.
 #   usage: experiments/table2_seeds.sh [path to smoothbeta] [seeds] [out dir]
 #          (defaults: build/bin/smoothbeta, 5, out/table2_seeds)
-# Environment: OBJECTS="martini_glass mug ..." (default: the paper's five and plain_bowl).
+# Environment: OBJECTS="martini_glass mug ..." (default: the paper's five and plain_bowl);
+# PRIOR=learned or adaptive runs every learning with that --prior (issue 15; default: fixed,
+# the paper's model, as docs/RESULTS.md's Table 2).
 # Writes OUT/runs.csv (object,seed,criterion, table2.csv's columns, the successes among the
 # chosen grasps, nan for the baselines, which make none, and the mean true probability at the
 # best point of the graspable views, from views.csv), OUT/summary.csv (object,criterion,runs,
@@ -22,6 +24,7 @@ BIN=${1:-build/bin/smoothbeta}
 SEEDS=${2:-5}
 OUT=${3:-out/table2_seeds}
 OBJECTS=${OBJECTS:-martini_glass mug thick_pencil stapler cereal_bowl plain_bowl}
+PRIOR=${PRIOR:-fixed}
 mkdir -p "$OUT"
 for object in $OBJECTS; do
   for seed in $(seq 1 "$SEEDS"); do
@@ -31,8 +34,8 @@ for object in $OBJECTS; do
     [ -e "$run/no_grasp_point" ] && continue
     echo "table2_seeds: $object, seed $seed" >&2
     log=$OUT/$object.seed$seed.log
-    if ! "$BIN" experiment grasp-active --object "$object" --seed "$seed" --no-plots --out "$run" \
-      >/dev/null 2>"$log"; then
+    if ! "$BIN" experiment grasp-active --object "$object" --seed "$seed" --prior "$PRIOR" \
+      --no-plots --out "$run" >/dev/null 2>"$log"; then
       # A set of views without a single grasp point cannot start (the bootstrap needs one
       # success): recorded, and listed apart in table2.md. Any other failure stops the script.
       grep -q "no view has a grasp point" "$log" || { cat "$log" >&2; exit 1; }

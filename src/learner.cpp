@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -14,15 +16,107 @@ namespace smoothbeta {
 
 namespace {
 
+// Appends `value` to `out`, space-separated, to 17 significant digits (it reads back exactly).
+void append_number(std::string& out, double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  if (!out.empty()) out += ' ';
+  out += buffer;
+}
+
 std::string encode_precision(const VectorXd& precision) {
   std::string out;
-  char buffer[32];
-  for (Index k = 0; k < precision.size(); ++k) {
-    std::snprintf(buffer, sizeof buffer, "%.17g", precision(k));
-    if (k > 0) out += ' ';
-    out += buffer;
+  for (Index k = 0; k < precision.size(); ++k) append_number(out, precision(k));
+  return out;
+}
+
+// kLearnerPriorKey's text for the model's prior (learner.hpp says the layout).
+std::string encode_prior(const SmoothedBeta& model) {
+  std::string out;
+  for (const double v : {model.alpha0(), model.beta0(), model.count_weight()})
+    append_number(out, v);
+  if (const AdaptivePrior* a = model.adaptive_prior()) {
+    const PriorMean& m = a->mean;
+    out += " adaptive";
+    append_number(out, a->strength);
+    append_number(out, m.lambda);
+    out += ' ' + std::to_string(m.features.size());
+    for (const Index f : m.features) out += ' ' + std::to_string(f);
+    for (const VectorXd* v : {&m.center, &m.scale})
+      for (Index k = 0; k < v->size(); ++k) append_number(out, (*v)(k));
+    for (Index k = 0; k < m.coefficients.cols(); ++k) append_number(out, m.coefficients(0, k));
   }
   return out;
+}
+
+// A model's prior, kept to be put back: copying the model would copy its trials.
+struct PriorState {
+  double alpha0, beta0, weight;
+  std::optional<AdaptivePrior> adaptive;
+  explicit PriorState(const SmoothedBeta& m)
+      : alpha0(m.alpha0()), beta0(m.beta0()), weight(m.count_weight()) {
+    if (m.adaptive_prior()) adaptive = *m.adaptive_prior();
+  }
+  void restore(SmoothedBeta& m) const {
+    m.set_prior(alpha0, beta0, weight);
+    if (adaptive) m.set_adaptive_prior(*adaptive);
+  }
+};
+
+// Sets the prior kLearnerPriorKey's `text` holds on `model`; std::runtime_error naming the
+// setting if it does not hold one for a model of model.dims() features (the model unchanged).
+void decode_prior(const std::string& text, SmoothedBeta& model) {
+  const auto bad = [&](const std::string& why) {
+    return std::runtime_error(std::string("the store's setting ") + kLearnerPriorKey + " " + why);
+  };
+  const char* p = text.c_str();
+  const auto number = [&] {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(p, &end);
+    if (end == p || errno == ERANGE || !std::isfinite(v)) throw bad("is not a list of numbers");
+    p = end;
+    return v;
+  };
+  const double alpha0 = number(), beta0 = number(), weight = number();
+  while (*p == ' ') ++p;
+  const PriorState before(model);
+  try {
+    if (*p == '\0') {
+      model.set_prior(alpha0, beta0, weight);
+    } else {
+      if (std::strncmp(p, "adaptive", 8) != 0) throw bad("has text after its three numbers");
+      p += 8;
+      AdaptivePrior a;
+      a.strength = number();
+      a.mean.lambda = number();
+      const double features = number();
+      if (!(features >= 0.0 && features <= static_cast<double>(model.dims())) ||
+          features != std::floor(features))
+        throw bad("does not give a count of features");
+      const Index f = static_cast<Index>(features);
+      a.mean.features.resize(static_cast<std::size_t>(f));
+      for (Index& k : a.mean.features) {
+        const double v = number();
+        if (v != std::floor(v) || !(v >= 0.0 && v < static_cast<double>(model.dims())))
+          throw bad("names a feature the model does not have");
+        k = static_cast<Index>(v);
+      }
+      a.mean.center.resize(f);
+      a.mean.scale.resize(f);
+      a.mean.coefficients.resize(1, f + 1);
+      for (Index k = 0; k < f; ++k) a.mean.center(k) = number();
+      for (Index k = 0; k < f; ++k) a.mean.scale(k) = number();
+      for (Index k = 0; k <= f; ++k) a.mean.coefficients(0, k) = number();
+      while (*p == ' ') ++p;
+      if (*p != '\0') throw bad("holds more numbers than its adaptive prior");
+      model.set_prior(alpha0, beta0, weight);
+      model.set_adaptive_prior(std::move(a));
+    }
+  } catch (const std::invalid_argument& e) {
+    before.restore(model);
+    throw bad(std::string("does not hold a valid prior: ") + e.what());
+  }
 }
 
 VectorXd decode_precision(const std::string& text, Index dims) {
@@ -115,7 +209,8 @@ ActiveLearner::ActiveLearner(const ActiveLearner& other, std::shared_ptr<TrialSt
       options_(other.options_),
       store_(std::move(store)),
       last_search_(other.last_search_),
-      searched_at_(other.searched_at_) {
+      searched_at_(other.searched_at_),
+      prior_text_(other.prior_text_) {
   if (!store_ || store_->dims() != model_.dims() || store_->told_count() != model_.size())
     throw std::invalid_argument(
         "ActiveLearner copy: the store must hold the trials of the learner copied");
@@ -136,6 +231,12 @@ void ActiveLearner::sync() {
       model_.set_precision(decode_precision(*precision, model_.dims()));
       searched_at_ = searched_at;
     }
+  }
+  // The prior a search learned (ours or another process's), if any.
+  if (const std::optional<std::string> prior = store_->setting(kLearnerPriorKey);
+      prior && *prior != prior_text_) {
+    decode_prior(*prior, model_);
+    prior_text_ = *prior;
   }
   if (store_->told_count() > model_.size())
     for (const Trial& t : store_->told(model_.size())) model_.add(t.x, t.successes, t.failures);
@@ -158,6 +259,7 @@ BandwidthSummary ActiveLearner::relearn() {
     b.seed = stream_seed(stream_seed(options_.seed, kLearnerSearchStream),
                          static_cast<std::uint64_t>(n));
     const VectorXd before = model_.precision();
+    const PriorState prior_before(model_);
     try {
       summary = learn_precision(model_, b);
       char loss[32];
@@ -165,8 +267,14 @@ BandwidthSummary ActiveLearner::relearn() {
       store_->set_setting(kLearnerPrecisionKey, encode_precision(model_.precision()));
       store_->set_setting(kLearnerSearchedAtKey, std::to_string(n));
       store_->set_setting(kLearnerLossKey, loss);
+      if (b.prior != PriorMode::kFixed) {
+        prior_text_ = encode_prior(model_);
+        store_->set_setting(kLearnerPriorKey, prior_text_);
+      }
     } catch (...) {
-      model_.set_precision(before);  // the model stays as the store has it
+      // The model stays as the store has it.
+      model_.set_precision(before);
+      prior_before.restore(model_);
       throw;
     }
     searched_at_ = n;

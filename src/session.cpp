@@ -135,7 +135,8 @@ namespace {
 std::shared_ptr<TrialStore> copy_for_reading(const std::shared_ptr<TrialStore>& store) {
   auto copy = std::make_shared<MemoryTrialStore>(store->dims());
   for (const Trial& t : store->told()) copy->append(t);
-  for (const char* key : {kLearnerPrecisionKey, kLearnerSearchedAtKey, kLearnerLossKey})
+  for (const char* key :
+       {kLearnerPrecisionKey, kLearnerSearchedAtKey, kLearnerLossKey, kLearnerPriorKey})
     if (const std::optional<std::string> value = store->setting(key)) copy->set_setting(key, *value);
   return copy;
 }

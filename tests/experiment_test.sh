@@ -103,6 +103,33 @@ ours, theirs = np.load(sys.argv[1])[:, :, 2], np.load(sys.argv[2])
 assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
 assert np.abs(ours - theirs).max() < 1e-6, np.abs(ours - theirs).max()
 PYEOF
+# --- the grasping experiments with a learned or adaptive prior (issue 15, item 5) --------------------
+# Every learning learns the prior too; what each chose is in prior.csv, and the saved model holds
+# it: predict --image with it gives the experiment's own map again.
+expect_ok "grasp-active --prior adaptive" experiment grasp-active --views "$WORK/views" --epochs 2 \
+  --seed 2 --criteria ei --prior adaptive --no-plots --out "$WORK/ga_adaptive"
+grep -q "^prior,adaptive$" "$WORK/ga_adaptive/settings.csv" || fail "grasp-active --prior adaptive: settings say $(cat "$WORK/ga_adaptive/settings.csv")"
+shape "$WORK/ga_adaptive/prior.csv" "criterion,epoch,alpha0,beta0,count_weight,strength,regression_features,penalty" 1
+grep -q "^ei,2,nan,nan,1,[0-9.e+-]*,[0-9]*,[0-9.e+-]*$" "$WORK/ga_adaptive/prior.csv" || fail "grasp-active prior.csv: $(cat "$WORK/ga_adaptive/prior.csv")"
+expect_ok "info of the adaptive grasp-active model" info --model "$WORK/ga_adaptive/model.sbm"
+grep -q '"prior_mode": *"adaptive"' "$OUT" || fail "grasp-active --prior adaptive: model.sbm says $(grep prior "$OUT")"
+expect_ok "predict --image with the adaptive model" predict --model "$WORK/ga_adaptive/model.sbm" \
+  --image "$WORK/views/view3.png" --stride 2 --out "$WORK/ga_adaptive_predict"
+"$PY" - "$WORK/ga_adaptive_predict/posterior.npy" "$WORK/ga_adaptive/maps/ei_view3.npy" "$WORK/ga/maps/ei_view3.npy" <<'PYEOF' || fail "grasp-active --prior adaptive: predict --image differs from the experiment's map, or the map is the fixed prior's"
+import sys
+import numpy as np
+ours, theirs, fixed = np.load(sys.argv[1])[:, :, 2], np.load(sys.argv[2]), np.load(sys.argv[3])
+assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
+assert np.abs(ours - theirs).max() < 1e-6, np.abs(ours - theirs).max()
+assert np.abs(theirs - fixed).max() > 1e-3, "the adaptive prior changed nothing"
+PYEOF
+expect_error "grasp-active --prior with --relearn 0" "$WORK/none" "--relearn 0 never learns" \
+  experiment grasp-active --views "$WORK/views" --epochs 1 --relearn 0 --prior learned --out "$WORK/none"
+expect_error "grasp-active, an unknown --prior" "$WORK/none" "--prior: prior 'beta'" \
+  experiment grasp-active --views "$WORK/views" --epochs 1 --prior beta --out "$WORK/none"
+expect_error "sine with --prior" "$WORK/none" "--prior applies to the grasping" \
+  experiment sine --runs 1 --queries 5 --prior learned --out "$WORK/none"
+
 # --- grasp-single and grasp-transfer on synthetic view sets ----------------------------------------
 "$PY" "$(dirname "$0")/data/make_views.py" "$WORK/views1" 1 || fail "make_views.py 1 failed"
 expect_ok "grasp-single" experiment grasp-single --views "$WORK/views" --trials 6 --runs 2 --out "$WORK/gs"
@@ -145,6 +172,22 @@ grep -q "^synthetic1,0,best,.*,0.8999999761581421,0.8999999761581421$" "$WORK/gt
 grep -q "^synthetic1,0,robust," "$WORK/gt/table3.csv" || fail "grasp-transfer: table3 lacks the robust point of synthetic1"
 [ "$(head -c 4 "$WORK/gt/fig12.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-transfer: fig12.png is not a PNG"
 [ "$(head -c 4 "$WORK/gt/fig9.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "grasp-transfer: fig9.png is not a PNG"
+expect_ok "grasp-transfer --prior learned" experiment grasp-transfer --train "$WORK/views,$WORK/views1" \
+  --test "$WORK/views1,$WORK/views" --trials 60 --prior learned --no-plots --out "$WORK/gt_learned"
+grep -q "^prior,learned$" "$WORK/gt_learned/settings.csv" || fail "grasp-transfer --prior learned: settings say $(cat "$WORK/gt_learned/settings.csv")"
+shape "$WORK/gt_learned/prior.csv" "start,alpha0,beta0,count_weight,strength,regression_features,penalty" 5
+# The saved model's prior is the best start's (the lowest loss of starts.csv).
+expect_ok "info of the learned-prior transfer model" info --model "$WORK/gt_learned/model.sbm"
+"$PY" - "$OUT" "$WORK/gt_learned/starts.csv" "$WORK/gt_learned/prior.csv" <<'PYEOF' || fail "grasp-transfer --prior learned: model.sbm's prior is not the best start's"
+import csv, json, sys
+info = json.load(open(sys.argv[1]))
+starts = list(csv.DictReader(open(sys.argv[2])))
+priors = list(csv.DictReader(open(sys.argv[3])))
+best = min(range(len(starts)), key=lambda s: float(starts[s]["loss"]))
+assert info["prior_mode"] == "learned", info["prior_mode"]
+for key in ("alpha0", "beta0"):
+    assert info[key] == float(priors[best][key]), (info[key], priors[best])
+PYEOF
 expect_error "grasp-transfer without --test" "$WORK/none" "--test" experiment grasp-transfer --train "$WORK/views" --out "$WORK/none"
 expect_error "grasp-single with --train" "$WORK/none" "grasp-transfer" \
   experiment grasp-single --views "$WORK/views" --train "$WORK/views" --out "$WORK/none"

@@ -264,6 +264,89 @@ TEST(ActiveLearner, TrialsToldByOthersAreSynced) {
   EXPECT_EQ(store->told().back().where, "{\"by\":\"hand\"}");
 }
 
+// A learned or adaptive prior (issue 15) lives in the store beside the precisions: a learner
+// reopened on it, or another one on the same store, predicts with the prior the search chose,
+// to the bit; the same resumed run asks for the same candidates.
+class LearnedPriorInTheStore : public ::testing::TestWithParam<PriorMode> {};
+
+TEST_P(LearnedPriorInTheStore, IsTheReopenedLearnersPrior) {
+  const Data data;
+  const Criterion ei = Criterion::expected_improvement();
+  LearnerOptions o = learner_options(10, true);
+  o.bandwidth.prior = GetParam();
+  ActiveLearner whole(data.bootstrapped(), ei, o);
+  const LoopRun all = learner_loop(data, whole, 0, 35);
+
+  auto store = std::make_shared<MemoryTrialStore>(3);
+  LoopRun first;
+  SmoothedBeta learned(default_precision(3));
+  {
+    ActiveLearner before(data.bootstrapped(), ei, o, store);
+    first = learner_loop(data, before, 0, 20);
+    learned = before.model();
+  }
+  // The search learned a prior other than Be(1, 1), so that reopening has something to keep.
+  if (GetParam() == PriorMode::kLearned) {
+    EXPECT_NE(learned.alpha0(), 1.0);
+    EXPECT_FALSE(learned.adaptive_prior());
+  } else {
+    ASSERT_TRUE(learned.adaptive_prior());
+  }
+  SmoothedBeta empty(default_precision(3));
+  ActiveLearner after(empty, ei, o, store);
+  EXPECT_EQ(after.model().alpha0(), learned.alpha0());
+  EXPECT_EQ(after.model().beta0(), learned.beta0());
+  EXPECT_EQ(after.model().count_weight(), learned.count_weight());
+  ASSERT_EQ(after.model().adaptive_prior() != nullptr, learned.adaptive_prior() != nullptr);
+  if (learned.adaptive_prior())
+    EXPECT_TRUE(*after.model().adaptive_prior() == *learned.adaptive_prior());
+  const BetaPosterior a = after.model().posterior(data.pools[1]);
+  const BetaPosterior b = learned.posterior(data.pools[1]);
+  EXPECT_TRUE(a.alpha == b.alpha && a.beta == b.beta);
+
+  const LoopRun second = learner_loop(data, after, 20, 35);
+  first.picks.insert(first.picks.end(), second.picks.begin(), second.picks.end());
+  EXPECT_EQ(first.picks, all.picks);
+  expect_same_model(after.model(), whole.model());
+  EXPECT_EQ(after.model().alpha0(), whole.model().alpha0());
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, LearnedPriorInTheStore,
+                         ::testing::Values(PriorMode::kLearned, PriorMode::kAdaptive),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+TEST(ActiveLearner, AStoredPriorThatIsNotOneIsRefusedNamingTheSetting) {
+  const Data data;
+  for (const char* text : {"1 2", "1 2 1 x", "0 1 1", "1 1 1 adaptive 2 0.1 1 7 0 1 0 0",
+                           "1 1 1 adaptive 2 0.1 1 0 0 1 0 0 5"}) {
+    auto store = std::make_shared<MemoryTrialStore>(3);
+    store->set_setting(kLearnerPriorKey, text);
+    try {
+      ActiveLearner learner(data.bootstrapped(), Criterion::mean(), learner_options(0, true),
+                            store);
+      ADD_FAILURE() << "accepted '" << text << "'";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(kLearnerPriorKey), std::string::npos) << e.what();
+    }
+  }
+  // A valid one is taken, to the bit.
+  auto store = std::make_shared<MemoryTrialStore>(3);
+  store->set_setting(kLearnerPriorKey, "0.25 3.5 1.5 adaptive 2 0.125 1 1 0.5 2 -1 0.75");
+  ActiveLearner learner(data.bootstrapped(), Criterion::mean(), learner_options(0, true), store);
+  const SmoothedBeta& m = learner.model();
+  EXPECT_EQ(m.alpha0(), 0.25);
+  EXPECT_EQ(m.beta0(), 3.5);
+  EXPECT_EQ(m.count_weight(), 1.5);
+  ASSERT_TRUE(m.adaptive_prior());
+  EXPECT_EQ(m.adaptive_prior()->strength, 2.0);
+  EXPECT_EQ(m.adaptive_prior()->mean.lambda, 0.125);
+  EXPECT_EQ(m.adaptive_prior()->mean.features, std::vector<Index>{1});
+  EXPECT_EQ(m.adaptive_prior()->mean.center(0), 0.5);
+  EXPECT_EQ(m.adaptive_prior()->mean.scale(0), 2.0);
+  EXPECT_EQ(m.adaptive_prior()->mean.coefficients(0, 0), -1.0);
+  EXPECT_EQ(m.adaptive_prior()->mean.coefficients(0, 1), 0.75);
+}
+
 TEST(ActiveLearner, BadRequestsChangeNothing) {
   const Data data;
   ActiveLearner learner(data.bootstrapped(), Criterion::variance(), learner_options(3, true));

@@ -43,6 +43,13 @@ inline constexpr std::uint64_t kLearnerSearchStream = 5;
 inline constexpr const char* kLearnerPrecisionKey = "learner.precision";
 inline constexpr const char* kLearnerSearchedAtKey = "learner.searched_at";
 inline constexpr const char* kLearnerLossKey = "learner.loss";
+// Written by a relearning that learns the prior (bandwidth.prior learned or adaptive), so that
+// a learner reopened on the store, or another process's on the same store, predicts with the
+// prior the search chose, not with its model's own: "alpha0 beta0 count_weight", then for an
+// adaptive prior "adaptive r lambda F", its F features, their F centres and F scales and the
+// regression's F + 1 coefficients (intercept first); numbers as the precisions'. Without the
+// setting (the paper's fixed prior) the model keeps the prior it was built with.
+inline constexpr const char* kLearnerPriorKey = "learner.prior";
 
 struct LearnerOptions {
   // Learn the precisions again (Eq. 10) once this many trials have been told since the last
@@ -167,6 +174,7 @@ class ActiveLearner {
   std::vector<std::unique_ptr<CachedPool>> caches_;  // most recently used last
   std::optional<BandwidthSummary> last_search_;
   Index searched_at_ = 0;
+  std::string prior_text_;  // the kLearnerPriorKey text the model's prior was last set from
 };
 
 }  // namespace smoothbeta
