@@ -270,6 +270,15 @@ void bind_model(py::module_& m) {
           "adaptive_prior", [](const SmoothedBeta& s) { return adaptive_dict(s.adaptive_prior()); },
           "The adaptive prior (learn_precision(prior='adaptive')) as a dict: strength, "
           "features, center, scale, coefficients, penalty; None with a constant prior.")
+      .def(
+          "prior_at",
+          [](const SmoothedBeta& s, const ArrayLike& queries) {
+            const Rows q = rows_arg(queries, "queries");
+            return s.engine().prior_at(q.view());
+          },
+          py::arg("queries"),
+          "The prior at each query row (m x 2: alpha, beta; with an adaptive prior r m(x) and "
+          "r (1 - m(x)), else alpha0 and beta0 everywhere).")
       .def("set_prior", &SmoothedBeta::set_prior, py::arg("alpha0"), py::arg("beta0"),
            py::arg("count_weight") = 1.0,
            "Be(alpha0, beta0), both > 0, and a count weight in (0, 2^53] (ValueError otherwise).")

@@ -137,6 +137,10 @@ def test_adaptive_prior():
     logit = prior["coefficients"][0, 0] + z @ prior["coefficients"][0, 1:]
     np.testing.assert_allclose(mean, 1 / (1 + np.exp(-logit)), rtol=1e-12, atol=1e-12)
     assert mean[0] > 0.99 and mean[1] < 0.01  # the trend, where Be(1, 1) would say 1/2
+    at = adaptive.prior_at(far)
+    np.testing.assert_allclose(at[:, 0] / at.sum(1), mean, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(at.sum(1), prior["strength"], rtol=1e-12)
+    np.testing.assert_array_equal(fixed.prior_at(far), [[1.0, 1.0], [1.0, 1.0]])
     back = sb.SmoothedBeta.from_bytes(adaptive.to_bytes())
     assert back.adaptive_prior["strength"] == prior["strength"]
     np.testing.assert_array_equal(back.posterior(far).mean(), mean)
