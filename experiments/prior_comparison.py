@@ -1,0 +1,215 @@
+#!/usr/bin/python3
+"""The grasping experiments with a learned or adaptive prior beside the paper's fixed Be(1, 1)
+(issue 15, item 5; docs/RESULTS.md, "The grasping experiments with a learned prior").
+
+    prior_comparison.py OUT [--fixed docs/results] [--write DIR]
+
+OUT is experiments/prior_seeds.sh's folder: OUT/table2_<mode> (experiments/table2_seeds.sh with
+PRIOR=<mode>) and OUT/transfer_<mode> (experiments/table3_seeds.sh with PRIOR=<mode>) for the
+modes learned and adaptive. The fixed prior's rows are the committed ones (--fixed:
+grasp-active/runs.csv and grasp-transfer/table3_seed<S>.csv, which experiments/reproduce.sh
+checks): the same seeds draw the same views, trials of the bootstrap and outcomes, so the rows
+differ by the prior alone. The rules that learn nothing do not depend on the prior: they are
+checked to be the same in every mode and shown once.
+
+Writes to --write (default: print only) table2.csv, table3.csv, priors.csv and comparison.md,
+and prints comparison.md.
+"""
+import argparse
+import csv
+import math
+import os
+import statistics
+import sys
+
+MODES = ("fixed", "learned", "adaptive")
+CRITERIA = ("ei", "variance", "random")
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def spread(values):
+    """mean +- sd [min-max] of a list of numbers."""
+    sd = statistics.stdev(values) if len(values) > 1 else 0.0
+    return statistics.mean(values), sd, min(values), max(values)
+
+
+def table2_rows(args):
+    """Per mode, object and criterion (baselines too): the seeds' rows of runs.csv."""
+    runs = {"fixed": read_csv(os.path.join(args.fixed, "grasp-active", "runs.csv"))}
+    for mode in MODES[1:]:
+        runs[mode] = read_csv(os.path.join(args.out, "table2_" + mode, "runs.csv"))
+    objects = list(dict.fromkeys(r["object"] for r in runs["learned"]))
+    seeds = sorted({int(r["seed"]) for r in runs["learned"]})
+    out = []
+    for obj in objects:
+        # The baselines' rows must not depend on the prior: the same views in every mode.
+        baselines = sorted({r["criterion"] for r in runs["fixed"] if r["criterion"].startswith("baseline")})
+        for b in baselines:
+            got = {m: [(r["seed"], r["strict_correct"], r["graspable_total"]) for r in runs[m]
+                       if r["object"] == obj and r["criterion"] == b and int(r["seed"]) in seeds]
+                   for m in MODES}
+            if not (got["fixed"] == got["learned"] == got["adaptive"]):
+                sys.exit("prior_comparison: %s's %s differs between the modes: not the same views" % (obj, b))
+        for mode in MODES:
+            for c in list(CRITERIA) + (baselines if mode == "fixed" else []):
+                rs = [r for r in runs[mode] if r["object"] == obj and r["criterion"] == c
+                      and int(r["seed"]) in seeds]
+                if len(rs) != len(seeds):
+                    sys.exit("prior_comparison: %s, %s, %s: %d of %d seeds" % (obj, mode, c, len(rs), len(seeds)))
+                out.append((obj, "-" if c.startswith("baseline") else mode, c, rs))
+    return out, seeds
+
+
+def fmt(values, digits=1):
+    m, sd, lo, hi = spread(values)
+    f = "%%.%df" % digits
+    return (f + " ± " + f + " [" + f + "-" + f + "]") % (m, sd, lo, hi)
+
+
+def table2_markdown(rows, seeds, write):
+    lines = ["| object | prior | criterion | strict, graspable | non-graspable | true p at the best point | successes in 504 grasps |",
+             "|---|---|---|---|---|---|---|"]
+    csv_rows = []
+    for obj, mode, c, rs in rows:
+        strict = [int(r["strict_correct"]) for r in rs]
+        total = [int(r["graspable_total"]) for r in rs]
+        non = [int(r["non_graspable_correct"]) for r in rs]
+        non_total = [int(r["non_graspable_total"]) for r in rs]
+        p = [float(r["true_at_best_mean"]) for r in rs]
+        succ = [float(r["successes"]) for r in rs]
+        share = sum(strict) / sum(total)
+        lines.append("| %s | %s | %s | %s / %.1f (%.0f%%) | %s / %.1f | %s | %s |" % (
+            obj.replace("_", " "), mode, c.replace("baseline:", "baseline: "), fmt(strict),
+            statistics.mean(total), 100 * share, fmt(non), statistics.mean(non_total), fmt(p, 2),
+            "-" if any(math.isnan(s) for s in succ) else fmt(succ)))
+        csv_rows.append([obj, mode, c, sum(strict), sum(total), sum(non), sum(non_total),
+                         statistics.mean(p), statistics.mean(succ)])
+    if write:
+        with open(os.path.join(write, "table2.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["object", "prior", "criterion", "strict_correct", "graspable_total",
+                        "non_graspable_correct", "non_graspable_total", "true_at_best_mean",
+                        "successes_mean"])
+            w.writerows(csv_rows)
+    return "Table 2, %d seeds (%s), mean ± sd [min-max] per seed; after the totals, the share of all the seeds' graspable views.\n\n" % (
+        len(seeds), ", ".join(map(str, seeds))) + "\n".join(lines) + "\n"
+
+
+def table3(args, write):
+    """Table 3 per mode over the seeds: the objects whose test view has a true grasp point,
+    the chosen points that are true grasp points, successes, and predicted against observed
+    success over every object's chosen points."""
+    tables = {}
+    for mode in MODES:
+        folder = os.path.join(args.fixed, "grasp-transfer") if mode == "fixed" else os.path.join(args.out, "transfer_" + mode)
+        names = (lambda s: os.path.join(folder, "table3_seed%d.csv" % s)) if mode == "fixed" else (
+            lambda s: os.path.join(folder, "seed%d" % s, "table3.csv"))
+        tables[mode] = {}
+        s = 1
+        while os.path.exists(names(s)):
+            tables[mode][s] = read_csv(names(s))
+            s += 1
+    seeds = sorted(tables["learned"])
+    if sorted(tables["adaptive"]) != seeds or not set(seeds) <= set(tables["fixed"]):
+        sys.exit("prior_comparison: the transfer runs do not have the same seeds")
+    lines = ["| prior | best: true grasp points | best: successes | robust: true grasp points | robust: successes | predicted at the chosen points (all objects) | observed (all objects) | predicted, graspable views | observed, graspable views |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    csv_rows = []
+    for mode in MODES:
+        rows = [r for s in seeds for r in tables[mode][s]]
+        graspable = [r for r in rows if float(r["view_max_true"]) >= 0.5]
+        cells = []
+        for point in ("best", "robust"):
+            rs = [r for r in graspable if r["point"] == point]
+            hits = sum(float(r["true"]) >= 0.5 for r in rs)
+            succ = sum(int(r["successes"]) for r in rs)
+            trials = sum(int(r["trials"]) for r in rs)
+            cells += ["%d / %d" % (hits, len(rs)), "%d / %d" % (succ, trials)]
+            csv_rows.append([mode, point, len(rs), hits, succ, trials])
+        for rs in (rows, graspable):
+            predicted = statistics.mean(float(r["predicted"]) for r in rs)
+            observed = sum(int(r["successes"]) for r in rs) / sum(int(r["trials"]) for r in rs)
+            cells += ["%.0f%%" % (100 * predicted), "%.0f%%" % (100 * observed)]
+        lines.append("| %s | %s |" % (mode, " | ".join(cells)))
+    if write:
+        with open(os.path.join(write, "table3.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["prior", "point", "chosen_points", "true_grasp_points", "successes", "trials"])
+            w.writerows(csv_rows)
+    return ("Table 3, seeds %s: over the novel objects whose test view has a true grasp point "
+            "(view_max_true >= 0.5), the chosen points that are true grasp points and the successes "
+            "of their grasps; then the mean predicted success at the chosen points (best and robust) "
+            "against the share of their grasps that succeeded, over all %d objects and over those "
+            "objects only.\n\n" % (", ".join(map(str, seeds)), len({r["object"] for r in tables["fixed"][1]}))
+            + "\n".join(lines) + "\n")
+
+
+def priors(args, write):
+    """What the searches chose: Table 2's last learning of each criterion, Table 3's best start."""
+    lines = ["| experiment | prior | what was learned (median over the runs [min-max]) |", "|---|---|---|"]
+    csv_rows = []
+
+    def describe(mode, rs):
+        if mode == "learned":
+            a = [float(r["alpha0"]) for r in rs]
+            b = [float(r["beta0"]) for r in rs]
+            mean = [x / (x + y) for x, y in zip(a, b)]
+            return "alpha0 %.3g [%.3g-%.3g], beta0 %.3g [%.3g-%.3g]; prior mean %.2f [%.2f-%.2f]" % (
+                statistics.median(a), min(a), max(a), statistics.median(b), min(b), max(b),
+                statistics.median(mean), min(mean), max(mean))
+        r_ = [float(r["strength"]) for r in rs]
+        f = [int(r["regression_features"]) for r in rs]
+        return "strength r %.3g [%.3g-%.3g]; the regression on %d [%d-%d] features" % (
+            statistics.median(r_), min(r_), max(r_), statistics.median(f), min(f), max(f))
+
+    for mode in MODES[1:]:
+        folder = os.path.join(args.out, "table2_" + mode)
+        for obj in sorted(d for d in os.listdir(folder) if os.path.isdir(os.path.join(folder, d))):
+            for c in CRITERIA:
+                last = []
+                for seed in sorted(os.listdir(os.path.join(folder, obj))):
+                    path = os.path.join(folder, obj, seed, "prior.csv")
+                    if os.path.exists(path):
+                        rs = [r for r in read_csv(path) if r["criterion"] == c]
+                        last.append(rs[-1])
+                        csv_rows.append(["table2:" + obj, mode, c, seed] + [rs[-1][k] for k in ("alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty")])
+                lines.append("| Table 2, %s, %s, its last learning | %s | %s |" % (obj.replace("_", " "), c, mode, describe(mode, last)))
+        folder = os.path.join(args.out, "transfer_" + mode)
+        best = []
+        for seed in sorted(d for d in os.listdir(folder) if d.startswith("seed") and os.path.isdir(os.path.join(folder, d))):
+            starts = read_csv(os.path.join(folder, seed, "starts.csv"))
+            ps = read_csv(os.path.join(folder, seed, "prior.csv"))
+            k = min(range(len(starts)), key=lambda s: float(starts[s]["loss"]))
+            best.append(ps[k])
+            csv_rows.append(["table3", mode, "best start", seed] + [ps[k][c] for c in ("alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty")])
+        lines.append("| Table 3, the best start | %s | %s |" % (mode, describe(mode, best)))
+    if write:
+        with open(os.path.join(write, "priors.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["experiment", "prior", "criterion", "seed", "alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty"])
+            w.writerows(csv_rows)
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("out")
+    parser.add_argument("--fixed", default="docs/results")
+    parser.add_argument("--write", default=None)
+    args = parser.parse_args()
+    if args.write:
+        os.makedirs(args.write, exist_ok=True)
+    rows, seeds = table2_rows(args)
+    text = table2_markdown(rows, seeds, args.write) + "\n" + table3(args, args.write) + "\n" + priors(args, args.write)
+    if args.write:
+        with open(os.path.join(args.write, "comparison.md"), "w") as f:
+            f.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
