@@ -5,9 +5,9 @@
     prior_comparison.py OUT [--fixed docs/results] [--write DIR]
 
 OUT is experiments/prior_seeds.sh's folder: OUT/table2_<mode> (experiments/table2_seeds.sh with
-PRIOR=<mode>) and OUT/transfer_<mode> (experiments/table3_seeds.sh with PRIOR=<mode>) for the
+PRIOR=<mode>, and its near_misses.csv from experiments/near_misses.py) and OUT/transfer_<mode> (experiments/table3_seeds.sh with PRIOR=<mode>) for the
 modes learned and adaptive. The fixed prior's rows are the committed ones (--fixed:
-grasp-active/runs.csv and grasp-transfer/table3_seed<S>.csv, which experiments/reproduce.sh
+grasp-active/runs.csv and near_misses.csv, grasp-transfer/table3_seed<S>.csv, which experiments/reproduce.sh
 checks): the same seeds draw the same views, trials of the bootstrap and outcomes, so the rows
 differ by the prior alone. The rules that learn nothing do not depend on the prior: they are
 checked to be the same in every mode and shown once.
@@ -40,8 +40,10 @@ def spread(values):
 def table2_rows(args):
     """Per mode, object and criterion (baselines too): the seeds' rows of runs.csv."""
     runs = {"fixed": read_csv(os.path.join(args.fixed, "grasp-active", "runs.csv"))}
+    near = {"fixed": read_csv(os.path.join(args.fixed, "grasp-active", "near_misses.csv"))}
     for mode in MODES[1:]:
         runs[mode] = read_csv(os.path.join(args.out, "table2_" + mode, "runs.csv"))
+        near[mode] = read_csv(os.path.join(args.out, "table2_" + mode, "near_misses.csv"))
     objects = list(dict.fromkeys(r["object"] for r in runs["learned"]))
     seeds = sorted({int(r["seed"]) for r in runs["learned"]})
     out = []
@@ -54,27 +56,32 @@ def table2_rows(args):
                    for m in MODES}
             if not (got["fixed"] == got["learned"] == got["adaptive"]):
                 sys.exit("prior_comparison: %s's %s differs between the modes: not the same views" % (obj, b))
-        for mode in MODES:
-            for c in list(CRITERIA) + (baselines if mode == "fixed" else []):
-                rs = [r for r in runs[mode] if r["object"] == obj and r["criterion"] == c
-                      and int(r["seed"]) in seeds]
-                if len(rs) != len(seeds):
-                    sys.exit("prior_comparison: %s, %s, %s: %d of %d seeds" % (obj, mode, c, len(rs), len(seeds)))
-                out.append((obj, "-" if c.startswith("baseline") else mode, c, rs))
+        # Every mode's criteria, then the rules that learn nothing (the fixed runs' rows).
+        for mode, c in [(m, c) for m in MODES for c in CRITERIA] + [("fixed", b) for b in baselines]:
+            rs = [r for r in runs[mode] if r["object"] == obj and r["criterion"] == c
+                  and int(r["seed"]) in seeds]
+            if len(rs) != len(seeds):
+                sys.exit("prior_comparison: %s, %s, %s: %d of %d seeds" % (obj, mode, c, len(rs), len(seeds)))
+            misses = [r for r in near[mode] if r["object"] == obj and r["criterion"] == c]
+            if len(misses) != 1:
+                sys.exit("prior_comparison: %s, %s, %s: not in near_misses.csv" % (obj, mode, c))
+            out.append((obj, "-" if c.startswith("baseline") else mode, c, rs, misses[0]))
     return out, seeds
 
 
 def fmt(values, digits=1):
+    """mean ± sd [min-max]; the range of counts as integers, as docs/RESULTS.md's Table 2."""
     m, sd, lo, hi = spread(values)
     f = "%%.%df" % digits
-    return (f + " ± " + f + " [" + f + "-" + f + "]") % (m, sd, lo, hi)
+    r = "%d" if all(v == int(v) for v in values) else f
+    return (f + " ± " + f + " [" + r + "-" + r + "]") % (m, sd, lo, hi)
 
 
 def table2_markdown(rows, seeds, write):
-    lines = ["| object | prior | criterion | strict, graspable | non-graspable | true p at the best point | successes in 504 grasps |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| object | prior | criterion | strict, graspable | within 2 px | within 5 px | non-graspable | true p at the best point | successes in 504 grasps |",
+             "|---|---|---|---|---|---|---|---|---|"]
     csv_rows = []
-    for obj, mode, c, rs in rows:
+    for obj, mode, c, rs, near in rows:
         strict = [int(r["strict_correct"]) for r in rs]
         total = [int(r["graspable_total"]) for r in rs]
         non = [int(r["non_graspable_correct"]) for r in rs]
@@ -82,20 +89,29 @@ def table2_markdown(rows, seeds, write):
         p = [float(r["true_at_best_mean"]) for r in rs]
         succ = [float(r["successes"]) for r in rs]
         share = sum(strict) / sum(total)
-        lines.append("| %s | %s | %s | %s / %.1f (%.0f%%) | %s / %.1f | %s | %s |" % (
+        views = int(near["graspable"])
+        if views != sum(total) or int(near["strict"]) != sum(strict):
+            sys.exit("prior_comparison: %s, %s, %s: near_misses.csv is not of these runs" % (obj, mode, c))
+        within = ["%s (%.0f%%)" % (near[k], 100 * int(near[k]) / views) for k in ("within_2px", "within_5px")]
+        lines.append("| %s | %s | %s | %s / %.1f (%.0f%%) | %s | %s | %s / %.1f | %s | %s |" % (
             obj.replace("_", " "), mode, c.replace("baseline:", "baseline: "), fmt(strict),
-            statistics.mean(total), 100 * share, fmt(non), statistics.mean(non_total), fmt(p, 2),
+            statistics.mean(total), 100 * share, within[0], within[1], fmt(non),
+            statistics.mean(non_total), fmt(p, 2),
             "-" if any(math.isnan(s) for s in succ) else fmt(succ)))
-        csv_rows.append([obj, mode, c, sum(strict), sum(total), sum(non), sum(non_total),
-                         statistics.mean(p), statistics.mean(succ)])
+        csv_rows.append([obj, mode, c, sum(strict), sum(total), near["within_2px"],
+                         near["within_5px"], sum(non), sum(non_total), statistics.mean(p),
+                         statistics.mean(succ)])
     if write:
         with open(os.path.join(write, "table2.csv"), "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["object", "prior", "criterion", "strict_correct", "graspable_total",
-                        "non_graspable_correct", "non_graspable_total", "true_at_best_mean",
+                        "within_2px", "within_5px", "non_graspable_correct", "non_graspable_total", "true_at_best_mean",
                         "successes_mean"])
             w.writerows(csv_rows)
-    return "Table 2, %d seeds (%s), mean ± sd [min-max] per seed; after the totals, the share of all the seeds' graspable views.\n\n" % (
+    return ("Table 2, %d seeds (%s), mean ± sd [min-max] per seed; after the totals, the share of "
+            "all the seeds' graspable views; within 2 and 5 px: of all the seeds' graspable views, "
+            "those whose best point lies that close to a true grasp point "
+            "(experiments/near_misses.py).\n\n") % (
         len(seeds), ", ".join(map(str, seeds))) + "\n".join(lines) + "\n"
 
 
