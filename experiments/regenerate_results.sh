@@ -86,6 +86,14 @@ for f in features.csv:features_seed1.csv fig9.png:fig9.png fig12.png:fig12.png; 
   copy "$WORK/transfer_seeds/seed1/${f%%:*}" "$DOCS/grasp-transfer/${f##*:}"
 done
 
+# Issue 15: Table 2 (martini glass) and Table 3 with a learned and an adaptive prior, beside the
+# fixed prior's rows copied above; calibration on scikit-learn's data sets.
+say "priors"
+experiments/prior_seeds.sh "$BIN" 5 3 "$WORK/prior_seeds" "$DOCS/priors" >/dev/null
+BUILD=$(dirname "$(dirname "$BIN")")
+"$PY" experiments/calibration.py --out "$DOCS" --build "$BUILD" >/dev/null
+"$PY" experiments/calibration_loo_gap.py --build "$BUILD" >"$DOCS/calibration_loo_gap.csv"
+
 # The demo: its Fig. 8 panel and its model applied to a view the experiment never saw.
 say "demo"
 scripts/demo.sh "$BIN" >"$WORK/demo.log"
