@@ -106,7 +106,8 @@ struct CriterionScore {
 //                  their number; fraction: the pooled one)
 //   precision.csv  criterion,epoch,active,features (names of the active features)
 //   prior.csv      (a learned or adaptive prior only) criterion,epoch,alpha0,beta0,count_weight,
-//                  strength: what each learning chose (prior_rows in grasp_common.hpp)
+//                  strength,regression_features,penalty: what each learning chose
+//                  (add_prior_row in grasp_common.hpp)
 //   maps/<criterion>_view<i>.npy  the predicted mean on the candidate grid, float32
 //   models/<criterion>.sbm  each criterion's final model, with the features' standardisation;
 //                  model.sbm is the first criterion's (smoothbeta predict --image applies it)

@@ -36,7 +36,8 @@ struct GraspTransferOptions {
 //                  (trial t on training object t mod n, at its view (t div n) mod its views)
 //   starts.csv     start,loss,active,features: every leave-one-out start's result
 //   prior.csv      (a learned or adaptive prior only) start,alpha0,beta0,count_weight,strength,
-//                  regression_features,penalty: each start's prior (prior_rows in grasp_common)
+//                  regression_features,penalty: each start's prior (add_prior_row in
+//                  grasp_common.hpp)
 //   features.csv   feature,precision,starts_active: the winning precisions (non-zero only) and
 //                  in how many starts each feature was active
 //   table3.csv     object,view,point,row,col,predicted,expected,variance,successes,trials,true,

@@ -71,10 +71,10 @@ void decode_prior(const std::string& text, SmoothedBeta& model) {
   };
   const char* p = text.c_str();
   const auto number = [&] {
+    // Not errno: a subnormal coefficient reads back exactly but sets ERANGE; an overflow is inf.
     char* end = nullptr;
-    errno = 0;
     const double v = std::strtod(p, &end);
-    if (end == p || errno == ERANGE || !std::isfinite(v)) throw bad("is not a list of numbers");
+    if (end == p || !std::isfinite(v)) throw bad("is not a list of numbers");
     p = end;
     return v;
   };
@@ -268,8 +268,9 @@ BandwidthSummary ActiveLearner::relearn() {
       store_->set_setting(kLearnerSearchedAtKey, std::to_string(n));
       store_->set_setting(kLearnerLossKey, loss);
       if (b.prior != PriorMode::kFixed) {
-        prior_text_ = encode_prior(model_);
-        store_->set_setting(kLearnerPriorKey, prior_text_);
+        std::string text = encode_prior(model_);
+        store_->set_setting(kLearnerPriorKey, text);
+        prior_text_ = std::move(text);
       }
     } catch (...) {
       // The model stays as the store has it.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -329,9 +330,10 @@ TEST(ActiveLearner, AStoredPriorThatIsNotOneIsRefusedNamingTheSetting) {
       EXPECT_NE(std::string(e.what()).find(kLearnerPriorKey), std::string::npos) << e.what();
     }
   }
-  // A valid one is taken, to the bit.
+  // A valid one is taken, to the bit, a subnormal coefficient too.
   auto store = std::make_shared<MemoryTrialStore>(3);
-  store->set_setting(kLearnerPriorKey, "0.25 3.5 1.5 adaptive 2 0.125 1 1 0.5 2 -1 0.75");
+  store->set_setting(kLearnerPriorKey,
+                     "0.25 3.5 1.5 adaptive 2 0.125 1 1 0.5 2 -1 4.9406564584124654e-324");
   ActiveLearner learner(data.bootstrapped(), Criterion::mean(), learner_options(0, true), store);
   const SmoothedBeta& m = learner.model();
   EXPECT_EQ(m.alpha0(), 0.25);
@@ -344,7 +346,7 @@ TEST(ActiveLearner, AStoredPriorThatIsNotOneIsRefusedNamingTheSetting) {
   EXPECT_EQ(m.adaptive_prior()->mean.center(0), 0.5);
   EXPECT_EQ(m.adaptive_prior()->mean.scale(0), 2.0);
   EXPECT_EQ(m.adaptive_prior()->mean.coefficients(0, 0), -1.0);
-  EXPECT_EQ(m.adaptive_prior()->mean.coefficients(0, 1), 0.75);
+  EXPECT_EQ(m.adaptive_prior()->mean.coefficients(0, 1), std::numeric_limits<double>::denorm_min());
 }
 
 TEST(ActiveLearner, BadRequestsChangeNothing) {
