@@ -7,8 +7,9 @@
 #   usage: experiments/prior_seeds.sh [path to smoothbeta] [Table 2 seeds] [Table 3 seeds]
 #          [out dir] [where the comparison is written]
 #          (defaults: build/bin/smoothbeta, 5, 3, out/prior_seeds, docs/results/priors)
-# Environment: OBJECTS for Table 2 (default: martini_glass, the object the paper tabulates and the
-# one of docs/RESULTS.md's five where the criteria and the rules that learn nothing differ).
+# Environment: OBJECTS for Table 2 (default: "martini_glass mug": the object the paper tabulates,
+# and the other of docs/RESULTS.md's objects where the silhouette's centroid is far from the
+# upper bound).
 # Finished runs are not run again (as in the two scripts it runs).
 set -euo pipefail
 BIN=${1:-build/bin/smoothbeta}
@@ -18,7 +19,7 @@ OUT=${4:-out/prior_seeds}
 WRITE=${5:-docs/results/priors}
 HERE=$(cd "$(dirname "$0")" && pwd)
 for prior in learned adaptive; do
-  PRIOR=$prior OBJECTS=${OBJECTS:-martini_glass} "$HERE/table2_seeds.sh" "$BIN" "$SEEDS2" "$OUT/table2_$prior"
+  PRIOR=$prior OBJECTS=${OBJECTS:-martini_glass mug} "$HERE/table2_seeds.sh" "$BIN" "$SEEDS2" "$OUT/table2_$prior"
   /usr/bin/python3 "$HERE/near_misses.py" "$OUT/table2_$prior" >"$OUT/table2_$prior/near_misses.csv"
   PRIOR=$prior "$HERE/table3_seeds.sh" "$BIN" "$SEEDS3" "$OUT/transfer_$prior"
 done
