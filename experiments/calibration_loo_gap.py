@@ -39,15 +39,19 @@ def main():
         scaler = StandardScaler().fit(x[train])
         xt, xs, yt, ys = scaler.transform(x[train]), scaler.transform(x[test]), y[train], y[test]
         for mode in ("fixed", "learned", "adaptive"):
-            model = sb.SmoothedBeta(xt, yt.astype(float), 1.0 - yt, sb.default_precision(x.shape[1]))
+            model = sb.SmoothedBeta(xt, yt.astype(float), 1.0 - yt,
+                                    sb.default_precision(x.shape[1]))
             search = sb.learn_precision(model, prior=mode)
             brier = np.mean((ys - model.posterior(xs).mean()) ** 2)
-            print("%d,smoothbeta %s,%.4f,%.4f,%d" % (fold, mode, search.loss, brier, len(search.active)))
-        loo = np.array([LogisticRegression(max_iter=5000).fit(np.delete(xt, i, 0), np.delete(yt, i))
+            print("%d,smoothbeta %s,%.4f,%.4f,%d"
+                  % (fold, mode, search.loss, brier, len(search.active)))
+        loo = np.array([LogisticRegression(max_iter=5000)
+                        .fit(np.delete(xt, i, 0), np.delete(yt, i))
                         .predict_proba(xt[i:i + 1])[0, 1] for i in range(yt.size)])
         lr = LogisticRegression(max_iter=5000).fit(xt, yt)
-        print("%d,logistic regression,%.4f,%.4f,%d" % (
-            fold, np.mean((yt - loo) ** 2), np.mean((ys - lr.predict_proba(xs)[:, 1]) ** 2), x.shape[1]))
+        brier = np.mean((ys - lr.predict_proba(xs)[:, 1]) ** 2)
+        print("%d,logistic regression,%.4f,%.4f,%d"
+              % (fold, np.mean((yt - loo) ** 2), brier, x.shape[1]))
 
 
 if __name__ == "__main__":

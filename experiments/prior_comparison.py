@@ -5,9 +5,11 @@
     prior_comparison.py OUT [--fixed docs/results] [--write DIR]
 
 OUT is experiments/prior_seeds.sh's folder: OUT/table2_<mode> (experiments/table2_seeds.sh with
-PRIOR=<mode>, and its near_misses.csv from experiments/near_misses.py) and OUT/transfer_<mode> (experiments/table3_seeds.sh with PRIOR=<mode>) for the
+PRIOR=<mode>, and its near_misses.csv from experiments/near_misses.py) and OUT/transfer_<mode>
+(experiments/table3_seeds.sh with PRIOR=<mode>) for the
 modes learned and adaptive. The fixed prior's rows are the committed ones (--fixed:
-grasp-active/runs.csv and near_misses.csv, grasp-transfer/table3_seed<S>.csv, which experiments/reproduce.sh
+grasp-active/runs.csv and near_misses.csv, grasp-transfer/table3_seed<S>.csv, which
+experiments/reproduce.sh
 checks): the same seeds draw the same views, trials of the bootstrap and outcomes, so the rows
 differ by the prior alone. The rules that learn nothing do not depend on the prior: they are
 checked to be the same in every mode and shown once.
@@ -49,19 +51,23 @@ def table2_rows(args):
     out = []
     for obj in objects:
         # The baselines' rows must not depend on the prior: the same views in every mode.
-        baselines = sorted({r["criterion"] for r in runs["fixed"] if r["criterion"].startswith("baseline")})
+        baselines = sorted({r["criterion"] for r in runs["fixed"]
+                            if r["criterion"].startswith("baseline")})
         for b in baselines:
             got = {m: [(r["seed"], r["strict_correct"], r["graspable_total"]) for r in runs[m]
                        if r["object"] == obj and r["criterion"] == b and int(r["seed"]) in seeds]
                    for m in MODES}
             if not (got["fixed"] == got["learned"] == got["adaptive"]):
-                sys.exit("prior_comparison: %s's %s differs between the modes: not the same views" % (obj, b))
+                sys.exit("prior_comparison: %s's %s differs between the modes: not the same "
+                         "views" % (obj, b))
         # Every mode's criteria, then the rules that learn nothing (the fixed runs' rows).
-        for mode, c in [(m, c) for m in MODES for c in CRITERIA] + [("fixed", b) for b in baselines]:
+        entries = [(m, c) for m in MODES for c in CRITERIA] + [("fixed", b) for b in baselines]
+        for mode, c in entries:
             rs = [r for r in runs[mode] if r["object"] == obj and r["criterion"] == c
                   and int(r["seed"]) in seeds]
             if len(rs) != len(seeds):
-                sys.exit("prior_comparison: %s, %s, %s: %d of %d seeds" % (obj, mode, c, len(rs), len(seeds)))
+                sys.exit("prior_comparison: %s, %s, %s: %d of %d seeds"
+                         % (obj, mode, c, len(rs), len(seeds)))
             misses = [r for r in near[mode] if r["object"] == obj and r["criterion"] == c]
             if len(misses) != 1:
                 sys.exit("prior_comparison: %s, %s, %s: not in near_misses.csv" % (obj, mode, c))
@@ -78,8 +84,9 @@ def fmt(values, digits=1):
 
 
 def table2_markdown(rows, seeds, write):
-    lines = ["| object | prior | criterion | strict, graspable | within 2 px | within 5 px | non-graspable | true p at the best point | successes in 504 grasps |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    header = ["object", "prior", "criterion", "strict, graspable", "within 2 px", "within 5 px",
+              "non-graspable", "true p at the best point", "successes in 504 grasps"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     csv_rows = []
     for obj, mode, c, rs, near in rows:
         strict = [int(r["strict_correct"]) for r in rs]
@@ -91,8 +98,10 @@ def table2_markdown(rows, seeds, write):
         share = sum(strict) / sum(total)
         views = int(near["graspable"])
         if views != sum(total) or int(near["strict"]) != sum(strict):
-            sys.exit("prior_comparison: %s, %s, %s: near_misses.csv is not of these runs" % (obj, mode, c))
-        within = ["%s (%.0f%%)" % (near[k], 100 * int(near[k]) / views) for k in ("within_2px", "within_5px")]
+            sys.exit("prior_comparison: %s, %s, %s: near_misses.csv is not of these runs"
+                     % (obj, mode, c))
+        within = ["%s (%.0f%%)" % (near[k], 100 * int(near[k]) / views)
+                  for k in ("within_2px", "within_5px")]
         lines.append("| %s | %s | %s | %s / %.1f (%.0f%%) | %s | %s | %s / %.1f | %s | %s |" % (
             obj.replace("_", " "), mode, c.replace("baseline:", "baseline: "), fmt(strict),
             statistics.mean(total), 100 * share, within[0], within[1], fmt(non),
@@ -105,7 +114,8 @@ def table2_markdown(rows, seeds, write):
         with open(os.path.join(write, "table2.csv"), "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["object", "prior", "criterion", "strict_correct", "graspable_total",
-                        "within_2px", "within_5px", "non_graspable_correct", "non_graspable_total", "true_at_best_mean",
+                        "within_2px", "within_5px", "non_graspable_correct",
+                        "non_graspable_total", "true_at_best_mean",
                         "successes_mean"])
             w.writerows(csv_rows)
     return ("Table 2, %d seeds (%s), mean ± sd [min-max] per seed; after the totals, the share of "
@@ -119,21 +129,25 @@ def table3(args, write):
     """Table 3 per mode over the seeds: the objects whose test view has a true grasp point,
     the chosen points that are true grasp points, successes, and predicted against observed
     success over every object's chosen points."""
+    def path(mode, seed):  # the committed fixed rows, or a run of table3_seeds.sh
+        if mode == "fixed":
+            return os.path.join(args.fixed, "grasp-transfer", "table3_seed%d.csv" % seed)
+        return os.path.join(args.out, "transfer_" + mode, "seed%d" % seed, "table3.csv")
+
     tables = {}
     for mode in MODES:
-        folder = os.path.join(args.fixed, "grasp-transfer") if mode == "fixed" else os.path.join(args.out, "transfer_" + mode)
-        names = (lambda s: os.path.join(folder, "table3_seed%d.csv" % s)) if mode == "fixed" else (
-            lambda s: os.path.join(folder, "seed%d" % s, "table3.csv"))
         tables[mode] = {}
-        s = 1
-        while os.path.exists(names(s)):
-            tables[mode][s] = read_csv(names(s))
-            s += 1
+        seed = 1
+        while os.path.exists(path(mode, seed)):
+            tables[mode][seed] = read_csv(path(mode, seed))
+            seed += 1
     seeds = sorted(tables["learned"])
     if sorted(tables["adaptive"]) != seeds or not set(seeds) <= set(tables["fixed"]):
         sys.exit("prior_comparison: the transfer runs do not have the same seeds")
-    lines = ["| prior | best: true grasp points | best: successes | robust: true grasp points | robust: successes | predicted at the chosen points (all objects) | observed (all objects) | predicted, graspable views | observed, graspable views |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    header = ["prior", "best: true grasp points", "best: successes", "robust: true grasp points",
+              "robust: successes", "predicted at the chosen points (all objects)",
+              "observed (all objects)", "predicted, graspable views", "observed, graspable views"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     csv_rows = []
     for mode in MODES:
         rows = [r for s in seeds for r in tables[mode][s]]
@@ -154,59 +168,74 @@ def table3(args, write):
     if write:
         with open(os.path.join(write, "table3.csv"), "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["prior", "point", "chosen_points", "true_grasp_points", "successes", "trials"])
+            w.writerow(["prior", "point", "chosen_points", "true_grasp_points", "successes",
+                        "trials"])
             w.writerows(csv_rows)
+    objects = len({r["object"] for r in tables["fixed"][1]})
     return ("Table 3, seeds %s: over the novel objects whose test view has a true grasp point "
-            "(view_max_true >= 0.5), the chosen points that are true grasp points and the successes "
-            "of their grasps; then the mean predicted success at the chosen points (best and robust) "
-            "against the share of their grasps that succeeded, over all %d objects and over those "
-            "objects only.\n\n" % (", ".join(map(str, seeds)), len({r["object"] for r in tables["fixed"][1]}))
+            "(view_max_true >= 0.5), the chosen points that are true grasp points and the "
+            "successes of their grasps; then the mean predicted success at the chosen points "
+            "(best and robust) against the share of their grasps that succeeded, over all %d "
+            "objects and over those objects only.\n\n" % (", ".join(map(str, seeds)), objects)
             + "\n".join(lines) + "\n")
+
+
+PRIOR_COLUMNS = ("alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty")
+
+
+def describe(mode, rs):
+    """One cell of the priors table: medians and ranges of what the searches chose."""
+    def span(values, f):
+        return (f + " [" + f + "-" + f + "]") % (statistics.median(values), min(values),
+                                                 max(values))
+
+    if mode == "learned":
+        a = [float(r["alpha0"]) for r in rs]
+        b = [float(r["beta0"]) for r in rs]
+        mean = [x / (x + y) for x, y in zip(a, b)]
+        return "alpha0 %s, beta0 %s; prior mean %s" % (span(a, "%.3g"), span(b, "%.3g"),
+                                                       span(mean, "%.2f"))
+    return "strength r %s; the regression on %s features" % (
+        span([float(r["strength"]) for r in rs], "%.3g"),
+        span([int(r["regression_features"]) for r in rs], "%d"))
+
+
+def subfolders(folder, prefix=""):
+    return sorted(d for d in os.listdir(folder)
+                  if d.startswith(prefix) and os.path.isdir(os.path.join(folder, d)))
 
 
 def priors(args, write):
     """What the searches chose: Table 2's last learning of each criterion, Table 3's best start."""
-    lines = ["| experiment | prior | what was learned (median over the runs [min-max]) |", "|---|---|---|"]
+    lines = ["| experiment | prior | what was learned (median over the runs [min-max]) |",
+             "|---|---|---|"]
     csv_rows = []
-
-    def describe(mode, rs):
-        if mode == "learned":
-            a = [float(r["alpha0"]) for r in rs]
-            b = [float(r["beta0"]) for r in rs]
-            mean = [x / (x + y) for x, y in zip(a, b)]
-            return "alpha0 %.3g [%.3g-%.3g], beta0 %.3g [%.3g-%.3g]; prior mean %.2f [%.2f-%.2f]" % (
-                statistics.median(a), min(a), max(a), statistics.median(b), min(b), max(b),
-                statistics.median(mean), min(mean), max(mean))
-        r_ = [float(r["strength"]) for r in rs]
-        f = [int(r["regression_features"]) for r in rs]
-        return "strength r %.3g [%.3g-%.3g]; the regression on %d [%d-%d] features" % (
-            statistics.median(r_), min(r_), max(r_), statistics.median(f), min(f), max(f))
-
     for mode in MODES[1:]:
         folder = os.path.join(args.out, "table2_" + mode)
-        for obj in sorted(d for d in os.listdir(folder) if os.path.isdir(os.path.join(folder, d))):
+        for obj in subfolders(folder):
             for c in CRITERIA:
                 last = []
-                for seed in sorted(os.listdir(os.path.join(folder, obj))):
+                for seed in subfolders(os.path.join(folder, obj), "seed"):
                     path = os.path.join(folder, obj, seed, "prior.csv")
                     if os.path.exists(path):
-                        rs = [r for r in read_csv(path) if r["criterion"] == c]
-                        last.append(rs[-1])
-                        csv_rows.append(["table2:" + obj, mode, c, seed] + [rs[-1][k] for k in ("alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty")])
-                lines.append("| Table 2, %s, %s, its last learning | %s | %s |" % (obj.replace("_", " "), c, mode, describe(mode, last)))
+                        last.append([r for r in read_csv(path) if r["criterion"] == c][-1])
+                        csv_rows.append(["table2:" + obj, mode, c, seed] +
+                                        [last[-1][k] for k in PRIOR_COLUMNS])
+                lines.append("| Table 2, %s, %s, its last learning | %s | %s |" % (
+                    obj.replace("_", " "), c, mode, describe(mode, last)))
         folder = os.path.join(args.out, "transfer_" + mode)
         best = []
-        for seed in sorted(d for d in os.listdir(folder) if d.startswith("seed") and os.path.isdir(os.path.join(folder, d))):
+        for seed in subfolders(folder, "seed"):
             starts = read_csv(os.path.join(folder, seed, "starts.csv"))
             ps = read_csv(os.path.join(folder, seed, "prior.csv"))
-            k = min(range(len(starts)), key=lambda s: float(starts[s]["loss"]))
-            best.append(ps[k])
-            csv_rows.append(["table3", mode, "best start", seed] + [ps[k][c] for c in ("alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty")])
+            best.append(ps[min(range(len(starts)), key=lambda s: float(starts[s]["loss"]))])
+            csv_rows.append(["table3", mode, "best start", seed] +
+                            [best[-1][k] for k in PRIOR_COLUMNS])
         lines.append("| Table 3, the best start | %s | %s |" % (mode, describe(mode, best)))
     if write:
         with open(os.path.join(write, "priors.csv"), "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["experiment", "prior", "criterion", "seed", "alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty"])
+            w.writerow(["experiment", "prior", "criterion", "seed"] + list(PRIOR_COLUMNS))
             w.writerows(csv_rows)
     return "\n".join(lines) + "\n"
 
@@ -220,7 +249,8 @@ def main():
     if args.write:
         os.makedirs(args.write, exist_ok=True)
     rows, seeds = table2_rows(args)
-    text = table2_markdown(rows, seeds, args.write) + "\n" + table3(args, args.write) + "\n" + priors(args, args.write)
+    text = "\n".join([table2_markdown(rows, seeds, args.write), table3(args, args.write),
+                      priors(args, args.write)])
     if args.write:
         with open(os.path.join(args.write, "comparison.md"), "w") as f:
             f.write(text)

@@ -19,7 +19,8 @@ OUT=${4:-out/prior_seeds}
 WRITE=${5:-docs/results/priors}
 HERE=$(cd "$(dirname "$0")" && pwd)
 for prior in learned adaptive; do
-  PRIOR=$prior OBJECTS=${OBJECTS:-martini_glass mug} "$HERE/table2_seeds.sh" "$BIN" "$SEEDS2" "$OUT/table2_$prior"
+  PRIOR=$prior OBJECTS=${OBJECTS:-martini_glass mug} \
+    "$HERE/table2_seeds.sh" "$BIN" "$SEEDS2" "$OUT/table2_$prior"
   /usr/bin/python3 "$HERE/near_misses.py" "$OUT/table2_$prior" >"$OUT/table2_$prior/near_misses.csv"
   PRIOR=$prior "$HERE/table3_seeds.sh" "$BIN" "$SEEDS3" "$OUT/transfer_$prior"
 done
