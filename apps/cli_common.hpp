@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -202,6 +203,16 @@ inline constexpr Bounds kStrideBounds{1, 100'000};
 inline constexpr Bounds kCountBounds{1, 1'000'000'000};
 // Comma-separated finite values >= 0, as --precision takes them.
 VectorXd parse_precision_list(const std::string& option, const std::string& text);
+// A name read by `parse` (parse_loss, parse_search_method, parse_prior_mode: each throws
+// std::invalid_argument for an unknown name), its error prefixed with the option.
+template <class Parse>
+auto parse_named_option(const std::string& option, const std::string& text, Parse parse) {
+  try {
+    return parse(text);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(option + ": " + e.what());
+  }
+}
 
 // --max-input-bytes, --max-pixels and --max-image-memory, which every subcommand takes: the
 // input limits of limits.hpp, whose defaults they show. add_shared_options also ends the

@@ -48,11 +48,7 @@ FitSettings settings_from(const FitArgs& args) {
     if (value > kMaxCount)
       throw std::invalid_argument(std::string(option) +
                                   " must be at most 2^53 = 9007199254740992 (a count of trials)");
-  try {
-    s.bandwidth.loss = parse_loss(args.loss);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--loss: ") + e.what());
-  }
+  s.bandwidth.loss = parse_named_option("--loss", args.loss, parse_loss);
   s.learn = !args.precision_given;
   if (!s.learn) s.precision = parse_precision_list("--precision", args.precision);
   s.bandwidth.seed = parse_unsigned_option("--seed", args.seed);
@@ -61,16 +57,8 @@ FitSettings settings_from(const FitArgs& args) {
   if (!args.max_evaluations.empty())
     s.bandwidth.max_evaluations = static_cast<int>(
         parse_integer_option("--max-evaluations", args.max_evaluations, kMaxEvaluations));
-  try {
-    s.bandwidth.method = parse_search_method(args.search);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--search: ") + e.what());
-  }
-  try {
-    s.bandwidth.prior = parse_prior_mode(args.prior);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--prior: ") + e.what());
-  }
+  s.bandwidth.method = parse_named_option("--search", args.search, parse_search_method);
+  s.bandwidth.prior = parse_named_option("--prior", args.prior, parse_prior_mode);
   if (!s.learn && s.bandwidth.prior != PriorMode::kFixed)
     throw std::invalid_argument("--prior " + args.prior +
                                 " is learned with the precisions: leave out --precision");

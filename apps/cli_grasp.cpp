@@ -214,12 +214,9 @@ void run_grasp_experiment(const ExperimentArgs& args,
       args.stride.empty()
           ? std::nullopt
           : std::optional<int>(integer("--stride", args.stride, kGraspStrideBounds));
-  PriorMode prior = PriorMode::kFixed;
-  if (!args.prior.empty()) try {
-      prior = parse_prior_mode(args.prior);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("--prior: ") + e.what());
-    }
+  const PriorMode prior = args.prior.empty()
+                              ? PriorMode::kFixed
+                              : parse_named_option("--prior", args.prior, parse_prior_mode);
   if (args.name == "grasp-active" || args.name == "grasp-single") {
     if (!args.train.empty() || !args.test.empty() || !args.control_sigma.empty())
       throw std::invalid_argument("--train, --test and --control-sigma apply to grasp-transfer");

@@ -144,9 +144,7 @@ void GraspActiveOptions::validate() const {
     throw std::invalid_argument("grasp-active: random_sigma must be > 0");
   if (relearn_every < 0) throw std::invalid_argument("grasp-active: --relearn must be >= 0");
   if (max_evaluations < 1) throw std::invalid_argument("grasp-active: max_evaluations >= 1");
-  if (prior != PriorMode::kFixed && relearn_every == 0)
-    throw std::invalid_argument(std::string("grasp-active: --prior ") + to_string(prior) +
-                                " is learned with the precisions: --relearn 0 never learns");
+  check_prior_is_learned("grasp-active", prior, relearn_every);
 }
 
 std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& oracle,

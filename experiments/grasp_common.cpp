@@ -66,6 +66,12 @@ void add_prior_row(Table& table, const BandwidthSummary& search) {
   table.end_row();
 }
 
+void check_prior_is_learned(const std::string& experiment, PriorMode prior, int relearn_every) {
+  if (prior != PriorMode::kFixed && relearn_every == 0)
+    throw std::invalid_argument(experiment + ": --prior " + to_string(prior) +
+                                " is learned with the precisions: --relearn 0 never learns");
+}
+
 Pixel pixel_of(const PreparedView& v, Index k) {
   return {static_cast<int>(k / v.cols) * v.stride, static_cast<int>(k % v.cols) * v.stride};
 }

@@ -100,6 +100,9 @@ void save_grasp_model(const std::string& path, const SmoothedBeta& model,
 // logistic regression uses and its L2 penalty; the columns a mode does not have are nan.
 Table prior_rows_table(const std::string& key, const std::vector<std::string>& more = {});
 void add_prior_row(Table& table, const BandwidthSummary& search);
+// std::invalid_argument, naming the experiment, for a prior to learn in a run that never learns
+// (relearn_every 0).
+void check_prior_is_learned(const std::string& experiment, PriorMode prior, int relearn_every);
 
 // The paper's bootstrap (Sec. 6.3): four failures on the background and one success, the same
 // for every criterion. From the first view with a grasp point: the success at its most likely

@@ -96,9 +96,7 @@ void GraspSingleOptions::validate() const {
                                 std::to_string(relearn_every));
   if (!(random_sigma > 0.0 && std::isfinite(random_sigma)))
     throw std::invalid_argument("grasp-single: random_sigma must be > 0");
-  if (prior != PriorMode::kFixed && relearn_every == 0)
-    throw std::invalid_argument(std::string("grasp-single: --prior ") + to_string(prior) +
-                                " is learned with the precisions: --relearn 0 never learns");
+  check_prior_is_learned("grasp-single", prior, relearn_every);
 }
 
 void run_grasp_single(const ViewSet& set, GraspOracle& oracle, const ExperimentOptions& options,

@@ -200,6 +200,7 @@ ActiveLearner::ActiveLearner(SmoothedBeta model, Criterion criterion, LearnerOpt
           "rebuilt from the store)");
     }
   });
+  sync_prior();  // a learned prior the store holds; later syncs read it after a search only
   sync();
 }
 
@@ -230,16 +231,20 @@ void ActiveLearner::sync() {
     if (searched_at != searched_at_ || encode_precision(model_.precision()) != *precision) {
       model_.set_precision(decode_precision(*precision, model_.dims()));
       searched_at_ = searched_at;
+      // A search that learns the prior stores it with the precisions: read only after one.
+      sync_prior();
     }
   }
-  // The prior a search learned (ours or another process's), if any.
+  if (store_->told_count() > model_.size())
+    for (const Trial& t : store_->told(model_.size())) model_.add(t.x, t.successes, t.failures);
+}
+
+void ActiveLearner::sync_prior() {
   if (const std::optional<std::string> prior = store_->setting(kLearnerPriorKey);
       prior && *prior != prior_text_) {
     decode_prior(*prior, model_);
     prior_text_ = *prior;
   }
-  if (store_->told_count() > model_.size())
-    for (const Trial& t : store_->told(model_.size())) model_.add(t.x, t.successes, t.failures);
 }
 
 bool ActiveLearner::relearn_due() const {

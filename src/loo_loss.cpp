@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "column_spread.hpp"
 #include "interrupt_poll.hpp"
 #include "kernel_internal.hpp"
 #include "loo_problem.hpp"
@@ -211,12 +212,7 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary,
   xs_padded_.assign(static_cast<std::size_t>(n * d_padded_), 0.0);
   spread_.resize(d);
   for (Index k = 0; k < d; ++k) {
-    double sum = 0.0;
-    for (Index i = 0; i < n; ++i) sum += x(i, k);
-    const double mean = sum / static_cast<double>(n);
-    double square = 0.0;
-    for (Index i = 0; i < n; ++i) square += (x(i, k) - mean) * (x(i, k) - mean);
-    const double sd = std::sqrt(square / static_cast<double>(n));
+    const auto [mean, sd] = column_spread(x, k);
     spread_(k) = sd;
     for (Index i = 0; i < n; ++i)
       xs_padded_[static_cast<std::size_t>(i * d_padded_ + k)] = sd > 0.0 ? (x(i, k) - mean) / sd : 0.0;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "column_spread.hpp"
 #include "smoothbeta/loo_loss.hpp"
 
 namespace smoothbeta {
@@ -329,12 +330,7 @@ PriorMeanFit fit_prior_mean(const Eigen::Ref<const RowMatrix>& x,
     const Index f = features[static_cast<std::size_t>(k)];
     if (f < 0 || f >= x.cols())
       throw std::invalid_argument("prior mean: feature " + std::to_string(f) + " out of range");
-    double sum = 0.0;
-    for (Index i = 0; i < n; ++i) sum += x(i, f);
-    const double mean = sum / static_cast<double>(n);
-    double square = 0.0;
-    for (Index i = 0; i < n; ++i) square += (x(i, f) - mean) * (x(i, f) - mean);
-    const double sd = std::sqrt(square / static_cast<double>(n));
+    const auto [mean, sd] = internal::column_spread(x, f);
     m.center(k) = mean;
     m.scale(k) = sd > 0.0 ? sd : 1.0;
     for (Index i = 0; i < n; ++i) z(i, k + 1) = (x(i, f) - mean) / m.scale(k);

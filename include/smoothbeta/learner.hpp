@@ -166,6 +166,7 @@ class ActiveLearner {
   struct CachedPool;
   PoolCache& cache_for(const RowMatrix& pool);
   void after_tell(TellResult& result);
+  void sync_prior();  // the store's kLearnerPriorKey onto the model, if it changed
 
   SmoothedBeta model_;
   Criterion criterion_;

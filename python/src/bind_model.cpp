@@ -27,6 +27,16 @@ py::object adaptive_dict(const AdaptivePrior* a) {
   return std::move(d);
 }
 
+constexpr const char* kAdaptivePriorDoc =
+    "The adaptive prior (learn_precision(prior='adaptive')) as a dict: strength, features, "
+    "center, scale, coefficients, penalty; None with a constant prior.";
+
+// The prior at each row of `queries` (m x M), for both models' prior_at.
+RowMatrix prior_rows(const SmoothedDirichlet& engine, const ArrayLike& queries) {
+  const Rows q = rows_arg(queries, "queries");
+  return engine.prior_at(q.view());
+}
+
 }  // namespace
 
 namespace {
@@ -167,15 +177,8 @@ void bind_model(py::module_& m) {
       .def_property_readonly(
           "adaptive_prior",
           [](const SmoothedDirichlet& s) { return adaptive_dict(s.adaptive_prior()); },
-          "The adaptive prior (learn_precision(prior='adaptive')) as a dict: strength, "
-          "features, center, scale, coefficients, penalty; None with a constant prior.")
-      .def(
-          "prior_at",
-          [](const SmoothedDirichlet& s, const ArrayLike& queries) {
-            const Rows q = rows_arg(queries, "queries");
-            return s.prior_at(q.view());
-          },
-          py::arg("queries"), "The prior at each query row (m x M).")
+          kAdaptivePriorDoc)
+      .def("prior_at", &prior_rows, py::arg("queries"), "The prior at each query row (m x M).")
       .def(
           "set_prior",
           [](SmoothedDirichlet& s, const ArrayLike& prior, double count_weight) {
@@ -268,13 +271,11 @@ void bind_model(py::module_& m) {
                              "The weight of every trial's counts in Eq. 7 (1: the paper's model).")
       .def_property_readonly(
           "adaptive_prior", [](const SmoothedBeta& s) { return adaptive_dict(s.adaptive_prior()); },
-          "The adaptive prior (learn_precision(prior='adaptive')) as a dict: strength, "
-          "features, center, scale, coefficients, penalty; None with a constant prior.")
+          kAdaptivePriorDoc)
       .def(
           "prior_at",
           [](const SmoothedBeta& s, const ArrayLike& queries) {
-            const Rows q = rows_arg(queries, "queries");
-            return s.engine().prior_at(q.view());
+            return prior_rows(s.engine(), queries);
           },
           py::arg("queries"),
           "The prior at each query row (m x 2: alpha, beta; with an adaptive prior r m(x) and "
