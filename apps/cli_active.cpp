@@ -68,12 +68,7 @@ PoolInputs read_pool_inputs(const std::string& model_path, const std::string& po
   if (pool_path.empty() == image.image.empty())
     throw std::invalid_argument("give either --pool or --image");
   check_image_options(image);
-  Criterion parsed = Criterion::random();
-  try {
-    parsed = parse_criterion(criterion);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--criterion: ") + e.what());
-  }
+  Criterion parsed = parse_named_option("--criterion", criterion, parse_criterion);
   const std::uint64_t seed_value = parse_unsigned_option("--seed", seed);
   ModelMetadata metadata;
   SmoothedBeta model = load_beta_model(model_path, &metadata);
