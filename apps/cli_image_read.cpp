@@ -2,15 +2,13 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
 #include "cli_image.hpp"
 #include "smoothbeta/error.hpp"
-#include "smoothbeta/limits.hpp"
-#include "smoothbeta/vision/image_header.hpp"
+#include "smoothbeta/vision/image_read.hpp"
 
 namespace smoothbeta::cli {
 namespace {
@@ -79,21 +77,9 @@ cv::Mat read_image(const std::string& path) {
   check_image_file(path);
   if (!cv::haveImageReader(path))
     throw FileError(path, "not an image format OpenCV can read (PNG, JPEG, TIFF, BMP, ...)");
-  // The size the header declares, against the pixel limit, before decoding (PNG, JPEG, BMP,
-  // PNM). For the other formats OpenCV's own limit is set to the same number; OpenCV reads it
-  // once, at its first decode, which in a command is this one.
-  vision::check_declared_size(path);
-  ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(input_limits().max_image_pixels).c_str(),
-           0);
   StderrCapture capture;
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    // Some decoders (TIFF) throw rather than return an empty image: found by fuzz_image.
-    const std::string reason = e.err.empty() ? std::string(e.what()) : e.err;
-    throw FileError(path, "cannot decode the image (" + one_line(reason) + ")");
-  }
+  // The declared size against the pixel limit, then the decoding under it (image_read.hpp).
+  const cv::Mat image = vision::imread_within_limits(path, cv::IMREAD_COLOR);
   const std::string complaints = capture.finish();
   if (image.empty()) {
     const std::string reason = one_line(complaints);

@@ -8,8 +8,13 @@ sb=$(realpath "${1:-../build/bin/smoothbeta}")
 py=/usr/bin/python3
 data=../tests/data
 out=corpus
-rm -rf "$out" && mkdir -p "$out"/{csv,npy,model,views,image,session}
 tmp=$(mktemp -d) && trap 'rm -rf "$tmp"' EXIT
+# Inputs that once failed a run (regress_*, kept as regression seeds) are not made here: they
+# are carried over.
+mkdir -p "$tmp/regress"
+find "$out" -name 'regress_*' -exec cp --parents {} "$tmp/regress" \; 2>/dev/null || true
+rm -rf "$out" && mkdir -p "$out"/{csv,npy,model,views,image,session}
+(cd "$tmp/regress" && find . -type f -exec cp --parents {} "$OLDPWD" \;)
 
 # CSV: the tests' training and query files, and the syntax's corners.
 cp $data/cli_train.csv $data/cli_query.csv "$out/csv/"

@@ -26,6 +26,14 @@ run() {
   else
     echo "fuzz: $target FAILED; the input and the report: $out/ (crash-*, timeout-*, oom-*; log)" >&2
     grep -E 'ERROR|runtime error|SUMMARY|terminate|what\(\)' "$out/log" | head -5 >&2
+    # The input itself, so that a failure on another machine (CI) can be replayed from its log
+    # alone: a harness may have sent the standard error elsewhere when it died (the image
+    # decoders' messages are captured), and then the log says nothing.
+    for artifact in "$out"/crash-* "$out"/timeout-* "$out"/oom-* "$out"/leak-*; do
+      [ -f "$artifact" ] || continue
+      echo "fuzz: $target: $(basename "$artifact") ($(stat -c %s "$artifact") bytes; the first 512 as hex):" >&2
+      head -c 512 "$artifact" | od -A x -t x1z -v >&2
+    done
     return 1
   fi
 }

@@ -147,10 +147,23 @@ expect_ok "a whole JPEG" features --image "$WORK/x.jpg" --out "$FEATS"
 # A TIFF whose decoder throws instead of returning no image (found by fuzz/fuzz_image.cpp).
 expect_error "a TIFF its decoder throws on" "$FEATS" "damaged.tiff: cannot decode the image" \
   features --image "$(dirname "$0")/data/damaged.tiff" --out "$FEATS"
+# A damaged DICOM file on which GDCM, beneath OpenCV, aborts the process (found by fuzz_image):
+# refused before it is decoded.
+expect_error "a DICOM file" "$FEATS" "damaged.dcm: a DICOM file, which is not read" \
+  features --image "$(dirname "$0")/data/damaged.dcm" --out "$FEATS"
 expect_error "truncated JPEG" "$FEATS" "half.jpg: the image is damaged or truncated" \
   features --image "$WORK/half.jpg" --out "$FEATS"
 expect_error "JPEG bomb" "$FEATS" "bomb.jpg: the image declares 65500 x 65500 pixels" \
   features --image "$WORK/bomb.jpg" --out "$FEATS"
+# Formats whose headers the command does not read itself are held to the limit while OpenCV
+# decodes them (vision/image_read.hpp): a PAM header declaring 20000 x 20000 pixels, and the
+# 19-byte PPM of fuzz_image that OpenCV reads as 9999 x 99999 pixels (3 GB before this).
+printf 'P7\nWIDTH 20000\nHEIGHT 20000\nDEPTH 3\nMAXVAL 255\nTUPLTYPE RGB\nENDHDR\n' >"$WORK/bomb.pam"
+expect_error "PAM bomb" "$FEATS" "bomb.pam: the image declares 20000 x 20000 pixels" \
+  features --image "$WORK/bomb.pam" --out "$FEATS"
+printf 'P6\n9999@99999\0316)\0316)' >"$WORK/odd.ppm"
+expect_error "PPM bomb with odd separators" "$FEATS" "odd.ppm: the image declares 9999 x 99999 pixels" \
+  features --image "$WORK/odd.ppm" --out "$FEATS"
 # The limits are options: 40 x 30 is 1200 pixels.
 expect_ok "--max-pixels at the size" features --image "$IMG" --out "$FEATS" --max-pixels 1200
 expect_error "--max-pixels below the size" "$FEATS" "more than the limit of 1199 pixels" \

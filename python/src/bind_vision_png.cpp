@@ -7,6 +7,7 @@
 
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/vision/image_header.hpp"
+#include "smoothbeta/vision/image_read.hpp"
 #include "smoothbeta/vision/png.hpp"
 #include "vision_common.hpp"
 
@@ -21,18 +22,13 @@ cv::Mat read_image(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a folder, not an image");
   if (!std::filesystem::exists(path, ec)) throw FileError(path, "cannot open: no such file");
-  // The size the header declares, against the limit, before anything is decoded.
+  // The size the header declares against the pixel limit, before anything is decoded (also in
+  // imread_within_limits, which holds the decoding to the limit for every other format).
   vision::check_declared_size(path);
   if (vision::is_png_file(path) && vision::png_is_plain(path)) return vision::read_png(path);
   if (!cv::haveImageReader(path))
     throw FileError(path, "not an image format OpenCV can read (PNG, JPEG, TIFF, BMP, ...)");
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    const std::string reason = e.err.empty() ? std::string(e.what()) : e.err;
-    throw FileError(path, "cannot decode the image (" + reason + ")");
-  }
+  const cv::Mat image = vision::imread_within_limits(path, cv::IMREAD_COLOR);
   if (image.empty()) throw FileError(path, "cannot decode the image (damaged or truncated?)");
   return image;
 }
@@ -55,7 +51,8 @@ void bind_vision_png(py::module_& v) {
       "repeated), the pixels cv::imread(path, IMREAD_COLOR) and the command line read. Plain "
       "PNG is decoded with libpng, other formats with OpenCV's codecs. smoothbeta.FileError "
       "naming the file if it is missing, of an unknown format, declares more pixels than "
-      "input_limits().max_image_pixels, or does not decode.");
+      "input_limits().max_image_pixels (in its header, or to OpenCV's decoder: every format is "
+      "held to the limit), is a DICOM file, or does not decode.");
   v.def(
       "read_png",
       [](const std::string& path) {

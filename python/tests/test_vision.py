@@ -98,6 +98,24 @@ def test_read_image_gives_the_pixels_in_bgr_order(fixture_png, image):
         vision.read_image(str(fixture_png.parent))
 
 
+def test_read_image_holds_every_format_to_the_pixel_limit(tmp_path):
+    # A PAM header (a format whose header the library does not read itself) declaring 20000 x
+    # 20000 pixels: refused while OpenCV decodes it, not allocated (vision/image_read.hpp).
+    bomb = tmp_path / "bomb.pam"
+    bomb.write_bytes(b"P7\nWIDTH 20000\nHEIGHT 20000\nDEPTH 3\nMAXVAL 255\nTUPLTYPE RGB\nENDHDR\n")
+    assert vision.declared_size(str(bomb)) is None
+    with pytest.raises(smoothbeta.FileError, match="declares 20000 x 20000 pixels"):
+        vision.read_image(str(bomb))
+    # The same format at an ordinary size decodes (in the channel order OpenCV's PAM reader
+    # gives, which is not this test's business: only that each pixel holds its own samples).
+    small = tmp_path / "small.pam"
+    small.write_bytes(b"P7\nWIDTH 2\nHEIGHT 1\nDEPTH 3\nMAXVAL 255\nTUPLTYPE RGB\nENDHDR\n"
+                      + bytes([1, 2, 3, 4, 5, 6]))
+    got = vision.read_image(str(small))
+    assert got.shape == (1, 2, 3)
+    assert sorted(got[0, 0]) == [1, 2, 3] and sorted(got[0, 1]) == [4, 5, 6]
+
+
 @pytest.mark.parametrize("args", [[], ["--stride", "3"], ["--roi", "5,4,20,10", "--stride", "2"],
                                   ["--stride", "1000"]])
 def test_responses_equal_the_command_line_bit_for_bit(cli, tmp_path, fixture_png, image, args):

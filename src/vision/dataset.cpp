@@ -4,11 +4,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "camera_json.hpp"
 #include "smoothbeta/atomic_file.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/npy.hpp"
-#include "smoothbeta/vision/image_header.hpp"
-#include "camera_json.hpp"
+#include "smoothbeta/vision/image_read.hpp"
 
 namespace smoothbeta::vision {
 
@@ -130,13 +130,11 @@ LoadedView load_view(const ViewSet& set, const ViewRecord& view) {
   LoadedView out;
   const std::string image_path = file_in(set.dir, view.image);
   const std::string mask_path = file_in(set.dir, view.mask);
-  // A view folder may come from anywhere: its images' headers are checked against the pixel
-  // limit before they are decoded, as every image of the command line is (limits.hpp).
-  for (const std::string& path : {image_path, mask_path})
-    if (std::filesystem::is_regular_file(path)) check_declared_size(path);
-  out.image = cv::imread(image_path, cv::IMREAD_COLOR);
+  // A view folder may come from anywhere: its images are held to the pixel limit, from their
+  // headers and while they are decoded, as every image of the command line is (image_read.hpp).
+  out.image = imread_within_limits(image_path, cv::IMREAD_COLOR);
   if (out.image.empty()) throw FileError(image_path, "cannot read the image");
-  const cv::Mat mask = cv::imread(mask_path, cv::IMREAD_GRAYSCALE);
+  const cv::Mat mask = imread_within_limits(mask_path, cv::IMREAD_GRAYSCALE);
   if (mask.empty()) throw FileError(mask_path, "cannot read the mask");
   if (mask.size() != out.image.size())
     throw FileError(mask_path, "the mask's size differs from the image's");

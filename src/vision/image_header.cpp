@@ -50,14 +50,19 @@ std::optional<DeclaredSize> bmp_size(const std::vector<unsigned char>& h) {
 }
 
 std::optional<DeclaredSize> pnm_size(const std::vector<unsigned char>& h) {
-  // "P1" to "P6", then width and height as decimal text, with '#' comments to the line's end.
+  // "P1" to "P6", then width and height as decimal text. Read as OpenCV's PxM decoder reads
+  // them (grfmt_pxm.cpp, ReadNumber), since it is OpenCV that allocates what they say: before a
+  // number, whitespace and '#' comments (to a CR or LF) are skipped; a number ends at the first
+  // byte that is not a digit, whatever it is, and that byte is consumed. "P6\n9999@99999" is
+  // 9999 x 99999 pixels to OpenCV (found by fuzz_image), so it must be to this check too.
   std::size_t i = 2;
   std::uint64_t values[2] = {0, 0};
   for (std::uint64_t& value : values) {
     for (;;) {
       while (i < h.size() && std::isspace(h[i])) ++i;
       if (i < h.size() && h[i] == '#') {
-        while (i < h.size() && h[i] != '\n') ++i;
+        while (i < h.size() && h[i] != '\n' && h[i] != '\r') ++i;
+        ++i;  // the CR or LF that ends the comment
         continue;
       }
       break;
@@ -67,6 +72,7 @@ std::optional<DeclaredSize> pnm_size(const std::vector<unsigned char>& h) {
       if (value > (UINT64_MAX - 9) / 10) return std::nullopt;
       value = value * 10 + (h[i] - '0');
     }
+    ++i;  // the byte that ended the number
   }
   return DeclaredSize{values[0], values[1]};
 }
@@ -118,14 +124,20 @@ std::optional<DeclaredSize> declared_size(const std::string& path) {
   return std::nullopt;
 }
 
+bool exceeds_pixel_limit(DeclaredSize size, std::uint64_t limit) {
+  // width x height may not fit in 64 bits; compare without forming it.
+  return size.width != 0 && size.height > limit / size.width;
+}
+
+std::string pixel_limit_message(DeclaredSize size, std::uint64_t limit) {
+  return "the image declares " + std::to_string(size.width) + " x " + std::to_string(size.height) +
+         " pixels, more than the limit of " + std::to_string(limit) +
+         " pixels (InputLimits::max_image_pixels; --max-pixels)";
+}
+
 void check_image_pixels(const std::string& path, DeclaredSize size) {
   const std::uint64_t limit = input_limits().max_image_pixels;
-  // width x height may not fit in 64 bits; compare without forming it.
-  if (size.width == 0 || size.height <= limit / size.width) return;
-  throw FileError(path, "the image declares " + std::to_string(size.width) + " x " +
-                            std::to_string(size.height) + " pixels, more than the limit of " +
-                            std::to_string(limit) +
-                            " pixels (InputLimits::max_image_pixels; --max-pixels)");
+  if (exceeds_pixel_limit(size, limit)) throw FileError(path, pixel_limit_message(size, limit));
 }
 
 void check_declared_size(const std::string& path) {

@@ -62,6 +62,18 @@ TEST(DeclaredSize, AgreesWithTheDecoderForEveryKnownFormat) {
   ASSERT_TRUE(declared_size(commented).has_value());
   EXPECT_EQ(declared_size(commented)->width, 4u);
   EXPECT_EQ(declared_size(commented)->height, 3u);
+  // Headers that are not the Netpbm standard's but that OpenCV's decoder reads, and so
+  // allocates: a number ends at any byte that is not a digit, and a comment at a CR.
+  for (const std::string& header : {std::string("P6\n3@2\t255\n"), std::string("P6 3 2#255\n"),
+                                    std::string("P6\n#c\r3 2 255\n")}) {
+    const std::string path = write_bytes(dir + "/odd.ppm", header + std::string(3 * 2 * 3, 'x'));
+    const cv::Mat decoded = cv::imread(path, cv::IMREAD_UNCHANGED);
+    const std::optional<DeclaredSize> size = declared_size(path);
+    ASSERT_TRUE(size.has_value()) << header;
+    ASSERT_EQ(decoded.size(), cv::Size(3, 2)) << header;
+    EXPECT_EQ(size->width, 3u) << header;
+    EXPECT_EQ(size->height, 2u) << header;
+  }
   // Unknown formats and damaged headers say nothing; the decoder reports them.
   EXPECT_FALSE(declared_size(write_bytes(dir + "/t.txt", "hello")).has_value());
   EXPECT_FALSE(declared_size(write_bytes(dir + "/e.jpg", "\xff\xd8\xff")).has_value());

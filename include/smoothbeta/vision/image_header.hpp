@@ -19,6 +19,12 @@ struct DeclaredSize {
 // FileError if the file cannot be opened.
 std::optional<DeclaredSize> declared_size(const std::string& path);
 
+// Whether width x height passes `limit` (the product need not fit in 64 bits).
+bool exceeds_pixel_limit(DeclaredSize size, std::uint64_t limit);
+// "the image declares W x H pixels, more than the limit of N pixels (...; --max-pixels)": what
+// every refusal by the pixel limit says.
+std::string pixel_limit_message(DeclaredSize size, std::uint64_t limit);
+
 // FileError naming the file, the size and the limit if width x height passes
 // input_limits().max_image_pixels (limits.hpp).
 void check_image_pixels(const std::string& path, DeclaredSize size);
