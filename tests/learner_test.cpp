@@ -299,8 +299,9 @@ TEST_P(LearnedPriorInTheStore, IsTheReopenedLearnersPrior) {
   EXPECT_EQ(after.model().beta0(), learned.beta0());
   EXPECT_EQ(after.model().count_weight(), learned.count_weight());
   ASSERT_EQ(after.model().adaptive_prior() != nullptr, learned.adaptive_prior() != nullptr);
-  if (learned.adaptive_prior())
+  if (learned.adaptive_prior()) {
     EXPECT_TRUE(*after.model().adaptive_prior() == *learned.adaptive_prior());
+  }
   const BetaPosterior a = after.model().posterior(data.pools[1]);
   const BetaPosterior b = learned.posterior(data.pools[1]);
   EXPECT_TRUE(a.alpha == b.alpha && a.beta == b.beta);
