@@ -77,13 +77,19 @@ class LimitingAllocator final : public cv::MatAllocator {
   cv::MatAllocator* next_;
 };
 
-// Installed when the library loads, before a program starts threads of its own, since OpenCV's
-// default allocator is one pointer that every cv::Mat reads. Never freed: matrices may still be
-// made and freed while static objects are destroyed at exit.
-const bool kInstalled = [] {
-  cv::Mat::setDefaultAllocator(new LimitingAllocator(cv::Mat::getDefaultAllocator()));
-  return true;
-}();
+// Installed once (a function-local static: thread-safe, and ready even for a PixelLimitScope
+// made by another static initializer), and at the latest when the library loads (kInstalled),
+// before a program starts threads of its own, since OpenCV's default allocator is one pointer
+// that every cv::Mat reads. Never freed: matrices may still be made and freed while static
+// objects are destroyed at exit.
+bool install_limiting_allocator() {
+  static const bool installed = [] {
+    cv::Mat::setDefaultAllocator(new LimitingAllocator(cv::Mat::getDefaultAllocator()));
+    return true;
+  }();
+  return installed;
+}
+const bool kInstalled = install_limiting_allocator();
 
 // DICOM files: 128 bytes of preamble, then "DICM" (what OpenCV's DICOM decoder looks for).
 // Debian's OpenCV hands them to GDCM, whose reader stops the whole process with a failed
@@ -103,6 +109,7 @@ void refuse_dicom(const std::string& path) {
 PixelLimitScope::PixelLimitScope(std::uint64_t max_pixels, std::uint64_t file_bytes)
     : previous_pixels_(t_max_pixels), previous_bytes_(t_file_bytes) {
   (void)kInstalled;
+  install_limiting_allocator();
   if (max_pixels == 0) throw std::invalid_argument("PixelLimitScope: max_pixels must be > 0");
   t_max_pixels = max_pixels;
   t_file_bytes = file_bytes;
