@@ -22,9 +22,8 @@ cv::Mat read_image(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a folder, not an image");
   if (!std::filesystem::exists(path, ec)) throw FileError(path, "cannot open: no such file");
-  // The size the header declares against the pixel limit, before anything is decoded (also in
-  // imread_within_limits, which holds the decoding to the limit for every other format).
-  vision::check_declared_size(path);
+  // Both readers check the size the header declares against the pixel limit before decoding
+  // (read_png from IHDR, imread_within_limits for every format, also while OpenCV decodes).
   if (vision::is_png_file(path) && vision::png_is_plain(path)) return vision::read_png(path);
   if (!cv::haveImageReader(path))
     throw FileError(path, "not an image format OpenCV can read (PNG, JPEG, TIFF, BMP, ...)");

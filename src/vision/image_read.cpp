@@ -89,7 +89,7 @@ bool install_limiting_allocator() {
   }();
   return installed;
 }
-const bool kInstalled = install_limiting_allocator();
+[[maybe_unused]] const bool kInstalled = install_limiting_allocator();
 
 // DICOM files: 128 bytes of preamble, then "DICM" (what OpenCV's DICOM decoder looks for).
 // Debian's OpenCV hands them to GDCM, whose reader stops the whole process with a failed
@@ -108,7 +108,6 @@ void refuse_dicom(const std::string& path) {
 
 PixelLimitScope::PixelLimitScope(std::uint64_t max_pixels, std::uint64_t file_bytes)
     : previous_pixels_(t_max_pixels), previous_bytes_(t_file_bytes) {
-  (void)kInstalled;
   install_limiting_allocator();
   if (max_pixels == 0) throw std::invalid_argument("PixelLimitScope: max_pixels must be > 0");
   t_max_pixels = max_pixels;

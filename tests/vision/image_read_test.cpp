@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "scoped_limits.hpp"
 #include "smoothbeta/error.hpp"
