@@ -28,6 +28,7 @@ struct ImageArgs {
   std::string roi;
   bool roi_given = false;   // set when --roi appears (even empty); else the whole image
   std::string standardize;  // a features' scaler CSV, instead of the model's standardisation
+  std::string depth;        // the image's depth (float TIFF or .npy), for height and object features
 };
 
 struct FitArgs {
@@ -36,6 +37,7 @@ struct FitArgs {
   std::string features;     // with --pixels: comma-separated bank features (not given: all)
   bool features_given = false;  // set when --features appears, so that an empty list is refused
   std::string standardize;  // with --pixels: a scaler CSV instead of fitting one on the images
+  std::string feature_set = "paper";  // with --pixels: vision::FilterBankOptions::feature_set
   std::string model;
   std::string successes = "successes";
   std::string failures = "failures";
@@ -132,6 +134,12 @@ struct ExperimentArgs {
   std::string cache;          // ground-truth cache (as render's --cache)
   std::string width, height;  // of rendered views (empty: render's defaults)
   std::string prior;          // grasp-*: fixed, learned or adaptive (empty: fixed)
+  // cornell
+  std::string data;           // a folder in the Cornell layout
+  std::string feature_set;    // empty: paper
+  std::string folds;          // empty: 5
+  std::string ids;            // FIRST-LAST, empty: every image
+  bool no_learners = false;
   // sine
   std::string c;
   std::string precision;

@@ -41,12 +41,13 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
       std::to_string(ControllerOptions::kDefaultQueries) + " trials in epochs of " +
       std::to_string(controller.epoch) +
       "), grasp-active (Sec. 6.3.1, Table 2, Fig. 8), grasp-single (Sec. 6.3.2, Fig. 10) and "
-      "grasp-transfer (Table 3, Figs. 11-12) on folders of views (docs/DATASET.md). The "
+      "grasp-transfer (Table 3, Figs. 11-12) on folders of views (docs/DATASET.md), and cornell "
+      "(the model on the real RGB-D photographs of the Cornell Grasping Dataset). The "
       "numbers go to CSV files in the --out folder, the figures to PNG files drawn from them "
       "by experiments/plots/<name>.py (Debian's python3-matplotlib); docs/RESULTS.md "
       "describes every file.");
   cmd->add_option("name", args.name,
-                  "sine, controller, grasp-active, grasp-single or grasp-transfer")
+                  "sine, controller, grasp-active, grasp-single, grasp-transfer or cornell")
       ->required()
       ->type_name("NAME");
   cmd->add_option("--runs", args.runs,
@@ -104,7 +105,11 @@ std::string grasp_option_given(const ExperimentArgs& args) {
       {"--trials", &args.trials},
       {"--stride", &args.stride},
       {"--control-sigma", &args.control_sigma},
-      {"--prior", &args.prior}};
+      {"--prior", &args.prior},
+      {"--data", &args.data},
+      {"--feature-set", &args.feature_set},
+      {"--folds", &args.folds},
+      {"--ids", &args.ids}};
   for (const auto& [name, value] : options)
     if (!value->empty()) return name;
   return args.criteria_given ? "--criteria" : "";

@@ -67,8 +67,9 @@ FitSettings settings_from(const FitArgs& args) {
       parse_integer_option("--warm-start", args.warm_start, kSubsetTrials);
   if (args.data.empty() == args.pixels.empty())
     throw std::invalid_argument("give either --data or --pixels");
-  if (args.pixels.empty() && (args.features_given || !args.standardize.empty()))
-    throw std::invalid_argument("--features and --standardize need --pixels");
+  if (args.pixels.empty() &&
+      (args.features_given || !args.standardize.empty() || args.feature_set != "paper"))
+    throw std::invalid_argument("--features, --feature-set and --standardize need --pixels");
   if (args.features_given && args.features.empty())
     throw std::invalid_argument(
         "--features: an empty list; name at least one of the bank's "
@@ -169,6 +170,12 @@ CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
                   "151, see features --names)")
       ->type_name("NAMES")
       ->each([&args](const std::string&) { args.features_given = true; });
+  cmd->add_option("--feature-set", args.feature_set,
+                  "with --pixels: the features' set when --features is not given: paper (151 "
+                  "filters on saturation, Sec. 5.2) or rgbd (the same on saturation, value "
+                  "and height: 453; needs a depth column)")
+      ->capture_default_str()
+      ->type_name("SET");
   cmd->add_option("--standardize", args.standardize,
                   "with --pixels: standardise with this scaler CSV (features --fit-standardize "
                   "writes one) instead of the statistics of every pixel of the file's images")

@@ -21,6 +21,7 @@ namespace {
 struct PixelTrial {
   std::string image;  // as written in the file, and resolved against the file's folder
   std::string path;
+  std::string depth;  // its depth image's path (resolved likewise), or empty
   int row = 0, col = 0;
   double successes = 0.0, failures = 0.0;
   std::size_t line = 0;
@@ -41,13 +42,15 @@ std::vector<std::string> split_fields(const std::string& line) {
 }
 
 // The pixel-trials CSV: a header naming (at least) image, row, col and the count columns, in
-// any order; unquoted fields (an image path may not hold a comma).
+// any order, and optionally depth (each row's depth image); unquoted fields (an image path may
+// not hold a comma).
 std::vector<PixelTrial> read_pixel_trials(const FitArgs& args) {
   const std::string text = read_file(args.pixels, FileContents::kText);
   const std::filesystem::path folder = std::filesystem::path(args.pixels).parent_path();
   std::vector<PixelTrial> trials;
   std::vector<std::string> header;
   Index col_of[5] = {-1, -1, -1, -1, -1};
+  Index depth_col = -1;
   const std::string wanted[5] = {"image", "row", "col", args.successes, args.failures};
   std::size_t line_no = 0, start = 0;
   while (start < text.size()) {
@@ -71,6 +74,8 @@ std::vector<PixelTrial> read_pixel_trials(const FitArgs& args) {
                                            "); the columns are: " + join(header),
                           line_no);
       }
+      for (std::size_t c = 0; c < header.size(); ++c)
+        if (header[c] == "depth") depth_col = static_cast<Index>(c);
       continue;
     }
     if (fields.size() != header.size())
@@ -84,6 +89,14 @@ std::vector<PixelTrial> read_pixel_trials(const FitArgs& args) {
     if (t.image.empty()) throw FileError(args.pixels, "empty image path", line_no);
     const std::filesystem::path image(t.image);
     t.path = (image.is_absolute() ? image : folder / image).string();
+    if (depth_col >= 0) {
+      const std::string& d = fields[static_cast<std::size_t>(depth_col)];
+      if (d.empty())
+        throw FileError(args.pixels, "empty depth path", line_no,
+                        static_cast<std::size_t>(depth_col) + 1);
+      const std::filesystem::path dp(d);
+      t.depth = (dp.is_absolute() ? dp : folder / dp).string();
+    }
     for (int k = 1; k < 5; ++k) {
       const std::size_t c = static_cast<std::size_t>(col_of[k]);
       const std::string where = "column '" + header[c] + "'";
@@ -116,12 +129,13 @@ std::vector<PixelTrial> read_pixel_trials(const FitArgs& args) {
 // with --standardize's statistics or with those of every pixel of the file's images.
 TrainingSet pixel_training_set(const FitArgs& args) {
   vision::FilterBankOptions options;
+  options.feature_set = args.feature_set;
   if (!args.features.empty()) options.features = split_fields(args.features);
   const vision::FilterBank bank = [&] {  // unknown names fail here, before any image
     try {
       return vision::FilterBank(options);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("--features: ") + e.what());
+      throw std::invalid_argument(std::string(args.features.empty() ? "--feature-set: " : "--features: ") + e.what());
     }
   }();
   std::optional<vision::FeatureScaler> given;
@@ -130,7 +144,7 @@ TrainingSet pixel_training_set(const FitArgs& args) {
     given = vision::FeatureScaler::load(args.standardize);
     // As features --standardize: a scaler of columns that are not the bank's is not one of its
     // files (it may hold more of the bank's features than --features uses).
-    const std::vector<std::string> all = vision::FilterBank().names();
+    const std::vector<std::string> all = vision::every_feature_name({});
     for (const std::string& name : given->names())
       if (std::find(all.begin(), all.end(), name) == all.end())
         throw FileError(args.standardize, "column '" + name +
@@ -143,6 +157,9 @@ TrainingSet pixel_training_set(const FitArgs& args) {
     }
   }
   const std::vector<PixelTrial> trials = read_pixel_trials(args);
+  if (bank.needs_depth() && trials.front().depth.empty())
+    throw FileError(args.pixels, "the features of height: and object: need each image's depth: "
+                                 "add a column named 'depth' (the depth image's path)");
   // The images are inputs too: the model may not overwrite one of them.
   // (Each image once: a pixel file names the same few images over many rows.)
   std::vector<NamedPath> images;
@@ -150,6 +167,11 @@ TrainingSet pixel_training_set(const FitArgs& args) {
     if (std::none_of(images.begin(), images.end(),
                      [&](const NamedPath& seen) { return seen.path == t.path; }))
       images.push_back({"an image of --pixels", t.path});
+  for (const PixelTrial& t : trials)
+    if (!t.depth.empty() && std::none_of(images.begin(), images.end(), [&](const NamedPath& seen) {
+          return seen.path == t.depth;
+        }))
+      images.push_back({"a depth image of --pixels", t.depth});
   check_output_path("--model", args.model, images);
   const int d = bank.size();
   const Index n = static_cast<Index>(trials.size());
@@ -159,7 +181,19 @@ TrainingSet pixel_training_set(const FitArgs& args) {
   for (std::size_t first = 0; first < trials.size(); ++first) {
     if (done[first]) continue;
     const cv::Mat image = read_image(trials[first].path);
-    const cv::Mat responses = bank.compute(image);
+    const PixelTrial& head = trials[first];
+    // One depth per image: a row of the same image naming another depth is a mistake.
+    for (const PixelTrial& t : trials)
+      if (t.path == head.path && t.depth != head.depth)
+        throw FileError(args.pixels,
+                        "image " + t.image + " has the depth " + head.depth + " on line " +
+                            std::to_string(head.line) + " and " + t.depth + " here",
+                        t.line);
+    const cv::Mat depth =
+        !bank.needs_depth() ? cv::Mat()
+                            : read_depth_image(head.depth, image,
+                                               "the depth of line " + std::to_string(head.line));
+    const cv::Mat responses = bank.compute_with_depth(image, depth);
     if (!given) statistics.add(responses);
     for (std::size_t i = first; i < trials.size(); ++i) {
       const PixelTrial& t = trials[i];

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "cli_render.hpp"
+#include "cornell.hpp"
 #include "grasp_active.hpp"
 #include "grasp_single.hpp"
 #include "grasp_transfer.hpp"
@@ -140,7 +141,8 @@ void print_table2(const std::string& object,
 }  // namespace
 
 bool is_grasp_experiment(const std::string& name) {
-  return name == "grasp-active" || name == "grasp-single" || name == "grasp-transfer";
+  return name == "grasp-active" || name == "grasp-single" || name == "grasp-transfer" ||
+         name == "cornell";
 }
 
 void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
@@ -200,7 +202,56 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
                   "--prior: fixed (the paper's Be(1, 1)), learned or adaptive (" +
                       std::string(to_string(active.prior)) + ")")
       ->type_name("NAME");
+  const experiments::CornellOptions cornell;
+  cmd->add_option("--data", args.data,
+                  "cornell: a folder of the Cornell Grasping Dataset (pcdNNNNr.png, "
+                  "pcdNNNNd.tiff, pcdNNNNcpos.txt, pcdNNNNcneg.txt)")
+      ->type_name("DIR");
+  cmd->add_option("--feature-set", args.feature_set,
+                  "cornell: the features, paper or rgbd, as fit's --feature-set (" +
+                      cornell.feature_set + ")")
+      ->type_name("SET");
+  cmd->add_option("--folds", args.folds,
+                  "cornell: cross-validation folds, split by blocks of consecutive ids (" +
+                      std::to_string(cornell.folds) + ")")
+      ->type_name("N");
+  cmd->add_option("--ids", args.ids, "cornell: only the images whose ids lie in FIRST-LAST")
+      ->type_name("FIRST-LAST");
+  cmd->add_flag("--no-learners", args.no_learners,
+                "cornell: leave out boosted trees, logistic regression and k-NN");
 }
+
+namespace {
+
+void run_cornell_experiment(const ExperimentArgs& args, const experiments::ExperimentOptions& options,
+                            std::optional<int> stride, PriorMode prior) {
+  if (!args.views.empty() || !args.object.empty() || !args.train.empty() || !args.test.empty() ||
+      !args.epochs.empty() || !args.trials.empty() || !args.criteria.empty() ||
+      !args.relearn.empty() || !args.runs.empty())
+    throw std::invalid_argument(
+        "cornell takes --data, --feature-set, --folds, --ids, --stride, --control-sigma and "
+        "--prior, not the simulated world's options");
+  if (args.data.empty()) throw std::invalid_argument("cornell needs --data DIR");
+  experiments::CornellOptions c;
+  c.data = args.data;
+  c.prior = prior;
+  if (stride) c.stride = *stride;
+  if (!args.feature_set.empty()) c.feature_set = args.feature_set;
+  if (!args.folds.empty()) c.folds = integer("--folds", args.folds, Bounds{2, 100});
+  if (!args.control_sigma.empty())
+    c.control_sigma = parse_double_option("--control-sigma", args.control_sigma);
+  if (!args.ids.empty()) {
+    const std::size_t dash = args.ids.find('-');
+    if (dash == std::string::npos)
+      throw std::invalid_argument("--ids: '" + args.ids + "' is not FIRST-LAST");
+    c.first = integer("--ids", args.ids.substr(0, dash), Bounds{0, 99999999});
+    c.last = integer("--ids", args.ids.substr(dash + 1), Bounds{0, 99999999});
+  }
+  c.learners = !args.no_learners;
+  experiments::run_cornell(options, c);
+}
+
+}  // namespace
 
 void run_grasp_experiment(const ExperimentArgs& args,
                           const experiments::ExperimentOptions& options) {
@@ -217,6 +268,10 @@ void run_grasp_experiment(const ExperimentArgs& args,
   const PriorMode prior = args.prior.empty()
                               ? PriorMode::kFixed
                               : parse_named_option("--prior", args.prior, parse_prior_mode);
+  if (args.name == "cornell") {
+    run_cornell_experiment(args, options, stride, prior);
+    return;
+  }
   if (args.name == "grasp-active" || args.name == "grasp-single") {
     if (!args.train.empty() || !args.test.empty() || !args.control_sigma.empty())
       throw std::invalid_argument("--train, --test and --control-sigma apply to grasp-transfer");

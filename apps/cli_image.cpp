@@ -71,11 +71,16 @@ vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptio
     }
   }
   const vision::ImagePool pool(model, standardization, options);  // checks the names first
+  if (pool.needs_depth() && args.depth.empty())
+    throw std::invalid_argument("the model reads height: or object: features, which need the "
+                                "image's depth: give --depth");
   const cv::Mat image = read_image(args.image);
   if (args.roi_given) check_roi(options.bank.roi, args.roi, image, args.image);
   if (image_out != nullptr) *image_out = image;
+  const cv::Mat depth =
+      args.depth.empty() ? cv::Mat() : read_depth_image(args.depth, image, "--depth");
   try {
-    return pool.compute(image);
+    return pool.compute_with_depth(image, depth);
   } catch (const cv::Exception& e) {
     throw std::runtime_error(opencv_message(e, args.image));
   }

@@ -31,6 +31,9 @@ void check_image_file(const std::string& path);
 // the command over to smoothbeta-full for any other image (cli_image_read_png.cpp), so a
 // command must read its images before it writes anything.
 cv::Mat read_image(const std::string& path);
+// A depth image (vision::read_depth) of the colour image `image`'s size, read from `path`
+// (`what` names the option or column in errors).
+cv::Mat read_depth_image(const std::string& path, const cv::Mat& image, const std::string& what);
 // A cv::Exception as one line naming the image.
 std::string opencv_message(const cv::Exception& e, const std::string& path);
 

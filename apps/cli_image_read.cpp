@@ -8,6 +8,7 @@
 
 #include "cli_image.hpp"
 #include "smoothbeta/error.hpp"
+#include "smoothbeta/vision/depth.hpp"
 #include "smoothbeta/vision/image_read.hpp"
 
 namespace smoothbeta::cli {
@@ -96,6 +97,16 @@ cv::Mat read_image(const std::string& path) {
       throw FileError(path, "the image is damaged or truncated (" + one_line(complaints) + ")");
   std::cerr << complaints;  // warnings of a successful decode, e.g. about colour profiles
   return image;
+}
+
+cv::Mat read_depth_image(const std::string& path, const cv::Mat& image, const std::string& what) {
+  check_image_file(path);
+  const cv::Mat depth = vision::read_depth(path);
+  if (depth.size() != image.size())
+    throw FileError(path, what + ": the depth image is " + std::to_string(depth.cols) + " x " +
+                              std::to_string(depth.rows) + " pixels, its colour image " +
+                              std::to_string(image.cols) + " x " + std::to_string(image.rows));
+  return depth;
 }
 
 }  // namespace smoothbeta::cli

@@ -16,4 +16,9 @@ cv::Mat read_image(const std::string& path) {
   return vision::read_png(path);
 }
 
+// Depth comes as TIFF or .npy, both smoothbeta-full's (the TIFF needs OpenCV's codecs).
+cv::Mat read_depth_image(const std::string&, const cv::Mat&, const std::string&) {
+  run_full_binary();
+}
+
 }  // namespace smoothbeta::cli

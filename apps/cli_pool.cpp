@@ -39,8 +39,9 @@ std::array<int, 4> parse_roi_numbers(const std::string& text) {
 void check_image_options(const ImageArgs& args) {
   parse_integer_option("--stride", args.stride, kStrideBounds);
   if (args.roi_given) parse_roi_numbers(args.roi);
-  if (args.image.empty() && (args.roi_given || args.stride != "1" || !args.standardize.empty()))
-    throw std::invalid_argument("--stride, --roi and --standardize need --image");
+  if (args.image.empty() &&
+      (args.roi_given || args.stride != "1" || !args.standardize.empty() || !args.depth.empty()))
+    throw std::invalid_argument("--stride, --roi, --standardize and --depth need --image");
 }
 
 std::array<int, 2> ImageGrid::pixel(Index candidate) const {
@@ -70,6 +71,10 @@ void add_image_options(CLI::App* cmd, ImageArgs& args, CLI::Option* pool) {
                   "with --image: standardise the features with this scaler CSV (features "
                   "--fit-standardize writes one) instead of the model file's standardisation")
       ->type_name("SCALING.csv");
+  cmd->add_option("--depth", args.depth,
+                  "with --image: its depth image (single-channel float TIFF or .npy, the "
+                  "image's size), for a model of height: or object: features")
+      ->type_name("FILE");
 }
 
 RowMatrix read_pool_file(const std::string& path, const SmoothedBeta& model,

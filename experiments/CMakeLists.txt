@@ -3,10 +3,13 @@
 # plotting scripts are, with the smoothbeta binary.
 add_library(smoothbeta_experiments STATIC experiment.cpp sine.cpp controller.cpp
   grasp_common.cpp grasp_baselines.cpp oracle.cpp grasp_active.cpp grasp_single.cpp
-  grasp_transfer.cpp)
+  grasp_transfer.cpp cornell_data.cpp cornell.cpp)
 target_include_directories(smoothbeta_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# OpenCV's machine-learning module: the standard learners the Cornell benchmark shows beside
+# the model (boosted trees, logistic regression, k nearest neighbours).
+find_package(OpenCV 4 REQUIRED COMPONENTS ml)
 target_link_libraries(smoothbeta_experiments PUBLIC smoothbeta::core smoothbeta::vision
-  nlohmann_json::nlohmann_json PRIVATE smoothbeta_flags)
+  nlohmann_json::nlohmann_json PRIVATE opencv_ml smoothbeta_flags)
 # The plotting scripts are installed in <prefix>/share/smoothbeta/plots and found at run time
 # relative to the running program (experiment.cpp: plot_script), unless SMOOTHBETA_PLOT_DIR
 # says otherwise. The build tree gets a copy at the same place relative to build/bin, so one

@@ -63,6 +63,9 @@ endif()
 if(SMOOTHBETA_BUILD_APPS)
   add_test(NAME experiment_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiment_test.sh
     $<TARGET_FILE:smoothbeta>)
+  # The Cornell benchmark on the five images of tests/data/cornell.
+  add_test(NAME cornell_experiment_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cornell_experiment_test.sh
+    $<TARGET_FILE:smoothbeta> ${CMAKE_CURRENT_SOURCE_DIR}/data)
   if(TARGET smoothbeta::sim)
     add_test(NAME reproduce_small COMMAND ${PROJECT_SOURCE_DIR}/experiments/reproduce.sh --small
       $<TARGET_FILE:smoothbeta>)

@@ -45,6 +45,22 @@ void FeatureStatistics::add(const cv::Mat& features) {
   count_ += static_cast<double>(features.total());
 }
 
+void FeatureStatistics::add(const FeatureStatistics& other) {
+  if (other.count_ == 0.0) return;
+  if (count_ == 0.0) {
+    *this = other;
+    return;
+  }
+  if (other.sum_.size() != sum_.size())
+    throw std::invalid_argument("FeatureStatistics: " + std::to_string(other.sum_.size()) +
+                                " channels added to " + std::to_string(sum_.size()));
+  for (std::size_t c = 0; c < sum_.size(); ++c) {
+    sum_[c] += other.sum_[c];
+    sq_[c] += other.sq_[c];
+  }
+  count_ += other.count_;
+}
+
 FeatureScaler FeatureStatistics::scaler(std::vector<std::string> names) const {
   if (count_ == 0.0) throw std::invalid_argument("FeatureStatistics: no features were added");
   if (names.size() != sum_.size())

@@ -125,6 +125,7 @@ void FilterBankOptions::validate() const {
                                 std::to_string(stride));
   if (roi.width < 0 || roi.height < 0)
     throw std::invalid_argument("FilterBankOptions::roi has a negative size");
+  feature_set_channels(feature_set);  // throws for an unknown set
 }
 
 // The bank's definition: its 1-D kernels and features. Kept out of the header so that the
@@ -265,10 +266,126 @@ void FilterBank::Plan::make_batches() {
     vertical[k] = detail::make_batches(columns[k], kernels);
 }
 
+std::string channel_prefix(Channel channel) {
+  switch (channel) {
+    case Channel::kSaturation: return "";
+    case Channel::kValue: return "value:";
+    case Channel::kHeight: return "height:";
+    case Channel::kObject: return "object:";
+  }
+  throw std::invalid_argument("channel_prefix: not a Channel");
+}
+
+bool needs_depth(Channel channel) noexcept {
+  return channel == Channel::kHeight || channel == Channel::kObject;
+}
+
+std::pair<Channel, std::string> split_channel(const std::string& feature) {
+  for (Channel c : {Channel::kValue, Channel::kHeight, Channel::kObject}) {
+    const std::string prefix = channel_prefix(c);
+    if (feature.compare(0, prefix.size(), prefix) == 0) return {c, feature.substr(prefix.size())};
+  }
+  return {Channel::kSaturation, feature};
+}
+
+const std::vector<std::string>& feature_set_names() {
+  static const std::vector<std::string> names{"paper", "rgbd"};
+  return names;
+}
+
+std::vector<Channel> feature_set_channels(const std::string& set) {
+  if (set == "paper") return {Channel::kSaturation};
+  if (set == "rgbd") return {Channel::kSaturation, Channel::kValue, Channel::kHeight};
+  throw std::invalid_argument("FilterBankOptions::feature_set: '" + set +
+                              "' is not a feature set (paper, rgbd)");
+}
+
+std::vector<std::string> every_feature_name(const FilterBankOptions& options) {
+  FilterBankOptions paper = options;
+  paper.features.clear();
+  paper.feature_set = "paper";
+  const FilterBank bank(paper);
+  std::vector<std::string> out;
+  for (Channel c : {Channel::kSaturation, Channel::kValue, Channel::kHeight, Channel::kObject})
+    for (const std::string& name : bank.names()) out.push_back(channel_prefix(c) + name);
+  return out;
+}
+
+bool FilterBank::needs_depth() const noexcept {
+  return std::any_of(parts_.begin(), parts_.end(),
+                     [](const Part& p) { return vision::needs_depth(p.channel); });
+}
+
 FilterBank::FilterBank(FilterBankOptions options) : options_(std::move(options)) {
   options_.validate();
+  const std::vector<Channel> set_channels = feature_set_channels(options_.feature_set);
+  std::vector<std::string> base;  // the paper's names, in its order
+  {
+    FilterBankOptions paper = options_;
+    paper.features.clear();
+    paper.feature_set = "paper";
+    build_plan(paper, base);
+  }
+  for (Channel c : set_channels)
+    for (const std::string& name : base) all_names_.push_back(channel_prefix(c) + name);
+  const std::vector<std::string>& wanted = options_.features.empty() ? all_names_ : options_.features;
+  // The responses are one OpenCV matrix with a channel per feature, and OpenCV's matrices hold
+  // at most CV_CN_MAX (512) channels.
+  if (wanted.size() > static_cast<std::size_t>(CV_CN_MAX))
+    throw std::invalid_argument("FilterBankOptions::features: " + std::to_string(wanted.size()) +
+                                " features, more than the " + std::to_string(CV_CN_MAX) +
+                                " one bank computes at once");
+  const bool plain = std::all_of(wanted.begin(), wanted.end(), [](const std::string& name) {
+    return split_channel(name).first == Channel::kSaturation;
+  });
+  if (plain) {
+    FilterBankOptions saturation = options_;
+    saturation.features = wanted;
+    std::vector<std::string> unused;
+    build_plan(saturation, unused);
+    return;
+  }
+  // Several channels: one paper bank per channel, over that channel's features (checked there,
+  // by their names without the prefix, so that an unknown name fails as in a plain bank).
+  std::vector<std::string> repeated;
+  std::map<std::string, int> seen;
+  for (const std::string& name : wanted)
+    if (seen[name]++ == 1) repeated.push_back(name);
+  if (!repeated.empty())
+    throw std::invalid_argument("FilterBankOptions::features: named more than once: '" +
+                                repeated.front() + "'");
+  for (Channel c : {Channel::kSaturation, Channel::kValue, Channel::kHeight, Channel::kObject}) {
+    FilterBankOptions one = options_;
+    one.feature_set = "paper";
+    one.features.clear();
+    std::vector<int> output;
+    for (std::size_t f = 0; f < wanted.size(); ++f) {
+      const auto [channel, name] = split_channel(wanted[f]);
+      if (channel != c) continue;
+      one.features.push_back(name);
+      output.push_back(static_cast<int>(f));
+    }
+    if (output.empty()) continue;
+    std::shared_ptr<const FilterBank> bank = [&] {
+      try {
+        return std::make_shared<const FilterBank>(one);
+      } catch (const std::invalid_argument& e) {  // the names with their prefix again
+        throw std::invalid_argument(std::string(e.what()) + " (of channel '" +
+                                    (c == Channel::kSaturation ? "saturation" : channel_prefix(c)) +
+                                    "')");
+      }
+    }();
+    parts_.push_back({c, std::move(bank), std::move(output)});
+  }
+  names_ = wanted;
+  plan_ = parts_.front().bank->plan_;  // kernel() and memory_for() look through the parts
+  workspace_ = std::make_shared<Workspace>();
+}
+
+void FilterBank::build_plan(const FilterBankOptions& options, std::vector<std::string>& base) {
+  names_.clear();
   auto plan = std::make_shared<Plan>();
-  const double trunc = options_.truncation;
+  const double trunc = options.truncation;
   auto gauss = [&](double sigma) {
     return plan->add("g" + number(sigma), [&] { return gaussian(sigma, trunc); });
   };
@@ -283,7 +400,7 @@ FilterBank::FilterBank(FilterBankOptions options) : options_(std::move(options))
   auto add = [&](std::string name, std::vector<Term> terms) {
     plan->features.push_back(Feature{std::move(name), std::move(terms)});
   };
-  const auto& scales = options_.scales;
+  const auto& scales = options.scales;
   for (std::size_t i = 0; i < scales.size(); ++i)
     add("gauss_s" + std::to_string(i), {{gauss(scales[i]), gauss(scales[i]), 1.0}});
   // Half-planes in image coordinates (rows grow downwards): "top" keeps the rows above the
@@ -302,35 +419,48 @@ FilterBank::FilterBank(FilterBankOptions options) : options_(std::move(options))
     add("log_s" + std::to_string(i), {{second(s), gauss(s), s * s}, {gauss(s), second(s), s * s}});
   }
   for (std::size_t i = 0; i < scales.size(); ++i)
-    for (std::size_t j = 0; j < options_.skews.size(); ++j) {
-      const double sx = scales[i], sy = scales[i] * std::sqrt(options_.skews[j]);
+    for (std::size_t j = 0; j < options.skews.size(); ++j) {
+      const double sx = scales[i], sy = scales[i] * std::sqrt(options.skews[j]);
       add("agauss_s" + std::to_string(i) + "_k" + std::to_string(j), {{gauss(sx), gauss(sy), 1.0}});
     }
   for (std::size_t i = 0; i < scales.size(); ++i)
-    for (std::size_t j = 0; j < options_.skews.size(); ++j) {
-      const double sx = scales[i], sy = scales[i] * std::sqrt(options_.skews[j]);
+    for (std::size_t j = 0; j < options.skews.size(); ++j) {
+      const double sx = scales[i], sy = scales[i] * std::sqrt(options.skews[j]);
       add("alog_s" + std::to_string(i) + "_k" + std::to_string(j),
           {{second(sx), gauss(sy), sx * sx}, {gauss(sx), second(sy), sx * sx}});
     }
   // Steered Sobel: cos(a) d/dx + sin(a) d/dy, x to the right and y downwards.
   const int diff = plan->add("sobel_d", [] { return fixed({-1.0, 0.0, 1.0}); });
   const int smooth = plan->add("sobel_s", [] { return fixed({1.0, 2.0, 1.0}); });
-  for (double a : options_.sobel_angles_deg) {
+  for (double a : options.sobel_angles_deg) {
     const double rad = a * kPi / 180.0;
     add("sobel_a" + number(a), {{diff, smooth, std::cos(rad)}, {smooth, diff, std::sin(rad)}});
   }
-  for (int h : options_.laplacian_spacings) {
+  for (int h : options.laplacian_spacings) {
     const int d2 = plan->add("d2_" + std::to_string(h), [h] { return second_difference(h); });
     add("laplacian_h" + std::to_string(h), {{d2, delta, 1.0}, {delta, d2, 1.0}});
   }
-  for (const Feature& f : plan->features) all_names_.push_back(f.name);
-  if (!options_.features.empty()) plan->select(options_.features);
+  for (const Feature& f : plan->features) base.push_back(f.name);
+  if (!options.features.empty()) plan->select(options.features);
   for (const Feature& f : plan->features) names_.push_back(f.name);
   plan->make_batches();
-  if (options_.large_scale == LargeScaleMethod::kRecursive)
-    plan->make_recursive(options_.recursive_min_sigma);
+  if (options.large_scale == LargeScaleMethod::kRecursive)
+    plan->make_recursive(options.recursive_min_sigma);
   plan_ = std::move(plan);
   workspace_ = std::make_shared<Workspace>();
+}
+
+cv::Mat FilterBank::value(const cv::Mat& image) {
+  if (image.type() != CV_8UC3)
+    throw std::invalid_argument(
+        "FilterBank: the value and object channels need an 8-bit 3-channel BGR image, got "
+        "OpenCV type " +
+        std::to_string(image.type()));
+  cv::Mat hsv, v, out;
+  cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
+  cv::extractChannel(hsv, v, 2);
+  v.convertTo(out, CV_32F, 1.0 / 255.0);
+  return out;
 }
 
 cv::Mat FilterBank::saturation(const cv::Mat& image) {
@@ -353,6 +483,9 @@ cv::Mat FilterBank::saturation(const cv::Mat& image) {
 cv::Mat FilterBank::kernel(int feature) const {
   if (feature < 0 || feature >= size())
     throw std::invalid_argument("FilterBank::kernel: no feature " + std::to_string(feature));
+  for (const Part& part : parts_)
+    for (std::size_t j = 0; j < part.output.size(); ++j)
+      if (part.output[j] == feature) return part.bank->kernel(static_cast<int>(j));
   const Feature& f = plan_->features[static_cast<std::size_t>(feature)];
   int r = 0;
   for (const Term& t : f.terms)

@@ -15,6 +15,7 @@
 #include "filter_bank_passes.hpp"
 #include "filter_bank_plan.hpp"
 #include "smoothbeta/limits.hpp"
+#include "smoothbeta/vision/depth.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
 namespace smoothbeta::vision {
@@ -40,6 +41,16 @@ cv::Mat FilterBank::compute(const cv::Mat& image) const {
 
 std::uint64_t FilterBank::memory_for(int rows, int cols) const {
   if (rows <= 0 || cols <= 0) return 0;
+  if (!parts_.empty()) {  // each part in turn, its plane, and the interleaved result
+    std::uint64_t most = 0;
+    for (const Part& part : parts_) most = std::max(most, part.bank->memory_for(rows, cols));
+    const cv::Rect roi = options_.roi.area() > 0 ? options_.roi : cv::Rect(0, 0, cols, rows);
+    const auto s = static_cast<std::uint64_t>(options_.stride);
+    const std::uint64_t out = (static_cast<std::uint64_t>(roi.height) + s - 1) / s *
+                              ((static_cast<std::uint64_t>(roi.width) + s - 1) / s);
+    return most + static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) * 16 +
+           out * static_cast<std::uint64_t>(size()) * sizeof(float);
+  }
   const cv::Rect roi = options_.roi.area() > 0 ? options_.roi : cv::Rect(0, 0, cols, rows);
   const std::uint64_t stride = static_cast<std::uint64_t>(options_.stride);
   const std::uint64_t chunk = static_cast<std::uint64_t>(kChunkVecs * kFloatLanes);
@@ -62,6 +73,17 @@ std::uint64_t FilterBank::memory_for(int rows, int cols) const {
 }
 
 void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
+  compute_with_depth(image, cv::Mat(), result);
+}
+
+cv::Mat FilterBank::compute_with_depth(const cv::Mat& image, const cv::Mat& depth) const {
+  cv::Mat features;
+  compute_with_depth(image, depth, features);
+  return features;
+}
+
+void FilterBank::compute_with_depth(const cv::Mat& image, const cv::Mat& depth,
+                                    cv::Mat& result) const {
   if (!image.empty()) {
     const std::uint64_t needed = memory_for(image.rows, image.cols);
     const std::uint64_t limit = input_limits().max_image_bytes;
@@ -74,7 +96,55 @@ void FilterBank::compute(const cv::Mat& image, cv::Mat& result) const {
                        " (InputLimits::max_image_bytes; --max-image-memory): use a larger "
                        "stride, a region or fewer features, or raise the limit");
   }
-  const cv::Mat sat = saturation(image);
+  if (parts_.empty()) {
+    compute_plane(saturation(image), result);
+    return;
+  }
+  if (image.empty()) throw std::invalid_argument("FilterBank: the image is empty");
+  if (needs_depth()) {
+    if (depth.empty()) {
+      const Part& part = *std::find_if(parts_.begin(), parts_.end(),
+                                       [](const Part& p) { return vision::needs_depth(p.channel); });
+      throw std::invalid_argument("FilterBank: feature '" + names_[static_cast<std::size_t>(
+                                                                 part.output.front())] +
+                                  "' needs a depth image, and none was given");
+    }
+    if (depth.type() != CV_32FC1 || depth.size() != image.size())
+      throw std::invalid_argument(
+          "FilterBank: the depth image must be single-channel float (CV_32F) of the colour "
+          "image's size " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
+          ", got type " + std::to_string(depth.type()) + " of " + std::to_string(depth.cols) +
+          " x " + std::to_string(depth.rows));
+  }
+  cv::Mat part_result;
+  for (const Part& part : parts_) {
+    cv::Mat plane;
+    switch (part.channel) {
+      case Channel::kSaturation: plane = saturation(image); break;
+      case Channel::kValue: plane = value(image); break;
+      case Channel::kHeight: plane = table_height(depth); break;
+      case Channel::kObject: {
+        value(image);  // the same check of the image as the value channel's
+        segment_object(image, depth).convertTo(plane, CV_32F);
+        break;
+      }
+    }
+    part.bank->compute_plane(plane, part_result);
+    if (&part == &parts_.front()) result.create(part_result.rows, part_result.cols, CV_32FC(size()));
+    const int nf = size(), nj = part_result.channels();
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < result.rows; ++y) {
+      const float* from = part_result.ptr<float>(y);
+      float* to = result.ptr<float>(y);
+      for (int x = 0; x < result.cols; ++x)
+        for (int j = 0; j < nj; ++j)
+          to[static_cast<std::size_t>(x) * nf + part.output[static_cast<std::size_t>(j)]] =
+              from[static_cast<std::size_t>(x) * nj + j];
+    }
+  }
+}
+
+void FilterBank::compute_plane(const cv::Mat& sat, cv::Mat& result) const {
   const int rows = sat.rows, cols = sat.cols;
   const cv::Rect roi = options_.roi.area() > 0 ? options_.roi : cv::Rect(0, 0, cols, rows);
   if ((roi & cv::Rect(0, 0, cols, rows)) != roi)

@@ -45,8 +45,8 @@ FilterBankOptions bank_options(const ImagePoolOptions& options,
     throw std::invalid_argument("ImagePool: " + std::to_string(precisions) + " precisions for " +
                                 std::to_string(names.size()) + " features");
   FilterBankOptions bank = options.bank;
-  const FilterBank all(bank);  // cheap: the kernels only, no image
-  const std::set<std::string> known(all.all_names().begin(), all.all_names().end());
+  const std::vector<std::string> every = every_feature_name(bank);  // the kernels only
+  const std::set<std::string> known(every.begin(), every.end());
   std::string unknown;
   for (const std::string& name : names)
     if (known.count(name) == 0) unknown += (unknown.empty() ? "'" : ", '") + name + "'";
@@ -119,11 +119,22 @@ ImagePool::ImagePool(const SmoothedBeta& model, const FeatureScaler& scaler,
 
 PixelPool ImagePool::compute(const cv::Mat& image) const {
   PixelPool pool;
-  compute(image, pool);
+  compute_with_depth(image, cv::Mat(), pool);
+  return pool;
+}
+
+PixelPool ImagePool::compute_with_depth(const cv::Mat& image, const cv::Mat& depth) const {
+  PixelPool pool;
+  compute_with_depth(image, depth, pool);
   return pool;
 }
 
 void ImagePool::compute(const cv::Mat& image, PixelPool& pool) const {
+  compute_with_depth(image, cv::Mat(), pool);
+}
+
+void ImagePool::compute_with_depth(const cv::Mat& image, const cv::Mat& depth,
+                                   PixelPool& pool) const {
   if (image.empty()) throw std::invalid_argument("ImagePool: the image is empty");
   const FilterBankOptions& o = options_.bank;
   const cv::Rect whole(0, 0, image.cols, image.rows);
@@ -151,7 +162,7 @@ void ImagePool::compute(const cv::Mat& image, PixelPool& pool) const {
   std::unique_lock<std::mutex> lock(workspace_->busy, std::try_to_lock);
   cv::Mat own;
   cv::Mat& responses = lock.owns_lock() ? workspace_->responses : own;
-  bank_.compute(image, responses);
+  bank_.compute_with_depth(image, depth, responses);
   if (!scaler_.names().empty()) scaler_.apply(responses);
   // Response channel of each model column, or -1 (inactive: 0). Every entry is written once,
   // in one pass over the fresh matrix (no separate zero fill).

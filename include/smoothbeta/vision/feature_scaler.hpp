@@ -19,6 +19,9 @@ class FeatureScaler;
 class FeatureStatistics {
  public:
   void add(const cv::Mat& features);  // std::invalid_argument: not float, or channels differ
+  // Another's pixels as well: the statistics of a set of images from each image's own, as a
+  // cross-validation fold needs (std::invalid_argument if the channels differ).
+  void add(const FeatureStatistics& other);
   double count() const noexcept { return count_; }
   // std::invalid_argument if nothing was added or the names do not match the channels.
   FeatureScaler scaler(std::vector<std::string> names) const;

@@ -9,12 +9,19 @@
 //   alog_s<i>_k<j>          Laplacian of that anisotropic Gaussian                   48
 //   sobel_a<deg>            Sobel derivative along 5 orientations                     5
 //   laplacian_h<h>          5-point Laplacian with spacing h = 1, 2                   2
+//
+// Beyond the paper, the same 151 filters on further channels (feature set "rgbd"): saturation
+// alone cannot tell a white object from a white table, nor a graspable part standing above the
+// table from a flat print, and RGB-D cameras (the simulated one, Cornell's, real robots') give
+// depth. A feature of another channel than saturation is named with the channel as a prefix:
+// "value:log_s3", "height:gauss_s5", "object:agauss_s6_k2".
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace smoothbeta::vision {
@@ -28,6 +35,31 @@ namespace smoothbeta::vision {
 //    recursive_gaussian.hpp); they approximate the untruncated sampled kernels, to within 6e-6
 //    of the kernel's peak, and differ from kExact by kExact's truncation.
 enum class LargeScaleMethod { kExact, kRecursive };
+
+// The planes the filters run on.
+//  - kSaturation: HSV saturation in [0, 1] (the paper's only channel; no prefix).
+//  - kValue: HSV value (the brightest of B, G, R) in [0, 1]: dark objects on a light table.
+//  - kHeight: height above the table in the depth image's units (vision/depth.hpp,
+//    table_height): shape that colour does not show.
+//  - kObject: 1 on the object's pixels, 0 elsewhere (vision/depth.hpp, segment_object):
+//    filtered at the bank's scales it says how far inside the object a pixel lies, and in which
+//    direction the object extends.
+// kHeight and kObject need a depth image of the same size as the colour image.
+enum class Channel { kSaturation, kValue, kHeight, kObject };
+std::string channel_prefix(Channel channel);  // "", "value:", "height:", "object:"
+bool needs_depth(Channel channel) noexcept;
+// The channel a feature name belongs to (by its prefix) and the name without it.
+std::pair<Channel, std::string> split_channel(const std::string& feature);
+
+// The named feature sets: "paper" (the 151 filters on saturation, Sec. 5.2) and "rgbd" (the
+// same 151 on saturation, value and height: 453 features, the paper's first). The object
+// channel's features are chosen by name (FilterBankOptions::features); a bank computes at most
+// 512 features (OpenCV's channel limit).
+const std::vector<std::string>& feature_set_names();
+std::vector<Channel> feature_set_channels(const std::string& set);  // invalid_argument if unknown
+struct FilterBankOptions;
+// Every feature name of every channel with these filter options (what `features` may name).
+std::vector<std::string> every_feature_name(const FilterBankOptions& options);
 
 struct FilterBankOptions {
   // Standard deviations (pixels) of the 8 scales: powers of sqrt(2) from 1 to 8 sqrt(2).
@@ -52,7 +84,10 @@ struct FilterBankOptions {
   // the same channel of the full bank bit for bit (every output is the same sum in the same
   // order; tests/vision/filter_bank_test.cpp). Unknown or repeated names: the constructor
   // throws std::invalid_argument naming them.
+  // Names may come from any channel, whatever feature_set says.
   std::vector<std::string> features;
+  // What an empty `features` computes, and what all_names() lists: "paper" or "rgbd".
+  std::string feature_set = "paper";
 
   int stride = 1;  // keep every stride-th row and column (of the region of interest)
   cv::Rect roi;    // empty: the whole image
@@ -64,18 +99,21 @@ class FilterBank {
  public:
   explicit FilterBank(FilterBankOptions options = {});
 
-  // The output's channels: 151 by default, else those of FilterBankOptions::features.
+  // The output's channels: the feature set's by default, else FilterBankOptions::features.
   int size() const noexcept { return static_cast<int>(names_.size()); }
   const std::vector<std::string>& names() const noexcept { return names_; }
-  // Every feature the bank defines with these options, whatever FilterBankOptions::features
-  // selects (the names a subset may choose from).
+  // Every feature of the options' feature set, whatever FilterBankOptions::features selects.
   const std::vector<std::string>& all_names() const noexcept { return all_names_; }
   const FilterBankOptions& options() const noexcept { return options_; }
+  // Whether compute() needs a depth image (a computed feature is of kHeight or kObject).
+  bool needs_depth() const noexcept;
 
   // The saturation channel scaled to [0, 1] (CV_32F): from an 8-bit BGR image through
   // cv::cvtColor to HSV, or a single-channel float image taken as saturation already.
   // std::invalid_argument for an empty image or another type.
   static cv::Mat saturation(const cv::Mat& image);
+  // The value channel in [0, 1] (CV_32F) of an 8-bit BGR image; std::invalid_argument otherwise.
+  static cv::Mat value(const cv::Mat& image);
 
   // The responses: (rows / stride) x (cols / stride) pixels (rounded up) of the region of
   // interest, size() channels of CV_32F, each pixel's values contiguous (a row of the result is
@@ -85,6 +123,12 @@ class FilterBank {
   // caller filtering many images of one size pays for the 185 MB of a 640 x 480 result once.
   // smoothbeta::LimitError if memory_for the image passes input_limits().max_image_bytes.
   void compute(const cv::Mat& image, cv::Mat& features) const;
+  // With a depth image (CV_32F, the image's size; NaN where missing) for the height and object
+  // channels. Without one (empty), std::invalid_argument if needs_depth(), naming a feature that
+  // needs it. The value and object channels need an 8-bit BGR image.
+  // (Not an overload of compute: compute(image, features) would take a non-const depth.)
+  void compute_with_depth(const cv::Mat& image, const cv::Mat& depth, cv::Mat& features) const;
+  cv::Mat compute_with_depth(const cv::Mat& image, const cv::Mat& depth) const;
 
   // The bytes compute() allocates for an image of rows x cols (its responses, the planes it
   // filters through, the saturation image), the figure compute() checks against
@@ -108,6 +152,20 @@ class FilterBank {
 
   // LargeScaleMethod::kRecursive (src/vision/filter_bank_recursive.cpp).
   void compute_recursive(const cv::Mat& sat, const cv::Rect& roi, cv::Mat& result) const;
+  // The plan of the paper's features on one plane: every feature's name into `base`, those
+  // options.features selects (all when empty) into names_, their plan into plan_.
+  void build_plan(const FilterBankOptions& options, std::vector<std::string>& base);
+  // The paper's bank on one plane (a saturation image, or any other channel's plane).
+  void compute_plane(const cv::Mat& plane, cv::Mat& result) const;
+
+  // A bank of features from several channels is one single-channel bank per channel, each fed
+  // its plane; `output` says where each of its features goes in the result.
+  struct Part {
+    Channel channel;
+    std::shared_ptr<const FilterBank> bank;
+    std::vector<int> output;
+  };
+  std::vector<Part> parts_;  // empty: every feature is a saturation feature (the plain path)
 
   FilterBankOptions options_;
   std::shared_ptr<const Plan> plan_;

@@ -84,6 +84,10 @@ class ImagePool {
   // bank's responses kept between calls: a robot asking about image after image of one size
   // pays for the memory once.
   void compute(const cv::Mat& image, PixelPool& pool) const;
+  // With the depth image the height and object features need (FilterBank::compute).
+  PixelPool compute_with_depth(const cv::Mat& image, const cv::Mat& depth) const;
+  void compute_with_depth(const cv::Mat& image, const cv::Mat& depth, PixelPool& pool) const;
+  bool needs_depth() const noexcept { return bank_.needs_depth(); }
 
   const std::vector<std::string>& feature_names() const noexcept { return names_; }
   // The model columns that are computed (non-zero precision), in increasing order.

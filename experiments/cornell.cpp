@@ -1,0 +1,397 @@
+// The Cornell benchmark's batch protocol (cornell.hpp).
+#include "cornell.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/ml.hpp>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cornell_data.hpp"
+#include "smoothbeta/beta.hpp"
+#include "smoothbeta/control.hpp"
+#include "smoothbeta/error.hpp"
+#include "smoothbeta/model.hpp"
+#include "smoothbeta/npy.hpp"
+#include "smoothbeta/vision/depth.hpp"
+#include "smoothbeta/vision/feature_scaler.hpp"
+#include "smoothbeta/vision/filter_bank.hpp"
+#include "smoothbeta/vision/image_pool.hpp"
+#include "smoothbeta/vision/image_read.hpp"
+
+namespace smoothbeta::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+// What one image gives every fold: its pictures, the object's pixels, the bank's responses
+// at its trials (raw) and the statistics of its responses over all its pixels.
+struct PreparedImage {
+  cv::Mat colour, depth, mask;
+  RowMatrix trial_features;  // raw responses at this image's trials, in trial order
+  std::vector<Index> trials; // their indices in the trial list
+  vision::FeatureStatistics statistics;
+};
+
+cv::Mat read_colour(const std::string& path) {
+  cv::Mat image = vision::imread_within_limits(path, cv::IMREAD_COLOR);
+  if (image.empty()) throw FileError(path, "cannot decode the image");
+  return image;
+}
+
+cv::Point whole_pixel(const cv::Point2d& p, const cv::Mat& image) {
+  return {std::clamp(static_cast<int>(std::lround(p.x)), 0, image.cols - 1),
+          std::clamp(static_cast<int>(std::lround(p.y)), 0, image.rows - 1)};
+}
+
+std::vector<PreparedImage> prepare(const std::vector<CornellImage>& images,
+                                   const std::vector<CornellTrial>& trials,
+                                   const vision::FilterBank& bank,
+                                   const ExperimentOptions& options) {
+  std::vector<PreparedImage> out(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    PreparedImage& p = out[i];
+    p.colour = read_colour(images[i].colour_path);
+    p.depth = vision::read_depth(images[i].depth_path);
+    if (p.depth.size() != p.colour.size())
+      throw FileError(images[i].depth_path, "the depth image's size differs from " +
+                                                images[i].colour_path + "'s");
+    p.mask = vision::segment_object(p.colour, p.depth);
+    const cv::Mat responses = bank.compute_with_depth(p.colour, p.depth);
+    p.statistics.add(responses);
+    for (std::size_t t = 0; t < trials.size(); ++t)
+      if (trials[t].image == static_cast<int>(i)) p.trials.push_back(static_cast<Index>(t));
+    p.trial_features.resize(static_cast<Index>(p.trials.size()), bank.size());
+    for (std::size_t k = 0; k < p.trials.size(); ++k) {
+      const cv::Point px = whole_pixel(trials[static_cast<std::size_t>(p.trials[k])].pixel, p.colour);
+      const float* f = responses.ptr<float>(px.y) + static_cast<std::size_t>(px.x) * bank.size();
+      for (int c = 0; c < bank.size(); ++c) p.trial_features(static_cast<Index>(k), c) = f[c];
+    }
+    report(options, "cornell: filtered pcd" + std::to_string(images[i].id) + " (" +
+                        std::to_string(i + 1) + " of " + std::to_string(images.size()) + ")");
+  }
+  return out;
+}
+
+// The candidate of largest score among those `allowed` (all when none is), the first on ties.
+Index argmax(const VectorXd& score, const std::vector<char>* allowed) {
+  Index best = -1;
+  for (Index k = 0; k < score.size(); ++k) {
+    if (allowed != nullptr && !(*allowed)[static_cast<std::size_t>(k)]) continue;
+    if (best < 0 || score(k) > score(best)) best = k;
+  }
+  return best < 0 ? argmax(score, nullptr) : best;
+}
+
+struct Grid {
+  int rows = 0, cols = 0, stride = 1;
+  cv::Point2d pixel(Index k) const {
+    return {static_cast<double>((k % cols) * stride), static_cast<double>((k / cols) * stride)};
+  }
+  Index nearest(const cv::Point2d& p) const {
+    const int r = std::clamp(static_cast<int>(std::lround(p.y / stride)), 0, rows - 1);
+    const int c = std::clamp(static_cast<int>(std::lround(p.x / stride)), 0, cols - 1);
+    return static_cast<Index>(r) * cols + c;
+  }
+  Index size() const { return static_cast<Index>(rows) * cols; }
+};
+
+// Standardised rows as the float arithmetic of FeatureScaler::apply gives them (the pool's).
+RowMatrix standardised(const RowMatrix& raw, const vision::FeatureScaler& scaler) {
+  cv::Mat row(1, static_cast<int>(raw.rows()), CV_32FC(static_cast<int>(raw.cols())));
+  float* p = row.ptr<float>();
+  for (Index i = 0; i < raw.rows(); ++i)
+    for (Index c = 0; c < raw.cols(); ++c) *p++ = static_cast<float>(raw(i, c));
+  scaler.apply(row);
+  RowMatrix out(raw.rows(), raw.cols());
+  p = row.ptr<float>();
+  for (Index i = 0; i < raw.rows(); ++i)
+    for (Index c = 0; c < raw.cols(); ++c) out(i, c) = *p++;
+  return out;
+}
+
+cv::Mat as_float(const RowMatrix& x) {
+  cv::Mat out(static_cast<int>(x.rows()), static_cast<int>(x.cols()), CV_32F);
+  for (Index i = 0; i < x.rows(); ++i)
+    for (Index c = 0; c < x.cols(); ++c) out.at<float>(static_cast<int>(i), static_cast<int>(c)) = static_cast<float>(x(i, c));
+  return out;
+}
+
+// The three learners of the ceiling study, each giving a score per candidate (larger: more
+// likely a success). OpenCV's: deterministic, and already a dependency.
+struct Learners {
+  cv::Ptr<cv::ml::Boost> boost;
+  cv::Ptr<cv::ml::LogisticRegression> logistic;
+  cv::Ptr<cv::ml::KNearest> knn;
+  int k = 15;
+
+  Learners(const cv::Mat& x, const std::vector<int>& labels) {
+    cv::Mat y(static_cast<int>(labels.size()), 1, CV_32S);
+    cv::Mat yf(static_cast<int>(labels.size()), 1, CV_32F);
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      y.at<int>(static_cast<int>(i)) = labels[i];
+      yf.at<float>(static_cast<int>(i)) = static_cast<float>(labels[i]);
+    }
+    boost = cv::ml::Boost::create();
+    boost->setBoostType(cv::ml::Boost::GENTLE);
+    boost->setWeakCount(200);
+    boost->setMaxDepth(2);
+    boost->setUseSurrogates(false);
+    boost->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y));
+    logistic = cv::ml::LogisticRegression::create();
+    logistic->setLearningRate(0.01);
+    logistic->setIterations(2000);
+    logistic->setRegularization(cv::ml::LogisticRegression::REG_L2);
+    logistic->setTrainMethod(cv::ml::LogisticRegression::BATCH);
+    logistic->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, yf));
+    knn = cv::ml::KNearest::create();
+    k = std::min(k, x.rows);
+    knn->setDefaultK(k);
+    knn->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, yf));
+  }
+
+  std::map<std::string, VectorXd> scores(const cv::Mat& x) const {
+    std::map<std::string, VectorXd> out;
+    cv::Mat raw;
+    boost->predict(x, raw, cv::ml::StatModel::RAW_OUTPUT);
+    out["boosted_trees"] = column(raw);
+    // The weights give the decision value; its sigmoid orders candidates as the probability.
+    const cv::Mat theta = logistic->get_learnt_thetas();  // 1 x (d + 1): bias first
+    VectorXd lr(x.rows);
+    for (int i = 0; i < x.rows; ++i) {
+      double s = theta.at<float>(0, 0);
+      for (int c = 0; c < x.cols; ++c) s += theta.at<float>(0, c + 1) * x.at<float>(i, c);
+      lr(i) = s;
+    }
+    out["logistic_regression"] = lr;
+    cv::Mat results, neighbours;
+    knn->findNearest(x, k, results, neighbours);
+    VectorXd share(x.rows);
+    for (int i = 0; i < x.rows; ++i) share(i) = cv::mean(neighbours.row(i))[0];
+    out["knn"] = share;
+    return out;
+  }
+
+  static VectorXd column(const cv::Mat& m) {
+    VectorXd v(m.rows);
+    for (int i = 0; i < m.rows; ++i) v(i) = m.at<float>(i, 0);
+    return v;
+  }
+};
+
+double ranking_share(const CornellImage& image, const Grid& grid, const VectorXd& mean) {
+  double right = 0.0, pairs = 0.0;
+  for (const GraspRectangle& p : image.positive)
+    for (const GraspRectangle& n : image.negative) {
+      const double a = mean(grid.nearest(p.centre())), b = mean(grid.nearest(n.centre()));
+      right += a > b ? 1.0 : (a == b ? 0.5 : 0.0);
+      pairs += 1.0;
+    }
+  return pairs > 0.0 ? right / pairs : std::nan("");
+}
+
+}  // namespace
+
+void CornellOptions::validate() const {
+  if (data.empty()) throw std::invalid_argument("cornell: --data names no folder");
+  if (folds < 2) throw std::invalid_argument("cornell: folds must be >= 2, got " + std::to_string(folds));
+  if (blocks != 0 && blocks < folds)
+    throw std::invalid_argument("cornell: blocks (" + std::to_string(blocks) +
+                                ") must be at least the folds (" + std::to_string(folds) + ")");
+  if (background < 0) throw std::invalid_argument("cornell: background must be >= 0");
+  if (!(min_distance >= 0.0)) throw std::invalid_argument("cornell: min_distance must be >= 0");
+  if (stride < 1) throw std::invalid_argument("cornell: stride must be >= 1");
+  if (!(control_sigma >= 0.0) || !std::isfinite(control_sigma))
+    throw std::invalid_argument("cornell: control_sigma must be a finite number >= 0");
+  if (!(level > 0.0 && level < 1.0)) throw std::invalid_argument("cornell: level must be in (0, 1)");
+  vision::feature_set_channels(feature_set);
+}
+
+void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell) {
+  options.validate();
+  cornell.validate();
+  const std::vector<CornellImage> images =
+      read_cornell_folder(cornell.data, cornell.first, cornell.last);
+  const int blocks = cornell.blocks > 0 ? cornell.blocks : 2 * cornell.folds;
+  if (images.size() < static_cast<std::size_t>(blocks))
+    throw std::invalid_argument("cornell: " + std::to_string(images.size()) + " images in " +
+                                cornell.data + ", fewer than the " + std::to_string(blocks) +
+                                " blocks of " + std::to_string(cornell.folds) + " folds");
+  const std::vector<int> fold = block_folds(images.size(), cornell.folds, blocks);
+  const cv::Mat first = read_colour(images.front().colour_path);
+  const std::vector<CornellTrial> trials =
+      cornell_trials(images, cornell.background, cornell.min_distance, options.seed, first.cols,
+                     first.rows);
+  vision::FilterBankOptions bank_options;
+  bank_options.feature_set = cornell.feature_set;
+  const vision::FilterBank bank(bank_options);
+  const std::vector<std::string>& names = bank.names();
+  make_output_dir(options.out_dir);
+  const std::vector<PreparedImage> prepared = prepare(images, trials, bank, options);
+
+  Table hits({"fold", "image", "rule", "row", "col", "hit"});
+  Table ranking({"fold", "image", "positive_over_negative"});
+  Table precisions({"fold", "trials", "successes", "active", "loss", "features"});
+  std::map<std::string, std::vector<double>> by_rule;
+  std::vector<std::string> rule_order;
+  auto record = [&](int f, const CornellImage& image, const std::string& rule, cv::Point2d p,
+                    double hit) {
+    hits.integer(f).integer(image.id).text(rule).integer(std::lround(p.y)).integer(std::lround(p.x)).number(hit);
+    hits.end_row();
+    if (by_rule.find(rule) == by_rule.end()) rule_order.push_back(rule);
+    by_rule[rule].push_back(hit);
+  };
+  const fs::path maps_dir = fs::path(options.out_dir) / "maps";
+  fs::create_directories(maps_dir);
+
+  for (int f = 0; f < cornell.folds; ++f) {
+    // The fold's training trials and the standardisation of its images' pixels.
+    vision::FeatureStatistics statistics;
+    std::vector<const PreparedImage*> train;
+    for (std::size_t i = 0; i < images.size(); ++i)
+      if (fold[i] != f) {
+        statistics.add(prepared[i].statistics);
+        train.push_back(&prepared[i]);
+      }
+    Index n = 0;
+    for (const PreparedImage* p : train) n += p->trial_features.rows();
+    RowMatrix raw(n, bank.size());
+    VectorXd successes(n), failures(n);
+    std::vector<int> labels;
+    cv::Point2d grasp_mean(0.0, 0.0);
+    double grasp_count = 0.0;
+    Index row = 0;
+    for (const PreparedImage* p : train)
+      for (std::size_t k = 0; k < p->trials.size(); ++k, ++row) {
+        const CornellTrial& t = trials[static_cast<std::size_t>(p->trials[k])];
+        raw.row(row) = p->trial_features.row(static_cast<Index>(k));
+        successes(row) = t.success ? 1.0 : 0.0;
+        failures(row) = t.success ? 0.0 : 1.0;
+        labels.push_back(t.success ? 1 : 0);
+        if (t.success) {
+          grasp_mean += t.pixel;
+          grasp_count += 1.0;
+        }
+      }
+    if (grasp_count > 0.0) grasp_mean /= grasp_count;
+    const vision::FeatureScaler scaler = statistics.scaler(names);
+    const Standardization standardization = scaler.standardization(names);
+    const RowMatrix x = standardised(raw, scaler);
+    SmoothedBeta model(x, successes, failures, default_precision(bank.size()));
+    model.set_feature_names(names);
+    BandwidthOptions search;
+    search.prior = cornell.prior;
+    search.seed = options.seed;
+    const BandwidthSummary summary = learn_precision(model, search);
+    std::string active;
+    for (Index k : summary.active) active += (active.empty() ? "" : ";") + names[static_cast<std::size_t>(k)];
+    precisions.integer(f).integer(n).number(successes.sum()).integer(static_cast<long long>(summary.active.size())).number(summary.loss).text(active);
+    precisions.end_row();
+    report(options, "cornell: fold " + std::to_string(f + 1) + " of " +
+                        std::to_string(cornell.folds) + ": " + std::to_string(n) + " trials, " +
+                        std::to_string(summary.active.size()) + " active features");
+    std::unique_ptr<Learners> learners;
+    if (cornell.learners) learners = std::make_unique<Learners>(as_float(x), labels);
+
+    vision::ImagePoolOptions pool_options;
+    pool_options.bank.stride = cornell.stride;
+    const vision::ImagePool pool(model, standardization, pool_options);
+    vision::FilterBankOptions all_options = bank_options;
+    all_options.stride = cornell.stride;
+    const vision::FilterBank strided(all_options);
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      if (fold[i] != f) continue;
+      const CornellImage& image = images[i];
+      const PreparedImage& p = prepared[i];
+      const vision::PixelPool candidates = pool.compute_with_depth(p.colour, p.depth);
+      const Grid grid{candidates.grid_rows, candidates.grid_cols, cornell.stride};
+      const BetaPosterior posterior = model.posterior(candidates.features);
+      const VectorXd mean = posterior.mean();
+      VectorXd lower(mean.size());
+      for (Index k = 0; k < mean.size(); ++k)
+        lower(k) = BetaDist(posterior.alpha(k), posterior.beta(k)).quantile((1.0 - cornell.level) / 2.0);
+      ControlErrorOptions control;
+      control.sigma = cornell.control_sigma / cornell.stride;
+      const RowMatrix blurred = blur_control_error(
+          Eigen::Map<const RowMatrix>(mean.data(), grid.rows, grid.cols), control);
+      const VectorXd robust = Eigen::Map<const VectorXd>(blurred.data(), blurred.size());
+      std::vector<char> on_object(static_cast<std::size_t>(grid.size()), 0);
+      std::vector<double> hit_at(static_cast<std::size_t>(grid.size()));
+      double object_hits = 0.0, object_candidates = 0.0;
+      bool any_hit = false;
+      for (Index k = 0; k < grid.size(); ++k) {
+        const cv::Point px = whole_pixel(grid.pixel(k), p.mask);
+        on_object[static_cast<std::size_t>(k)] = p.mask.at<unsigned char>(px) != 0;
+        hit_at[static_cast<std::size_t>(k)] = strict_hit(image, grid.pixel(k)) ? 1.0 : 0.0;
+        any_hit = any_hit || hit_at[static_cast<std::size_t>(k)] > 0.0;
+        if (on_object[static_cast<std::size_t>(k)]) {
+          object_candidates += 1.0;
+          object_hits += hit_at[static_cast<std::size_t>(k)];
+        }
+      }
+      auto choose = [&](const std::string& rule, const VectorXd& score, bool object) {
+        const Index k = argmax(score, object ? &on_object : nullptr);
+        record(f, image, rule, grid.pixel(k), hit_at[static_cast<std::size_t>(k)]);
+      };
+      choose("mean", mean, false);
+      choose("lower", lower, false);
+      choose("robust", robust, false);
+      choose("mean+object", mean, true);
+      choose("lower+object", lower, true);
+      choose("robust+object", robust, true);
+      if (learners) {
+        cv::Mat all = strided.compute_with_depth(p.colour, p.depth);
+        scaler.apply(all);
+        const cv::Mat rows = all.reshape(1, static_cast<int>(grid.size()));
+        for (const auto& [name, score] : learners->scores(rows)) {
+          choose(name, score, false);
+          choose(name + "+object", score, true);
+        }
+      }
+      const cv::Point2d centre(p.colour.cols / 2.0, p.colour.rows / 2.0);
+      record(f, image, "baseline:image_centre", centre, strict_hit(image, centre) ? 1.0 : 0.0);
+      record(f, image, "baseline:mean_grasp", grasp_mean, strict_hit(image, grasp_mean) ? 1.0 : 0.0);
+      const cv::Point2d centroid = vision::mask_centroid(p.mask).value_or(centre);
+      record(f, image, "baseline:centroid", centroid, strict_hit(image, centroid) ? 1.0 : 0.0);
+      record(f, image, "baseline:uniform_object", centroid,
+             object_candidates > 0.0 ? object_hits / object_candidates : 0.0);
+      record(f, image, "upper_bound", centre, any_hit ? 1.0 : 0.0);
+      ranking.integer(f).integer(image.id).number(ranking_share(image, grid, mean));
+      ranking.end_row();
+      write_npy((maps_dir / ("pcd" + std::to_string(image.id) + "_mean.npy")).string(), mean.data(),
+                {static_cast<std::size_t>(grid.rows), static_cast<std::size_t>(grid.cols)});
+    }
+  }
+  Table summary({"rule", "hits", "images", "rate", "standard_error"});
+  for (const std::string& rule : rule_order) {
+    const std::vector<double>& v = by_rule[rule];
+    double sum = 0.0;
+    for (double h : v) sum += h;
+    const double rate = sum / static_cast<double>(v.size());
+    summary.text(rule).number(sum).integer(static_cast<long long>(v.size())).number(rate).number(
+        std::sqrt(rate * (1.0 - rate) / static_cast<double>(v.size())));
+    summary.end_row();
+  }
+  Table settings({"data", "images", "folds", "blocks", "background", "min_distance", "stride",
+                  "control_sigma", "level", "feature_set", "prior", "seed"});
+  settings.text(fs::absolute(cornell.data).string()).integer(static_cast<long long>(images.size())).integer(cornell.folds).integer(blocks)
+      .integer(cornell.background).number(cornell.min_distance).integer(cornell.stride)
+      .number(cornell.control_sigma).number(cornell.level).text(cornell.feature_set)
+      .text(to_string(cornell.prior)).integer(static_cast<long long>(options.seed));
+  settings.end_row();
+  const fs::path out(options.out_dir);
+  hits.write((out / "hits.csv").string());
+  ranking.write((out / "ranking.csv").string());
+  precisions.write((out / "precisions.csv").string());
+  summary.write((out / "summary.csv").string());
+  settings.write((out / "settings.csv").string());
+  if (options.plots) draw_figures("cornell.py", options.out_dir);
+}
+
+}  // namespace smoothbeta::experiments

@@ -1,0 +1,49 @@
+// `smoothbeta experiment cornell`: the grasping model judged on real photographs, the Cornell
+// Grasping Dataset's RGB-D images with human-drawn grasp rectangles (cornell_data.hpp).
+//
+// Batch protocol: the images are split into folds by blocks of consecutive ids (the poses of
+// one object stay together, so every test image shows an object that no training image shows).
+// For each fold a model learns from the trials of the other folds' images (a success at every
+// positive rectangle's centre, a failure at every negative one's, background failures) with its
+// precisions chosen by leave-one-out (Eq. 10); on every test image it then names one best point
+// per rule, and a point counts when it lies inside a positive rectangle and inside no negative
+// one (the strict verdict). Beside the model's rules the table holds rules that learn nothing
+// (the image centre, the mean position of the training grasps, the centroid of the object that
+// depth and colour segment, a uniform draw on that object), three standard learners on the
+// same features and trials (boosted trees, logistic regression, k nearest neighbours) and the
+// upper bound: whether any candidate of the grid is a hit.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "experiment.hpp"
+#include "smoothbeta/bandwidth.hpp"
+
+namespace smoothbeta::experiments {
+
+struct CornellOptions {
+  std::string data;            // a folder in the Cornell layout (read_cornell_folder)
+  int first = 0;               // image ids in [first, last]
+  int last = 1 << 30;
+  int folds = 5;               // cross-validation folds
+  int blocks = 0;              // blocks of consecutive ids; 0: 2 per fold
+  int background = 5;          // background failures per training image
+  double min_distance = 60.0;  // pixels from every rectangle centre
+  int stride = 4;              // candidates every stride-th row and column
+  double control_sigma = 8.0;  // pixels: the hand's positioning error of the robust rules
+  double level = 0.9;          // mass of the credible interval whose lower end "lower" ranks by
+  std::string feature_set = "paper";  // vision::FilterBankOptions::feature_set
+  PriorMode prior = PriorMode::kFixed;
+  bool learners = true;        // the boosted trees, logistic regression and k-NN rows
+
+  void validate() const;  // std::invalid_argument naming the bad option
+};
+
+// Writes to options.out_dir: hits.csv (fold, image, rule, row, col, hit), summary.csv (rule,
+// hits, images, rate, the standard error of the rate), ranking.csv (per test image, the share
+// of positive-negative centre pairs the model's mean orders right), precisions.csv (per fold,
+// the learned active features) and, with plots, panels.png (image, rectangles, map, points).
+void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell);
+
+}  // namespace smoothbeta::experiments
