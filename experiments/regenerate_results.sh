@@ -99,4 +99,17 @@ say "demo"
 scripts/demo.sh "$BIN" >"$WORK/demo.log"
 copy out/demo/panels/view0.png "$DOCS/demo_martini_view0.png"
 copy out/demo_new_view/map/grasp_map.png "$DOCS/demo_new_view_martini.png"
+# Real photographs: the Cornell benchmark's batch protocol on the development images, with the
+# paper's features and with the rgbd set (CORNELL: the folder; default ../shared/data/cornell).
+say "cornell"
+CORNELL=${CORNELL:-../shared/data/cornell}
+for set in paper rgbd; do
+  "$BIN" experiment cornell --data "$CORNELL" --feature-set "$set" --out "$WORK/cornell/$set" \
+    >/dev/null
+  for f in summary.csv hits.csv ranking.csv precisions.csv settings.csv panels.png; do
+    copy "$WORK/cornell/$set/$f" "$DOCS/cornell/$set/$f"
+  done
+done
+$PY experiments/cornell_table.py "$DOCS/cornell/paper" "$DOCS/cornell/rgbd" >"$DOCS/cornell/table.md"
+
 say "done; compare with: git status docs/results"
