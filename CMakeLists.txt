@@ -155,7 +155,8 @@ add_library(smoothbeta_vision src/vision/filter_bank.cpp src/vision/filter_bank_
   src/vision/filter_bank_recursive.cpp src/vision/recursive_gaussian.cpp
   src/vision/feature_scaler.cpp src/vision/image_pool.cpp src/vision/camera.cpp
   src/vision/dataset.cpp src/vision/png.cpp src/vision/image_header.cpp
-  src/vision/image_read.cpp src/vision/depth.cpp)
+  src/vision/image_read.cpp src/vision/depth.cpp
+  src/vision/depth_read.cpp)
 # The filter bank's responses, like the leave-one-out loss above, must not depend on the vector
 # width: they are the features every grasping run learns from, and a last-bit difference between
 # an AVX2 and an AVX-512 build (measured before this flag) can change which pixel a run chooses

@@ -62,6 +62,7 @@ struct PredictArgs {
   std::string out;
   std::string level = "0.95";
   std::string control_sigma;  // empty: no control-error-aware point
+  std::string best;           // with --image: the best-point rule; empty: the default
 };
 
 struct InfoArgs {

@@ -60,9 +60,11 @@ CLI::App* add_predict_command(CLI::App& app, PredictArgs& args) {
       "the six columns above per pixel of the grid, and grasp_map.png, the region beside its "
       "mean map, the points with mean > 0.5 in green, the best point as a red triangle and, "
       "with --control-sigma, the control-error-aware point (Fig. 12) as a magenta star. The best "
-      "pixel is printed as one JSON object: row and col (full-resolution pixel), mean, lower, "
-      "upper, alpha, beta, variance, candidate (its index on the grid), and with "
-      "--control-sigma the same under control_error_aware (with expected, the blurred mean).");
+      "pixel, chosen by --best, is printed as one JSON object: row and col (full-resolution "
+      "pixel), mean, lower, upper, alpha, beta, variance, candidate (its index on the grid), "
+      "rule, score (the rule's), on_object (whether the segmentation marks it as the object), "
+      "and with --control-sigma the argmax of the mean blurred by that error under "
+      "control_error_aware (with expected, the blurred mean).");
   cmd->add_option("--model", args.model, "model file written by fit")->required()->type_name("SBM");
   CLI::Option* data =
       cmd->add_option("--data", args.data, "query file, CSV or .npy")->type_name("FILE");
@@ -80,6 +82,13 @@ CLI::App* add_predict_command(CLI::App& app, PredictArgs& args) {
                   "with --image: standard deviation of the hand's positioning error, in image "
                   "pixels; also reports the pixel that maximises the expected success under it")
       ->type_name("PX");
+  cmd->add_option("--best", args.best,
+                  "with --image: the rule of the best point: mean (the paper's argmax of the "
+                  "mean), lower (of the credible interval's lower end), robust or robust-lower "
+                  "(those blurred by --control-sigma), each optionally +object: only where "
+                  "the segmentation of the image (with --depth: of depth and colour) finds the "
+                  "object (default " + best_rule_name(BestPointOptions{}) + ")")
+      ->type_name("RULE");
   return cmd;
 }
 
@@ -89,6 +98,11 @@ void run_predict(const PredictArgs& args) {
     throw std::invalid_argument("--level must be in (0, 1), got " + args.level);
   if (args.data.empty() == args.image.image.empty())
     throw std::invalid_argument("give either --data or --image");
+  if (!args.best.empty()) {
+    if (args.image.image.empty()) throw std::invalid_argument("--best needs --image");
+    parse_named_option("--best", args.best,
+                       [](const std::string& name) { return parse_best_rule(name); });
+  }
   if (args.image.image.empty())
     predict_data(args, level);
   else

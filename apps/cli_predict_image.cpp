@@ -17,6 +17,7 @@
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/model_file.hpp"
 #include "smoothbeta/npy.hpp"
+#include "smoothbeta/vision/depth.hpp"
 
 namespace smoothbeta::cli {
 namespace {
@@ -96,6 +97,13 @@ void predict_image(const PredictArgs& args, double level) {
     control.sigma = sigma / options.bank.stride;  // the map's pixels are stride image pixels
   }
   control.validate();
+  BestPointOptions rule =
+      args.best.empty() ? BestPointOptions{} : parse_best_rule(args.best);
+  rule.level = level;
+  rule.control = control;
+  if ((rule.score == BestScore::kRobust || rule.score == BestScore::kRobustLower) && !robust)
+    throw std::invalid_argument("--best " + best_rule_name(rule) +
+                                " averages over the positioning error: give --control-sigma");
   check_output_folder(args.out);
 
   ModelMetadata metadata;
@@ -111,7 +119,19 @@ void predict_image(const PredictArgs& args, double level) {
   const VectorXd mean = maps.col(2);
   const ControlErrorPoint point = control_error_aware_point(
       Eigen::Map<const RowMatrix>(mean.data(), pool.grid_rows, pool.grid_cols), control);
-  const Index best = point.plain.row * pool.grid_cols + point.plain.col;
+  std::vector<unsigned char> on_object;
+  if (rule.object_only) {
+    const cv::Mat depth =
+        args.image.depth.empty() ? cv::Mat() : read_depth_image(args.image.depth, image, "--depth");
+    const cv::Mat mask = vision::segment_object(image, depth);
+    on_object.resize(static_cast<std::size_t>(pool.size()));
+    for (Index i = 0; i < pool.size(); ++i) {
+      const Pixel p = pool.pixel(i);
+      on_object[static_cast<std::size_t>(i)] = mask.at<unsigned char>(p.row, p.col);
+    }
+  }
+  const BestPoint chosen = best_point(posterior, pool.grid_rows, pool.grid_cols, on_object, rule);
+  const Index best = chosen.candidate;
   const Index safe = point.robust.row * pool.grid_cols + point.robust.col;
   const Pixel best_pixel = pool.pixel(best), safe_pixel = pool.pixel(safe);
 
@@ -141,6 +161,9 @@ void predict_image(const PredictArgs& args, double level) {
     throw;
   }
   Json out = point_json(best_pixel, best, maps);
+  out["rule"] = best_rule_name(rule);
+  out["score"] = chosen.score;
+  out["on_object"] = chosen.on_object;
   if (robust) {
     Json r = point_json(safe_pixel, safe, maps);
     r["expected"] = point.robust.expected;

@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/ml.hpp>
 #include <stdexcept>
 #include <string>
@@ -185,6 +187,28 @@ struct Learners {
   }
 };
 
+// The object's pixel farthest from its outline (the first in row order on ties): the middle of
+// its widest part, where a parallel gripper straddles it most easily.
+std::optional<cv::Point2d> medial(const cv::Mat& mask) {
+  if (cv::countNonZero(mask) == 0) return std::nullopt;
+  cv::Mat distance;
+  cv::distanceTransform(mask, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  cv::Point at;
+  cv::minMaxLoc(distance, nullptr, nullptr, nullptr, &at);
+  return cv::Point2d(at.x, at.y);
+}
+
+// The object's pixels at least half as far from its outline as its farthest one: its middle,
+// away from the ends and edges where the fingers would slip off.
+cv::Mat interior_of(const cv::Mat& mask) {
+  if (cv::countNonZero(mask) == 0) return mask.clone();
+  cv::Mat distance;
+  cv::distanceTransform(mask, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  double most = 0.0;
+  cv::minMaxLoc(distance, nullptr, &most);
+  return distance >= 0.5 * most;
+}
+
 double ranking_share(const CornellImage& image, const Grid& grid, const VectorXd& mean) {
   double right = 0.0, pairs = 0.0;
   for (const GraspRectangle& p : image.positive)
@@ -313,21 +337,16 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
       const Grid grid{candidates.grid_rows, candidates.grid_cols, cornell.stride};
       const BetaPosterior posterior = model.posterior(candidates.features);
       const VectorXd mean = posterior.mean();
-      VectorXd lower(mean.size());
-      for (Index k = 0; k < mean.size(); ++k)
-        lower(k) = BetaDist(posterior.alpha(k), posterior.beta(k)).quantile((1.0 - cornell.level) / 2.0);
-      ControlErrorOptions control;
-      control.sigma = cornell.control_sigma / cornell.stride;
-      const RowMatrix blurred = blur_control_error(
-          Eigen::Map<const RowMatrix>(mean.data(), grid.rows, grid.cols), control);
-      const VectorXd robust = Eigen::Map<const VectorXd>(blurred.data(), blurred.size());
       std::vector<char> on_object(static_cast<std::size_t>(grid.size()), 0);
+      std::vector<char> inside(static_cast<std::size_t>(grid.size()), 0);
+      const cv::Mat interior = interior_of(p.mask);
       std::vector<double> hit_at(static_cast<std::size_t>(grid.size()));
       double object_hits = 0.0, object_candidates = 0.0;
       bool any_hit = false;
       for (Index k = 0; k < grid.size(); ++k) {
         const cv::Point px = whole_pixel(grid.pixel(k), p.mask);
         on_object[static_cast<std::size_t>(k)] = p.mask.at<unsigned char>(px) != 0;
+        inside[static_cast<std::size_t>(k)] = interior.at<unsigned char>(px) != 0;
         hit_at[static_cast<std::size_t>(k)] = strict_hit(image, grid.pixel(k)) ? 1.0 : 0.0;
         any_hit = any_hit || hit_at[static_cast<std::size_t>(k)] > 0.0;
         if (on_object[static_cast<std::size_t>(k)]) {
@@ -339,12 +358,23 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
         const Index k = argmax(score, object ? &on_object : nullptr);
         record(f, image, rule, grid.pixel(k), hit_at[static_cast<std::size_t>(k)]);
       };
-      choose("mean", mean, false);
-      choose("lower", lower, false);
-      choose("robust", robust, false);
-      choose("mean+object", mean, true);
-      choose("lower+object", lower, true);
-      choose("robust+object", robust, true);
+      // The model's rules are the library's (control.hpp: best_point), as predict --image
+      // applies them; "+interior" restricts to the middle of the object instead.
+      const std::vector<unsigned char> object_flags(on_object.begin(), on_object.end());
+      const std::vector<unsigned char> interior_flags(inside.begin(), inside.end());
+      for (const std::string& name : {"mean", "lower", "robust", "robust-lower", "mean+object",
+                                      "lower+object", "robust+object", "robust-lower+object",
+                                      "mean+interior", "lower+interior"}) {
+        const bool interior_rule = name.size() > 9 && name.compare(name.size() - 9, 9, "+interior") == 0;
+        BestPointOptions rule = parse_best_rule(
+            interior_rule ? name.substr(0, name.size() - 9) + "+object" : name);
+        rule.level = cornell.level;
+        rule.control.sigma = cornell.control_sigma / cornell.stride;
+        const Index k = best_point(posterior, grid.rows, grid.cols,
+                                   interior_rule ? interior_flags : object_flags, rule)
+                            .candidate;
+        record(f, image, name, grid.pixel(k), hit_at[static_cast<std::size_t>(k)]);
+      }
       if (learners) {
         cv::Mat all = strided.compute_with_depth(p.colour, p.depth);
         scaler.apply(all);
@@ -359,6 +389,8 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
       record(f, image, "baseline:mean_grasp", grasp_mean, strict_hit(image, grasp_mean) ? 1.0 : 0.0);
       const cv::Point2d centroid = vision::mask_centroid(p.mask).value_or(centre);
       record(f, image, "baseline:centroid", centroid, strict_hit(image, centroid) ? 1.0 : 0.0);
+      record(f, image, "baseline:medial", medial(p.mask).value_or(centre),
+             strict_hit(image, medial(p.mask).value_or(centre)) ? 1.0 : 0.0);
       record(f, image, "baseline:uniform_object", centroid,
              object_candidates > 0.0 ? object_hits / object_candidates : 0.0);
       record(f, image, "upper_bound", centre, any_hit ? 1.0 : 0.0);

@@ -356,6 +356,103 @@ RowMatrix blur_control_error(const Eigen::Ref<const RowMatrix>& mean_map,
   return out;
 }
 
+void BestPointOptions::validate() const {
+  if (score != BestScore::kMean && score != BestScore::kLower && score != BestScore::kRobust &&
+      score != BestScore::kRobustLower)
+    throw std::invalid_argument("BestPointOptions::score is not a BestScore");
+  if (!(level > 0.0 && level < 1.0))
+    throw std::invalid_argument("BestPointOptions::level must lie in (0, 1), got " +
+                                std::to_string(level));
+  control.validate();
+}
+
+namespace {
+
+const char* score_name(BestScore s) {
+  switch (s) {
+    case BestScore::kMean: return "mean";
+    case BestScore::kLower: return "lower";
+    case BestScore::kRobust: return "robust";
+    case BestScore::kRobustLower: return "robust-lower";
+  }
+  return "?";
+}
+
+}  // namespace
+
+std::string best_rule_name(const BestPointOptions& options) {
+  return std::string(score_name(options.score)) + (options.object_only ? "+object" : "");
+}
+
+std::vector<std::string> best_rule_names() {
+  const BestPointOptions defaults;
+  std::vector<std::string> names{best_rule_name(defaults)};
+  for (BestScore s : {BestScore::kMean, BestScore::kLower, BestScore::kRobust,
+                      BestScore::kRobustLower})
+    for (bool object : {false, true}) {
+      BestPointOptions o;
+      o.score = s;
+      o.object_only = object;
+      if (best_rule_name(o) != names.front()) names.push_back(best_rule_name(o));
+    }
+  return names;
+}
+
+BestPointOptions parse_best_rule(const std::string& name, BestPointOptions base) {
+  for (BestScore s : {BestScore::kMean, BestScore::kLower, BestScore::kRobust,
+                      BestScore::kRobustLower})
+    for (bool object : {false, true}) {
+      base.score = s;
+      base.object_only = object;
+      if (best_rule_name(base) == name) return base;
+    }
+  std::string all;
+  for (const std::string& n : best_rule_names()) all += (all.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("'" + name + "' is not a best-point rule (" + all + ")");
+}
+
+VectorXd best_point_scores(const BetaPosterior& posterior, Index rows, Index cols,
+                           const BestPointOptions& options) {
+  options.validate();
+  if (rows < 1 || cols < 1 || rows * cols != posterior.size())
+    throw std::invalid_argument("best_point: a grid of " + std::to_string(rows) + " x " +
+                                std::to_string(cols) + " for " +
+                                std::to_string(posterior.size()) + " posteriors");
+  VectorXd score(posterior.size());
+  const bool lower = options.score == BestScore::kLower || options.score == BestScore::kRobustLower;
+  const double q = (1.0 - options.level) / 2.0;
+  for (Index k = 0; k < score.size(); ++k)
+    score(k) = lower ? BetaDist(posterior.alpha(k), posterior.beta(k)).quantile(q)
+                     : posterior.alpha(k) / (posterior.alpha(k) + posterior.beta(k));
+  if (options.score == BestScore::kRobust || options.score == BestScore::kRobustLower) {
+    const RowMatrix blurred =
+        blur_control_error(Eigen::Map<const RowMatrix>(score.data(), rows, cols), options.control);
+    score = Eigen::Map<const VectorXd>(blurred.data(), blurred.size());
+  }
+  return score;
+}
+
+BestPoint best_point(const BetaPosterior& posterior, Index rows, Index cols,
+                     const std::vector<unsigned char>& object, const BestPointOptions& options) {
+  VectorXd score = best_point_scores(posterior, rows, cols, options);
+  if (!object.empty() && static_cast<Index>(object.size()) != score.size())
+    throw std::invalid_argument("best_point: " + std::to_string(object.size()) +
+                                " object flags for " + std::to_string(score.size()) +
+                                " candidates");
+  const bool restrict = options.object_only &&
+                        std::any_of(object.begin(), object.end(), [](unsigned char o) { return o != 0; });
+  VectorXd allowed = score;
+  if (restrict)
+    for (Index k = 0; k < score.size(); ++k)
+      if (object[static_cast<std::size_t>(k)] == 0)
+        allowed(k) = -std::numeric_limits<double>::infinity();
+  BestPoint best;
+  best.candidate = seeded_argmax(allowed, options.control.seed);
+  best.score = score(best.candidate);
+  best.on_object = !object.empty() && object[static_cast<std::size_t>(best.candidate)] != 0;
+  return best;
+}
+
 ControlErrorPoint control_error_aware_point(const Eigen::Ref<const RowMatrix>& mean_map,
                                             const ControlErrorOptions& options) {
   ControlErrorPoint result;

@@ -130,8 +130,23 @@ for layout in "1:" "2:5,3,50,40"; do
   roi_args=()
   [ -n "$roi" ] && roi_args=(--roi "$roi")
   expect_ok "predict --image stride $stride" predict --model "$MODEL" --image "$WORK/new.png" \
-    --stride "$stride" "${roi_args[@]}" --out "$WORK/maps$stride" --control-sigma 3
+    --stride "$stride" "${roi_args[@]}" --out "$WORK/maps$stride" --control-sigma 3 --best mean
   cp "$OUT" "$WORK/best$stride.json"
+  # The default rule, and the lower bound over every candidate, against the maps it wrote.
+  expect_ok "predict --image default rule" predict --model "$MODEL" --image "$WORK/new.png" \
+    --stride "$stride" "${roi_args[@]}" --out "$WORK/maps_default$stride"
+  cp "$OUT" "$WORK/default$stride.json"
+  expect_ok "predict --image --best lower" predict --model "$MODEL" --image "$WORK/new.png" \
+    --stride "$stride" "${roi_args[@]}" --out "$WORK/maps_lower$stride" --best lower
+  check "the best point of each rule (stride $stride)" '
+m = np.load(sys.argv[1])
+d, l = json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
+lower = m[:, :, 4].ravel()
+assert l["rule"] == "lower" and l["candidate"] == int(np.argmax(lower)), (l, np.argmax(lower))
+assert l["score"] == lower[l["candidate"]] == l["lower"]
+assert d["rule"] == "lower+object" and d["score"] == lower[d["candidate"]], d
+assert d["on_object"] or d["candidate"] == l["candidate"], d
+' "$WORK/maps_default$stride/posterior.npy" "$WORK/default$stride.json" "$OUT"
   expect_ok "features of new" features --image "$WORK/new.png" --stride "$stride" \
     "${roi_args[@]}" --standardize "$WORK/scale_a.csv" --out "$WORK/fn$stride.npy"
   check "model columns as a 2-D pool" '
@@ -229,6 +244,12 @@ expect_error "--stride without --image" "$WORK/bad.csv" "need --image" \
   predict --model "$MODEL" --data "$WORK/pool1.npy" --stride 2 --out "$WORK/bad.csv"
 expect_error "negative sigma" "$WORK/bad" "--control-sigma" \
   predict --model "$MODEL" --image "$WORK/new.png" --control-sigma -1 --out "$WORK/bad"
+expect_error "predict --best unknown" "$WORK/bad" "--best: 'median' is not a best-point rule" \
+  predict --model "$MODEL" --image "$WORK/new.png" --best median --out "$WORK/bad"
+expect_error "predict --best robust without --control-sigma" "$WORK/bad" "give --control-sigma" \
+  predict --model "$MODEL" --image "$WORK/new.png" --best robust --out "$WORK/bad"
+expect_error "predict --best with --data" "$WORK/bad.csv" "--best needs --image" \
+  predict --model "$MODEL" --data "$WORK/pool1.npy" --best mean --out "$WORK/bad.csv"
 expect_error "npy of the wrong width" "$WORK/bad.csv" "has 6 columns, but the model" \
   predict --model "$WORK/uv.sbm" --data "$WORK/pool1.npy" --out "$WORK/bad.csv"
 "$PY" -c "import numpy as np; np.save('$WORK/three.npy', np.zeros((2, 3, 6)))"

@@ -24,9 +24,9 @@ grep -q "cornell: fold 2 of 2" "$ERR" || fail "cornell progress: $(cat "$ERR")"
 for f in hits.csv summary.csv ranking.csv precisions.csv settings.csv panels.png; do
   [ -s "$WORK/a/$f" ] || fail "cornell: no $f"
 done
-# 5 images, each with 6 rules of the model, 6 of the learners, 4 baselines and the upper bound.
+# 5 images, each with 10 rules of the model, 6 of the learners, 5 baselines and the upper bound.
 rows=$(($(wc -l <"$WORK/a/hits.csv") - 1))
-[ "$rows" -eq $((5 * 17)) ] || fail "cornell: hits.csv has $rows rows, expected 85"
+[ "$rows" -eq $((5 * 22)) ] || fail "cornell: hits.csv has $rows rows, expected 110"
 
 "$PY" - "$WORK/a" "$DATA" <<'PYEOF' || fail "cornell: the verdicts do not match the rectangles"
 import csv, math, os, sys

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "smoothbeta/acquisition.hpp"
@@ -171,5 +172,53 @@ RowMatrix blur_control_error(const Eigen::Ref<const RowMatrix>& mean_map,
 // With sigma = 0 both are the plain argmax.
 ControlErrorPoint control_error_aware_point(const Eigen::Ref<const RowMatrix>& mean_map,
                                             const ControlErrorOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// The point to send the hand to
+
+// What the best point maximises over a grid of candidates:
+//  - kMean: the posterior mean (the paper's rule, Sec. 6.3).
+//  - kLower: the lower end of the equal-tailed credible interval of mass `level`. With few
+//    trials the mean's argmax is often a candidate far from every trial, where the posterior is
+//    the prior's, or one lucky neighbour's; its credible interval is wide there, so its lower
+//    end is low, and the point goes where success is both likely and supported by trials.
+//  - kRobust, kRobustLower: the mean or the lower end averaged over the hand's positioning error
+//    (Fig. 12, blur_control_error).
+// `object_only` restricts the choice to the candidates a segmentation marks as the object (the
+// hand must touch something), when it marks any.
+enum class BestScore { kMean, kLower, kRobust, kRobustLower };
+
+struct BestPointOptions {
+  BestScore score = BestScore::kLower;
+  bool object_only = true;
+  double level = 0.9;  // in (0, 1)
+  ControlErrorOptions control;  // kRobust*: sigma in grid cells; seed breaks ties for every rule
+
+  void validate() const;  // std::invalid_argument naming the bad option
+};
+
+// Rule names: "mean", "lower", "robust", "robust-lower", each optionally with "+object"
+// ("lower+object"). parse_best_rule sets score and object_only of `base` and keeps the rest;
+// std::invalid_argument naming the accepted names otherwise.
+std::string best_rule_name(const BestPointOptions& options);
+BestPointOptions parse_best_rule(const std::string& name, BestPointOptions base = {});
+// The names parse_best_rule accepts, the default first.
+std::vector<std::string> best_rule_names();
+
+struct BestPoint {
+  Index candidate = -1;  // row-major in the grid
+  double score = 0.0;    // the rule's score there
+  bool on_object = false;
+};
+
+// The best candidate of a rows x cols grid (row-major, as an image pool's) of posteriors:
+// the largest score among the allowed candidates, ties broken by options.control.seed
+// (seeded_argmax). `object` holds 1 for the object's candidates and 0 elsewhere (rows x cols
+// entries), or is empty: no segmentation, every candidate allowed.
+BestPoint best_point(const BetaPosterior& posterior, Index rows, Index cols,
+                     const std::vector<unsigned char>& object, const BestPointOptions& options);
+// Every candidate's score under the rule, before the restriction to the object.
+VectorXd best_point_scores(const BetaPosterior& posterior, Index rows, Index cols,
+                           const BestPointOptions& options);
 
 }  // namespace smoothbeta

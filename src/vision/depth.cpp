@@ -1,4 +1,6 @@
-// Depth images and the object's mask (depth.hpp).
+// The table's surface and the object's mask (depth.hpp). Reading depth files is in
+// depth_read.cpp, so that a program that segments without reading TIFF files (smoothbeta-image)
+// does not link OpenCV's image codecs.
 #include "smoothbeta/vision/depth.hpp"
 
 #include <Eigen/LU>
@@ -8,7 +10,6 @@
 #include <climits>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
@@ -17,63 +18,15 @@
 #include <vector>
 
 #include "smoothbeta/error.hpp"
-#include "smoothbeta/npy.hpp"
-#include "smoothbeta/vision/image_read.hpp"
 
 namespace smoothbeta::vision {
 namespace {
 
-constexpr float kMissing = std::numeric_limits<float>::quiet_NaN();
 constexpr double kTableFraction = 2.0 / 3.0;  // of min_height: a table pixel's |height|
 constexpr double kColourMinBand = 0.03;       // the colour fit's smallest inlier band
 constexpr int kColourDegree = 4;              // of the colour fit (depth.hpp says why)
 
 bool is_depth(float value) { return value > 0.0f && std::isfinite(value); }
-
-// Depth cameras write NaN, 0 or infinity where they saw nothing: one convention, NaN.
-void mark_missing(cv::Mat& depth) {
-  depth.forEach<float>([](float& value, const int*) {
-    if (!is_depth(value)) value = kMissing;
-  });
-}
-
-bool ends_with_npy(const std::string& path) {
-  if (path.size() < 4) return false;
-  std::string tail = path.substr(path.size() - 4);
-  for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return tail == ".npy";
-}
-
-cv::Mat read_npy_depth(const std::string& path) {
-  const NpyArray array = read_npy(path);
-  if (array.shape.size() != 2)
-    throw FileError(path, "a depth image must be a 2-D array; this one has " +
-                              std::to_string(array.shape.size()) + " dimensions");
-  if (array.values.empty())
-    throw FileError(path, "the depth image holds no pixels (" + std::to_string(array.shape[0]) +
-                              " x " + std::to_string(array.shape[1]) + ")");
-  if (std::max(array.shape[0], array.shape[1]) > static_cast<std::size_t>(INT_MAX))
-    throw FileError(path, "a side of " + std::to_string(std::max(array.shape[0], array.shape[1])) +
-                              " pixels is more than an image can hold");
-  const cv::Mat values(static_cast<int>(array.shape[0]), static_cast<int>(array.shape[1]), CV_64F,
-                       const_cast<double*>(array.values.data()));
-  cv::Mat depth;
-  values.convertTo(depth, CV_32F);
-  return depth;
-}
-
-cv::Mat read_image_depth(const std::string& path) {
-  cv::Mat image = imread_within_limits(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw FileError(path, "cannot be read as an image (missing or damaged?)");
-  if (image.channels() != 1)
-    throw FileError(
-        path, "a depth image has one channel; this one has " + std::to_string(image.channels()));
-  if (image.depth() != CV_32F && image.depth() != CV_64F)
-    throw FileError(path, "a depth image holds float32 or float64 values; this one holds " +
-                              cv::typeToString(image.type()));
-  if (image.depth() == CV_64F) image.convertTo(image, CV_32F);
-  return image;
-}
 
 // A polynomial surface fitted robustly to an image: the code table_height and the table's
 // colour share.
@@ -233,13 +186,14 @@ cv::Mat depth_present(const cv::Mat& depth) {
 }
 
 // Per pixel, the Euclidean distance of its colour (in [0,1]) from the table's colour there.
-cv::Mat colour_distance(const cv::Mat& bgr, const cv::Mat& table, const TableOptions& options) {
+cv::Mat colour_distance(const cv::Mat& bgr, const cv::Mat& table, const TableOptions& options,
+                        int first_row = 0) {
   cv::Mat unit;
   bgr.convertTo(unit, CV_32F, 1.0 / 255.0);
   std::vector<cv::Mat> channels;
   cv::split(unit, channels);
   const SurfaceFit fit{"the table's colour", kColourDegree, options.iterations, kColourMinBand,
-                       options.step,         0, false};
+                       options.step,         first_row, false};
   cv::Mat squared = cv::Mat::zeros(bgr.size(), CV_32F);
   for (const cv::Mat& channel : channels) {
     const cv::Mat difference = channel - fit_surface(channel, table, fit);
@@ -318,13 +272,6 @@ std::string value_text(double value) {
 
 }  // namespace
 
-cv::Mat read_depth(const std::string& path) {
-  cv::Mat depth = ends_with_npy(path) ? read_npy_depth(path) : read_image_depth(path);
-  if (depth.empty()) throw FileError(path, "the depth image holds no pixels");
-  mark_missing(depth);
-  return depth;
-}
-
 void TableOptions::validate() const {
   require(degree >= 1 && degree <= 4,
           "TableOptions: degree must be 1 to 4, not " + std::to_string(degree));
@@ -369,6 +316,15 @@ cv::Mat table_height(const cv::Mat& depth, const TableOptions& options) {
 
 cv::Mat segment_object(const cv::Mat& bgr, const cv::Mat& depth, const SegmentOptions& options) {
   options.validate();
+  if (depth.empty()) {
+    require(bgr.type() == CV_8UC3 && !bgr.empty(),
+            "segment_object: expected a CV_8UC3 image, not " + cv::typeToString(bgr.type()));
+    const cv::Mat none = cv::Mat::zeros(bgr.size(), CV_8U);
+    const cv::Mat every(bgr.size(), CV_8U, cv::Scalar(1));
+    const cv::Mat colour = colour_distance(bgr, every, options.table, bgr.rows / 2);
+    return best_component(
+        clean(candidates(cv::Mat::zeros(bgr.size(), CV_32F), none, colour, options)), options);
+  }
   require(bgr.type() == CV_8UC3 && bgr.size() == depth.size(),
           "segment_object: expected a CV_8UC3 image the size of the depth (" +
               std::to_string(depth.cols) + " x " + std::to_string(depth.rows) + "), not " +

@@ -77,8 +77,11 @@ struct SegmentOptions {
 // colour alone decides. Candidates are opened once and closed twice with a 3 x 3 cross; of the
 // 4-connected components that do not touch the border and have min_area pixels, the one of
 // largest area * exp(-(d / s)^2) is the object (ties: the first in row order). No component:
-// an all-zero mask. std::invalid_argument for images of other types or sizes, bad options, or
-// too few table pixels to fit the colour.
+// an all-zero mask. Without depth (an empty `depth`), colour alone decides everywhere and the
+// table's colour is fitted robustly to every pixel, starting from the lower half of the image,
+// as the table's depth is: a photograph without depth still gets its object, less exactly (a
+// white object on the white table is then lost). std::invalid_argument for images of other
+// types or sizes, bad options, or too few table pixels to fit the colour.
 cv::Mat segment_object(const cv::Mat& bgr, const cv::Mat& depth,
                        const SegmentOptions& options = {});
 
