@@ -32,7 +32,7 @@ struct CornellOptions {
   double min_distance = 60.0;  // pixels from every rectangle centre
   int stride = 4;              // candidates every stride-th row and column
   double control_sigma = 8.0;  // pixels: the hand's positioning error of the robust rules
-  double level = 0.9;          // mass of the credible interval whose lower end "lower" ranks by
+  double level = 0.95;         // mass of the credible interval whose lower end "lower" ranks by
   std::string feature_set = "paper";  // vision::FilterBankOptions::feature_set
   PriorMode prior = PriorMode::kFixed;
   bool learners = true;        // the boosted trees, logistic regression and k-NN rows

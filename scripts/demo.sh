@@ -83,15 +83,18 @@ echo "   ($MAIN/model.sbm is EI's). A new camera (render --seed 99), then predic
 rm -rf "$NEW"
 show "$BIN" render --object martini_glass --views 1 --hidden 0 --seed 99 --out "$NEW"
 view() { /usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["views"][0][sys.argv[2]])' "$NEW/views.json" "$1"; }
-show "$BIN" predict --model "$MAIN/model.sbm" --image "$NEW/$(view image)" --stride 2 --out "$NEW/map" \
-  | tee "$NEW/predict.out"
+show "$BIN" predict --model "$MAIN/model.sbm" --image "$NEW/$(view image)" \
+  --depth "$NEW/$(view depth)" --stride 2 --out "$NEW/map" | tee "$NEW/predict.out"
 tail -1 "$NEW/predict.out" >"$NEW/best.json"  # the JSON line, after the command shown
 /usr/bin/python3 - "$NEW/best.json" "$NEW/$(view probability)" <<'PYEOF'
 import json, sys
 import numpy as np
 best = json.load(open(sys.argv[1]))
 truth = np.load(sys.argv[2])
-print("The best pixel (%d, %d): predicted mean %.3f, the simulated hand's true success "
-      "probability there %.3f." % (best["row"], best["col"], best["mean"], truth[best["row"], best["col"]]))
+p = truth[best["row"], best["col"]]
+print("The best pixel (%d, %d), by the rule %s: predicted mean %.3f, the simulated hand's true "
+      "success probability there %.3f: %s." % (
+          best["row"], best["col"], best["rule"], best["mean"], p,
+          "a true grasp point" if p >= 0.5 else "NOT a grasp point (below 0.5)"))
 PYEOF
 echo "Picture (the view, the mean map, points above 0.5, the best point): $NEW/map/grasp_map.png"

@@ -26,7 +26,7 @@ TEST(BestPoint, TheLowerBoundPrefersSupportedSuccessToALoneLuckyPixel) {
   BestPointOptions mean = parse_best_rule("mean");
   EXPECT_EQ(best_point(p, 2, 2, {}, mean).candidate, 1);
   BestPointOptions lower = parse_best_rule("lower");
-  lower.level = 0.9;
+  lower.level = 0.9;  // Be(5, 1) and Be(40, 20) at 5 %
   const BestPoint chosen = best_point(p, 2, 2, {}, lower);
   EXPECT_EQ(chosen.candidate, 2);
   // Be(5, 1)'s 5 % quantile is 0.05^(1/5) = 0.549; Be(40, 20)'s is near 2/3 - 1.645 sd = 0.565.

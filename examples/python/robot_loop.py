@@ -131,11 +131,13 @@ pool = vision.ImagePool(model, session.standardization()).compute(image)
 posterior = model.posterior(pool.features)
 lower, upper = posterior.interval(LEVEL)
 mean = posterior.mean()
-# The grasp map: the posterior's mean laid over the image, and its best pixel (Fig. 12's
-# triangle; with a positioning error, pass its sigma for the asterisk).
-grasp_map = pool.grid(mean)
-best = sb.control_error_aware_point(grasp_map, 0.0).plain
-i = best.row * pool.grid_cols + best.col
+# The best pixel, by the rule `smoothbeta predict --image` uses by default: the largest lower
+# end of the credible interval among the pixels that segmentation (colour alone: no depth
+# here) calls the object.
+mask = vision.segment_object(image, None)
+on_object = mask[pool.roi[1]::pool.stride, pool.roi[0]::pool.stride][:pool.grid_rows, :pool.grid_cols]
+best = sb.best_point(posterior, pool.grid_rows, pool.grid_cols, on_object.ravel(), level=LEVEL)
+i = best.candidate
 pixel = pool.pixel(i)
 table = np.stack([posterior.alpha, posterior.beta, mean, posterior.variance(), lower, upper],
                  axis=1).reshape(pool.grid_rows, pool.grid_cols, 6)

@@ -13,6 +13,14 @@ responses are an H' x W' x 151 ``float32`` array without a copy.
     mean = model.posterior(pool.features).mean()
     grasp_map = pool.grid(mean)         # grid_rows x grid_cols
     choices = ask_image(session, image, count=1, stride=2)   # a session's next pixel(s)
+
+Beyond the paper, RGB-D views: depth images are H x W ``float32`` arrays (NaN where missing).
+
+    depth = read_depth("pcd0100d.tiff")             # or a .npy file
+    rgbd = FilterBank(feature_set="rgbd")           # 453: saturation, value:, height: filters
+    responses = rgbd.compute(image, depth=depth)
+    height = table_height(depth)                    # above the fitted table, the height: plane
+    mask = segment_object(image, depth)             # the object's pixels; mask_centroid(mask)
 """
 
 from smoothbeta import _core

@@ -155,6 +155,53 @@ void bind_control(py::module_& m) {
       py::arg("outside_value") = ControlErrorOptions{}.outside_value,
       py::arg("seed") = ControlErrorOptions{}.seed,
       "Fig. 12: the plain argmax of a map of predicted success and the argmax of its blur.");
+
+  py::class_<BestPoint>(m, "BestPoint", "The candidate best_point chose.")
+      .def_readonly("candidate", &BestPoint::candidate, "Its index, row-major in the grid.")
+      .def_readonly("score", &BestPoint::score, "The rule's score there.")
+      .def_readonly("on_object", &BestPoint::on_object,
+                    "Whether the object flags mark it as the object's.")
+      .def("__repr__", [](const BestPoint& b) {
+        return "BestPoint(candidate=" + std::to_string(b.candidate) +
+               ", score=" + std::to_string(b.score) +
+               ", on_object=" + (b.on_object ? "True" : "False") + ")";
+      });
+  m.def("best_rule_names", &best_rule_names,
+        "The rules best_point takes, the default first.");
+  m.def(
+      "best_point",
+      [options](const BetaPosterior& posterior, Index rows, Index cols, const py::object& object,
+                const std::string& rule, double level, double sigma, std::uint64_t seed) {
+        BestPointOptions o;
+        try {
+          o = parse_best_rule(rule);
+        } catch (const std::invalid_argument& e) {
+          throw py::value_error(std::string("rule: ") + e.what());
+        }
+        o.level = level;
+        o.control = options(sigma, ControlErrorOptions{}.truncation, "constant",
+                            ControlErrorOptions{}.outside_value, seed);
+        std::vector<unsigned char> flags;
+        if (!object.is_none()) {
+          const auto array = py::array_t<unsigned char, py::array::c_style | py::array::forcecast>(
+              py::array::ensure(object));
+          if (!array) throw py::type_error("object: expected an array of 0/1 flags");
+          flags.assign(array.data(), array.data() + array.size());
+        }
+        py::gil_scoped_release release;
+        return best_point(posterior, rows, cols, flags, o);
+      },
+      py::arg("posterior"), py::arg("rows"), py::arg("cols"), py::arg("object") = py::none(),
+      py::kw_only(), py::arg("rule") = best_rule_name(BestPointOptions{}),
+      py::arg("level") = BestPointOptions{}.level, py::arg("sigma") = 0.0,
+      py::arg("seed") = ControlErrorOptions{}.seed,
+      "The point to send the hand to over a rows x cols grid (row-major) of posteriors, as "
+      "`smoothbeta predict --image --best RULE` chooses it: rule 'mean' (the paper's argmax of "
+      "the mean), 'lower' (the lower end of the credible interval of mass `level`), 'robust' or "
+      "'robust-lower' (those blurred by a positioning error of `sigma` grid cells), each "
+      "optionally '+object': only among the candidates whose `object` flag is nonzero (one per "
+      "candidate, e.g. vision.segment_object's mask at the candidates' pixels), when any is. "
+      "Ties are broken by `seed`. ValueError for an unknown rule or mismatched sizes.");
 }
 
 }  // namespace smoothbeta::python

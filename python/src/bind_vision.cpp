@@ -1,6 +1,6 @@
 // vision/*.hpp: the submodule smoothbeta._core.vision (re-exported as smoothbeta.vision): the
-// descriptor bank of paper Sec. 5.2, feature scaling, image pools, sessions asked about images,
-// view folders and image files. One binding file per header (bind_vision_*.cpp); the numpy <->
+// descriptor bank of paper Sec. 5.2, feature scaling, depth images and the object's mask, image
+// pools, sessions asked about images, view folders and image files. One binding file per header (bind_vision_*.cpp); the numpy <->
 // cv::Mat conversions they share are in vision_common.hpp.
 #include <algorithm>
 #include <opencv2/core.hpp>
@@ -33,6 +33,7 @@ void bind_vision(py::module_& m) {
   bind_vision_camera(v);
   bind_vision_filter_bank(v);
   bind_vision_feature_scaler(v);
+  bind_vision_depth(v);
   bind_vision_image_pool(v);
   bind_vision_image_session(v);
   bind_vision_dataset(v);

@@ -19,6 +19,12 @@ std::vector<double> doubles(const ArrayLike& value, const char* name) {
   return {v.data(), v.data() + v.size()};
 }
 
+// The sums are the object's: two threads adding to statistics at once take turns.
+std::mutex& adding() {
+  static std::mutex m;
+  return m;
+}
+
 }  // namespace
 
 void bind_vision_feature_scaler(py::module_& v) {
@@ -95,12 +101,21 @@ void bind_vision_feature_scaler(py::module_& v) {
       .def(py::init<>())
       .def(
           "add",
+          [](FeatureStatistics& s, const FeatureStatistics& other) {
+            py::gil_scoped_release release;
+            std::lock_guard<std::mutex> lock(adding());
+            s.add(other);
+          },
+          py::arg("other"),
+          "Adds everything another FeatureStatistics holds (e.g. one filled in another thread "
+          "or process): the same sums as adding its images here. ValueError if the channels "
+          "differ.")
+      .def(
+          "add",
           [](FeatureStatistics& s, const ArrayLike& features) {
             const FeatureImage f = features_arg(features, "features", false);
             py::gil_scoped_release release;
-            // The sums are the object's: two threads adding to one at once take turns.
-            static std::mutex adding;
-            std::lock_guard<std::mutex> lock(adding);
+            std::lock_guard<std::mutex> lock(adding());
             s.add(f.mat());
           },
           py::arg("features"),

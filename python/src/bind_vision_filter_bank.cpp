@@ -1,7 +1,10 @@
 // vision/filter_bank.hpp: the descriptor bank of paper Sec. 5.2 and Fig. 4, 151 filters on the
 // saturation channel. An H x W x 3 uint8 BGR image (or an H x W float32 saturation image) in,
 // the H' x W' x 151 float32 responses out, without copies either way (vision_common.hpp);
-// computed without the GIL, in parallel, and stopped by Ctrl-C between image rows.
+// computed without the GIL, in parallel, and stopped by Ctrl-C between image rows. The feature
+// sets beyond the paper (filter_bank.hpp's "rgbd", and features of the value, height and object
+// channels by name) take a depth image beside the colour one (depth_arg).
+#include <optional>
 #include <stdexcept>
 
 #include "vision_common.hpp"
@@ -33,6 +36,7 @@ vision::FilterBankOptions bank_options(SMOOTHBETA_BANK_PARAMS) {
   o.sobel_angles_deg = std::move(sobel_angles_deg);
   o.laplacian_spacings = std::move(laplacian_spacings);
   o.truncation = truncation;
+  o.feature_set = feature_set;
   o.validate();
   return o;
 }
@@ -43,7 +47,9 @@ const char* const kBankArgsDoc =
     "large_scale: 'exact' (every kernel a truncated FIR filter) or 'recursive' (Deriche's IIR "
     "filters from recursive_min_sigma up, close to but not the same as exact); scales, skews, "
     "sobel_angles_deg, laplacian_spacings, truncation: the filters' parameters "
-    "(docs/FEATURES.md; the defaults give the 151 filters).";
+    "(docs/FEATURES.md; the defaults give the 151 filters); feature_set: what an empty "
+    "`features` computes, 'paper' (the 151 filters on saturation) or 'rgbd' (the same on "
+    "saturation, value and height above the table: 453, the height ones needing depth).";
 
 namespace {
 
@@ -53,12 +59,21 @@ std::pair<int, int> output_size(const FilterBankOptions& o, int rows, int cols) 
   return {(roi.height + o.stride - 1) / o.stride, (roi.width + o.stride - 1) / o.stride};
 }
 
-py::object compute(const FilterBank& bank, const ArrayLike& image_value, const py::object& out) {
+// None (no depth image), or the image's depth.
+std::optional<Image> optional_depth(const py::object& depth, const Image& image) {
+  if (depth.is_none()) return std::nullopt;
+  return depth_arg(depth, "depth", image.mat().rows, image.mat().cols);
+}
+
+py::object compute(const FilterBank& bank, const ArrayLike& image_value, const py::object& out,
+                   const py::object& depth_value) {
   const Image image = image_arg(image_value);
+  const std::optional<Image> depth_image = optional_depth(depth_value, image);
+  const cv::Mat depth = depth_image ? depth_image->mat() : cv::Mat();
   if (out.is_none()) {
     cv::Mat result;
     interruptible([&] {
-      bank.compute(image.mat(), result);
+      bank.compute_with_depth(image.mat(), depth, result);
       return 0;
     });
     return mat_to_array(std::move(result), true, false, true);
@@ -74,7 +89,7 @@ py::object compute(const FilterBank& bank, const ArrayLike& image_value, const p
   cv::Mat& result = target.mat();
   const void* before = result.data;
   interruptible([&] {
-    bank.compute(image.mat(), result);  // the size and type match: written in place
+    bank.compute_with_depth(image.mat(), depth, result);  // size and type match: in place
     return 0;
   });
   if (result.data != before) throw std::logic_error("FilterBank.compute reallocated `out`");
@@ -124,12 +139,15 @@ void bind_vision_filter_bank(py::module_& v) {
       .def_readwrite("sobel_angles_deg", &FilterBankOptions::sobel_angles_deg)
       .def_readwrite("laplacian_spacings", &FilterBankOptions::laplacian_spacings)
       .def_readwrite("truncation", &FilterBankOptions::truncation)
+      .def_readwrite("feature_set", &FilterBankOptions::feature_set,
+                     "What an empty `features` computes: 'paper' or 'rgbd' "
+                     "(feature_set_names()).")
       .def("validate", &FilterBankOptions::validate, "ValueError naming the bad option.")
       .def("__repr__", [](const py::object& self) {
         return fields_repr(
             self, "FilterBankOptions",
             {"features", "stride", "roi", "large_scale", "recursive_min_sigma", "scales", "skews",
-             "sobel_angles_deg", "laplacian_spacings", "truncation"});
+             "sobel_angles_deg", "laplacian_spacings", "truncation", "feature_set"});
       });
 
   py::class_<FilterBank>(
@@ -137,9 +155,14 @@ void bind_vision_filter_bank(py::module_& v) {
       "The visual descriptor bank (paper Sec. 5.2, Fig. 4): every pixel of an image becomes the "
       "responses of 151 linear filters on its saturation channel (Gaussians, half-Gaussians, "
       "Laplacians of Gaussians, anisotropic Gaussians and their Laplacians at 8 scales, Sobel "
-      "derivatives, 5-point Laplacians; docs/FEATURES.md). Images are H x W x 3 uint8 arrays in "
-      "OpenCV's B, G, R order (reverse an RGB array's last axis first: image[..., ::-1]), or "
-      "H x W float32 saturation images in [0, 1]. A bank may be used from several threads.")
+      "derivatives, 5-point Laplacians; docs/FEATURES.md). Beyond the paper, feature_set "
+      "'rgbd' runs the same filters on the value channel and on height above the table too "
+      "(453 features), and `features` may name any channel's: 'value:log_s3', "
+      "'height:gauss_s2', 'object:agauss_s4_k1' (the object mask of segment_object). Images "
+      "are H x W x 3 uint8 arrays in OpenCV's B, G, R order (reverse an RGB array's last axis "
+      "first: image[..., ::-1]), or H x W float32 saturation images in [0, 1]; the height and "
+      "object features need a depth image too (compute's `depth`). A bank may be used from "
+      "several threads.")
       .def(py::init([](const FilterBankOptions& options) { return FilterBank(options); }),
            py::arg("options"))
       .def(py::init([](const std::vector<std::string>& features, SMOOTHBETA_BANK_PARAMS) {
@@ -150,7 +173,8 @@ void bind_vision_filter_bank(py::module_& v) {
            py::kw_only(), py::arg("features") = std::vector<std::string>{}, SMOOTHBETA_BANK_ARGS,
            (std::string("A bank of these options (FilterBankOptions); ValueError for an unknown "
                         "or repeated feature name or a bad option. features: the features to "
-                        "compute by name, in the output's order (empty: all 151); only the "
+                        "compute by name, in the output's order, of any channel (empty: the "
+                        "feature set's, 151 for 'paper', 453 for 'rgbd'); only the "
                         "filter passes they need are run, and each channel equals the full "
                         "bank's bit for bit. ") +
             kBankArgsDoc)
@@ -163,6 +187,9 @@ void bind_vision_filter_bank(py::module_& v) {
                              "Every feature these options define (what `features` may choose "
                              "from).")
       .def_property_readonly("options", &FilterBank::options)
+      .def_property_readonly("needs_depth", &FilterBank::needs_depth,
+                             "Whether compute needs a depth image (a feature of the height or "
+                             "object channel is computed).")
       .def_static(
           "saturation",
           [](const ArrayLike& image) {
@@ -177,13 +204,31 @@ void bind_vision_filter_bank(py::module_& v) {
           py::arg("image"),
           "The saturation channel in [0, 1] (H x W float32) that the bank filters: OpenCV's "
           "HSV S channel / 255 for a BGR image, a copy of a float saturation image.")
+      .def_static(
+          "value",
+          [](const ArrayLike& image) {
+            const Image img = image_arg(image);
+            cv::Mat s;
+            {
+              py::gil_scoped_release release;
+              s = FilterBank::value(img.mat());
+            }
+            return mat_to_array(std::move(s));
+          },
+          py::arg("image"),
+          "The value channel in [0, 1] (H x W float32) that the 'value:' features filter: the "
+          "brightest of B, G, R / 255. ValueError for anything but an H x W x 3 uint8 image.")
       .def("compute", &compute, py::arg("image"), py::arg("out") = py::none(),
+           py::arg("depth") = py::none(),
            "The responses: an H' x W' x size float32 array (H' = ceil(H / stride), W' = "
            "ceil(W / stride) of the region), each pixel's values contiguous, so that "
            "result.reshape(-1, size) is a matrix of model queries. The image is read where it "
            "lies (no copy) when each of its rows is contiguous in memory. `out`, if given, must "
            "be a C-contiguous float32 array of that shape, and is filled and returned (no "
-           "allocation: for many images of one size). Runs without the GIL, in parallel; "
+           "allocation: for many images of one size). `depth`: the image's depth (H x W float32, "
+           "NaN where missing; other float dtypes converted; read_depth), which the height and "
+           "object features need (ValueError naming such a feature without it, or naming "
+           "`depth` for another shape). Runs without the GIL, in parallel; "
            "Ctrl-C stops it with KeyboardInterrupt. smoothbeta.LimitError if the work would "
            "take more than input_limits().max_image_bytes (memory_for).")
       .def("memory_for", &FilterBank::memory_for, py::arg("rows"), py::arg("cols"),
@@ -218,8 +263,24 @@ void bind_vision_filter_bank(py::module_& v) {
       });
 
   v.def(
-      "feature_names", [] { return FilterBank().names(); },
-      "The 151 features of the default bank, in its order (`smoothbeta features --names`).");
+      "feature_names",
+      [](const std::string& feature_set) {
+        FilterBankOptions o;
+        o.feature_set = feature_set;
+        o.validate();
+        return FilterBank(o).names();
+      },
+      py::arg("feature_set") = FilterBankOptions{}.feature_set,
+      "The features of a feature set's bank, in its order: for 'paper' (the default) the 151 of "
+      "`smoothbeta features --names`. ValueError for an unknown set.");
+  v.def("feature_set_names", &vision::feature_set_names,
+        "The named feature sets (FilterBank's feature_set): 'paper', 'rgbd'.");
+  v.def(
+      "every_feature_name",
+      [](const FilterBankOptions& options) { return vision::every_feature_name(options); },
+      py::arg("options") = FilterBankOptions{},
+      "Every feature name of every channel (saturation, value:, height:, object:) with these "
+      "filter options: what FilterBank's `features` may name.");
 }
 
 }  // namespace smoothbeta::python

@@ -4,6 +4,8 @@
 // Eq. 4-5 ignores, are not filtered and hold 0). The pool's features go straight into
 // SmoothedBeta.posterior; PixelPool maps a candidate back to its pixel, and a vector of one
 // value per candidate to a grasp map (grid).
+#include <optional>
+
 #include "vision_common.hpp"
 
 namespace smoothbeta::python {
@@ -194,12 +196,17 @@ void bind_vision_image_pool(py::module_& v) {
            "precisions; standardization None or a smoothbeta.Standardization.")
       .def(
           "compute",
-          [](const ImagePool& pool, const ArrayLike& image, const py::object& out) {
+          [](const ImagePool& pool, const ArrayLike& image, const py::object& out,
+             const py::object& depth_value) {
             const Image img = image_arg(image);
+            std::optional<Image> depth_image;
+            if (!depth_value.is_none())
+              depth_image = depth_arg(depth_value, "depth", img.mat().rows, img.mat().cols);
+            const cv::Mat depth = depth_image ? depth_image->mat() : cv::Mat();
             if (out.is_none()) {
               PoolHandle fresh;
               interruptible([&] {
-                pool.compute(img.mat(), *fresh.pool);
+                pool.compute_with_depth(img.mat(), depth, *fresh.pool);
                 return 0;
               });
               return py::cast(std::move(fresh));
@@ -211,7 +218,7 @@ void bind_vision_image_pool(py::module_& v) {
             const std::shared_ptr<PixelPool> target = handle.pool;
             try {
               interruptible([&] {
-                pool.compute(img.mat(), *target);
+                pool.compute_with_depth(img.mat(), depth, *target);
                 return 0;
               });
             } catch (...) {
@@ -220,8 +227,11 @@ void bind_vision_image_pool(py::module_& v) {
             }
             return out;
           },
-          py::arg("image"), py::arg("out") = py::none(),
+          py::arg("image"), py::arg("out") = py::none(), py::arg("depth") = py::none(),
           "The PixelPool of one image (H x W x 3 uint8 BGR, or H x W float32 saturation). "
+          "`depth`: the image's depth (H x W float32, NaN where missing; read_depth), which a "
+          "model of height or object features needs (needs_depth; ValueError naming such a "
+          "feature without it, or naming `depth` for another shape). "
           "`out`, a PixelPool, is filled and returned, its memory reused while no view of its "
           "features lives; a call that fails or is interrupted leaves it empty. Without the GIL; "
           "Ctrl-C stops it (KeyboardInterrupt). ValueError if the region does not fit in the "
@@ -230,6 +240,9 @@ void bind_vision_image_pool(py::module_& v) {
       .def_property_readonly("active", &ImagePool::active,
                              "The model columns computed (non-zero precision), increasing.")
       .def_property_readonly("options", &ImagePool::options)
+      .def_property_readonly("needs_depth", &ImagePool::needs_depth,
+                             "Whether compute needs a depth image (an active feature is of the "
+                             "height or object channel).")
       .def("__repr__", [](const ImagePool& p) {
         return "<ImagePool: " + std::to_string(p.active().size()) + " of " +
                std::to_string(p.feature_names().size()) + " features active, stride " +

@@ -151,6 +151,35 @@ Image image_arg(const py::handle& value, const char* name) {
   return image;
 }
 
+Image depth_arg(const py::handle& value, const char* name, int rows, int cols) {
+  if (value.is_none())
+    throw py::type_error(std::string(name) + " must be a depth image, not None");
+  py::array a = as_array(value, name);
+  const std::string what =
+      std::string(name) + " (shape " + shape_text(a) + ", dtype " + dtype_text(a) + ")";
+  if (a.ndim() != 2)
+    throw py::value_error(what + " must be H x W (one depth value per pixel), not " +
+                          std::to_string(a.ndim()) + "-D");
+  if (a.dtype().kind() != 'f')
+    throw py::type_error(what + " must hold floats (float32, NaN where missing), not " +
+                         dtype_text(a));
+  if (a.shape(0) == 0 || a.shape(1) == 0) throw py::value_error(what + " is empty");
+  const int r = int_size(a.shape(0), name), c = int_size(a.shape(1), name);
+  if (rows >= 0 && (r != rows || c != cols))
+    throw py::value_error(what + " must have the image's shape (" + std::to_string(rows) + ", " +
+                          std::to_string(cols) + ")");
+  Image image;
+  image.borrowed_ = cv_depth(a.dtype()) == CV_32F &&
+                    layout_fits(a, r, c, 1, a.strides(0), a.strides(1), a.itemsize());
+  if (!image.borrowed_) {
+    a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!a) throw py::error_already_set();
+  }
+  image.array_ = a;
+  image.mat_ = wrap(a, r, c, CV_32FC1, a.strides(0));
+  return image;
+}
+
 FeatureImage features_arg(const py::handle& value, const char* name, bool writable) {
   py::array a = as_array(value, name);
   const std::string what =

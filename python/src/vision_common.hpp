@@ -9,6 +9,8 @@
 // C-contiguous array that the argument keeps alive. A 2-D array of another float dtype is
 // converted once to float32; other dtypes are a TypeError, other shapes a ValueError.
 //
+// Depth images in (depth_arg): an H x W float32 array, other float dtypes converted once.
+//
 // Images out (mat_to_array): the cv::Mat itself, held by a capsule that is the numpy array's
 // base, so the pixels are never copied and live as long as the array does (a cv::Mat's data is
 // reference-counted). A CV_32FC(151) response is H x W x 151 float32.
@@ -36,6 +38,7 @@ class Image {
 
  private:
   friend Image image_arg(const py::handle&, const char*);
+  friend Image depth_arg(const py::handle&, const char*, int, int);
   py::array array_;  // keeps the memory alive
   cv::Mat mat_;
   bool borrowed_ = false;
@@ -43,6 +46,13 @@ class Image {
 
 // `value` as an image, as said at the top. TypeError or ValueError naming `name`.
 Image image_arg(const py::handle& value, const char* name = "image");
+
+// A depth image (vision/depth.hpp): an H x W float32 array, one value per pixel (NaN where
+// missing), viewed where it lies when its rows are contiguous; other float dtypes and layouts are
+// converted once to float32. With rows and cols (>= 0), it must have that shape (the colour
+// image's). TypeError for other dtypes, ValueError for other shapes, naming `name`.
+Image depth_arg(const py::handle& value, const char* name = "depth", int rows = -1,
+                int cols = -1);
 
 // Feature images (CV_32FC(n), 1 <= n <= 512): an H x W x n float32 array, or N x n (taken as
 // N pixels of one column). With `writable`, the array itself must be float32, writable and
@@ -140,7 +150,7 @@ const char* large_scale_name(vision::LargeScaleMethod method);
 #define SMOOTHBETA_BANK_PARAMS                                                                     \
   int stride, const py::object &roi, const std::string &large_scale, double recursive_min_sigma,   \
       std::vector<double> scales, std::vector<double> skews, std::vector<double> sobel_angles_deg, \
-      std::vector<int> laplacian_spacings, double truncation
+      std::vector<int> laplacian_spacings, double truncation, const std::string &feature_set
 #define SMOOTHBETA_BANK_ARGS                                                                      \
   py::arg("stride") = ::smoothbeta::vision::FilterBankOptions{}.stride,                           \
   py::arg("roi") = py::none(),                                                                    \
@@ -151,10 +161,11 @@ const char* large_scale_name(vision::LargeScaleMethod method);
   py::arg("skews") = ::smoothbeta::vision::FilterBankOptions{}.skews,                             \
   py::arg("sobel_angles_deg") = ::smoothbeta::vision::FilterBankOptions{}.sobel_angles_deg,       \
   py::arg("laplacian_spacings") = ::smoothbeta::vision::FilterBankOptions{}.laplacian_spacings,   \
-  py::arg("truncation") = ::smoothbeta::vision::FilterBankOptions{}.truncation
+  py::arg("truncation") = ::smoothbeta::vision::FilterBankOptions{}.truncation,                   \
+  py::arg("feature_set") = ::smoothbeta::vision::FilterBankOptions{}.feature_set
 #define SMOOTHBETA_BANK_VALUES                                                        \
   stride, roi, large_scale, recursive_min_sigma, std::move(scales), std::move(skews), \
-      std::move(sobel_angles_deg), std::move(laplacian_spacings), truncation
+      std::move(sobel_angles_deg), std::move(laplacian_spacings), truncation, feature_set
 // The options of those arguments (features empty), checked (ValueError naming the bad one).
 vision::FilterBankOptions bank_options(SMOOTHBETA_BANK_PARAMS);
 // What the keyword arguments mean, for docstrings.
@@ -170,6 +181,7 @@ void bind_vision_png(py::module_& v);  // png.hpp, image_header.hpp and read_ima
 void bind_vision_camera(py::module_& v);
 void bind_vision_filter_bank(py::module_& v);
 void bind_vision_feature_scaler(py::module_& v);
+void bind_vision_depth(py::module_& v);
 void bind_vision_image_pool(py::module_& v);
 void bind_vision_image_session(py::module_& v);
 void bind_vision_dataset(py::module_& v);

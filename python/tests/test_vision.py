@@ -512,3 +512,212 @@ def test_classes_say_they_live_in_smoothbeta_vision():
     assert "B, G, R" in vision.__doc__
     assert "stride" in vision.FilterBank.compute.__doc__
     assert os.path.basename(vision.__file__) == "vision.py"
+
+
+# --- depth: the rgbd feature set, the table's height, the object's mask -----------------------
+
+def table_scene(h=72, w=96, seed=5):
+    """A synthetic RGB-D view: a tilted table of one grey (with a little noise) seen from above,
+    and a box of the same colour standing 5 cm on it at rows 26..45, cols 36..59 (so only depth
+    tells it from the table)."""
+    rng = np.random.default_rng(seed)
+    rows = np.arange(h)[:, None]
+    cols = np.arange(w)[None, :]
+    depth = 1.0 + 0.002 * rows + 0.0005 * cols + rng.normal(0, 0.0005, (h, w))
+    box = (slice(26, 46), slice(36, 60))
+    depth[box] -= 0.05
+    image = np.clip(120 + rng.normal(0, 2, (h, w, 3)), 0, 255).astype(np.uint8)
+    return image, depth.astype(np.float32), box
+
+
+def test_feature_sets_and_their_names():
+    assert vision.feature_set_names() == ["paper", "rgbd"]
+    paper = vision.feature_names()
+    assert paper == vision.feature_names("paper") and len(paper) == 151
+    rgbd = vision.feature_names("rgbd")
+    assert len(rgbd) == 453
+    assert set(rgbd) == set(paper) | {c + n for c in ("value:", "height:") for n in paper}
+    every = vision.every_feature_name()
+    assert set(rgbd) < set(every) and "object:agauss_s4_k1" in every
+    with pytest.raises(ValueError, match="feature_set"):
+        vision.feature_names("rgb")
+    with pytest.raises(ValueError, match="feature_set"):
+        vision.FilterBank(feature_set="rgb")
+    opts = vision.FilterBankOptions(feature_set="rgbd")
+    assert opts.feature_set == "rgbd" and "feature_set='rgbd'" in repr(opts)
+    bank = vision.FilterBank(opts)
+    assert bank.size == 453 and bank.names == rgbd and bank.all_names == rgbd
+    assert bank.needs_depth and not vision.FilterBank().needs_depth
+    assert not vision.FilterBank(features=["value:log_s3", "sobel_a0"]).needs_depth
+    assert vision.FilterBank(features=["object:gauss_s2"]).needs_depth
+    # ImagePoolOptions and ask_image take it too (the shared bank keywords).
+    assert vision.ImagePoolOptions(feature_set="rgbd").bank.feature_set == "rgbd"
+    assert "feature_set" in vision.ask_image.__doc__
+
+
+def test_value_channel():
+    image = random_image(20, 30, 4)
+    value = vision.FilterBank.value(image)
+    assert value.dtype == np.float32 and value.shape == (20, 30)
+    np.testing.assert_allclose(value, image.max(axis=2) / 255.0, rtol=1e-6)
+    with pytest.raises(ValueError):
+        vision.FilterBank.value(np.zeros((20, 30), np.float32))
+
+
+def test_rgbd_bank_is_the_paper_bank_on_each_channels_plane():
+    image, depth, _ = table_scene()
+    bank = vision.FilterBank(feature_set="rgbd")
+    responses = bank.compute(image, depth=depth)
+    assert responses.shape == image.shape[:2] + (453,) and responses.dtype == np.float32
+    paper = vision.FilterBank()
+    planes = {"": image, "value:": vision.FilterBank.value(image),
+              "height:": vision.table_height(depth)}
+    for prefix, plane in planes.items():
+        expected = paper.compute(plane)
+        columns = [bank.names.index(prefix + n) for n in paper.names]
+        assert_array_equal(responses[..., columns], expected)
+    # A subset by prefixed names, the object channel included, equals those channels; `out`
+    # is written in place.
+    names = ["height:gauss_s2", "value:log_s3", "sobel_a0", "object:agauss_s4_k1"]
+    subset = vision.FilterBank(features=names)
+    out = np.empty(image.shape[:2] + (4,), np.float32)
+    assert subset.compute(image, out=out, depth=depth) is out
+    assert_array_equal(out[..., :3], responses[..., [bank.names.index(n) for n in names[:3]]])
+    mask = vision.segment_object(image, depth).astype(np.float32)
+    assert_array_equal(out[..., 3], vision.FilterBank(features=["agauss_s4_k1"]).compute(mask)[..., 0])
+    # Other float dtypes and layouts of depth are converted.
+    assert_array_equal(subset.compute(image, depth=depth.astype(np.float64)), out)
+    assert_array_equal(subset.compute(image, depth=np.asfortranarray(depth)), out)
+
+
+def test_a_missing_or_wrong_depth_is_refused_naming_it():
+    image, depth, _ = table_scene(30, 40)
+    bank = vision.FilterBank(features=["log_s3", "height:gauss_s2"])
+    with pytest.raises(ValueError, match="'height:gauss_s2' needs a depth image"):
+        bank.compute(image)
+    with pytest.raises(ValueError, match=r"depth \(shape \(30, 39\).*\(30, 40\)"):
+        bank.compute(image, depth=depth[:, :39])
+    with pytest.raises(ValueError, match="depth .* must be H x W"):
+        bank.compute(image, depth=depth[..., None])
+    with pytest.raises(TypeError, match="depth .*must hold floats"):
+        bank.compute(image, depth=(depth * 1000).astype(np.uint16))
+    # A bank that needs no depth ignores one of the right shape.
+    plain = vision.FilterBank(features=["log_s3"])
+    assert_array_equal(plain.compute(image, depth=depth), plain.compute(image))
+
+
+def test_image_pool_with_depth():
+    image, depth, _ = table_scene(30, 40)
+    names = ["height:gauss_s2", "log_s3", "value:sobel_a0"]
+    ipool = vision.ImagePool(names, [1.0, 0.0, 0.5], stride=2)
+    assert ipool.needs_depth
+    assert not vision.ImagePool(names, [0.0, 1.0, 0.5]).needs_depth  # height is inactive
+    with pytest.raises(ValueError, match="height:gauss_s2"):
+        ipool.compute(image)
+    with pytest.raises(ValueError, match="depth"):
+        ipool.compute(image, depth=depth[1:])
+    responses = vision.FilterBank(features=names, stride=2).compute(image, depth=depth)
+    expected = responses.reshape(-1, 3).astype(np.float64)
+    pool = ipool.compute(image, depth=depth)
+    assert_array_equal(pool.features[:, [0, 2]], expected[:, [0, 2]])
+    assert not pool.features[:, 1].any()
+    reused = vision.PixelPool()
+    assert ipool.compute(image, out=reused, depth=depth) is reused
+    assert_array_equal(reused.features, pool.features)
+
+
+def test_table_height_is_flat_on_the_table_and_the_box_stands_on_it():
+    image, depth, box = table_scene()
+    height = vision.table_height(depth)
+    assert height.dtype == np.float32 and height.shape == depth.shape
+    table = np.ones(depth.shape, bool)
+    table[box] = False
+    assert np.abs(height[table]).max() < 0.004
+    np.testing.assert_allclose(np.median(height[box]), 0.05, atol=0.002)
+    # Missing depth: height 0, and left out of the fit.
+    holed = depth.copy()
+    holed[5, 7] = np.nan
+    holed[6, 8] = 0
+    h2 = vision.table_height(holed, degree=1, iterations=3, min_band=0.02, step=4)
+    assert h2[5, 7] == 0 and h2[6, 8] == 0 and np.isfinite(h2).all()
+    with pytest.raises(ValueError, match="degree"):
+        vision.table_height(depth, degree=7)
+    with pytest.raises(TypeError, match="depth"):
+        vision.table_height(np.zeros((4, 4), np.int32))
+
+
+def test_segment_object_finds_the_box():
+    image, depth, box = table_scene()
+    mask = vision.segment_object(image, depth)
+    assert mask.dtype == np.uint8 and mask.shape == depth.shape
+    assert set(np.unique(mask)) <= {0, 1}
+    inside = np.zeros(depth.shape, bool)
+    inside[box] = True
+    assert not mask[~inside].any()
+    assert mask[inside].sum() >= inside.sum() - 8  # the opening may take the corners
+    x, y = vision.mask_centroid(mask)
+    assert abs(x - 47.5) < 0.5 and abs(y - 35.5) < 0.5
+    assert vision.mask_centroid(mask.astype(bool)) == (x, y)
+    # Nothing stands high enough: no object.
+    assert not vision.segment_object(image, depth, min_height=0.1).any()
+    assert vision.mask_centroid(np.zeros((4, 5), np.uint8)) is None
+    with pytest.raises(ValueError, match="min_area"):
+        vision.segment_object(image, depth, min_area=-1)
+    with pytest.raises(TypeError, match="image"):
+        vision.segment_object(depth, depth)
+    with pytest.raises(ValueError, match="depth"):
+        vision.segment_object(image, depth[:, 1:])
+    with pytest.raises(TypeError, match="mask"):
+        vision.mask_centroid(np.zeros((4, 5), np.int32))
+
+
+def test_segment_object_without_depth_goes_by_colour():
+    image, depth, box = table_scene()
+    assert not vision.segment_object(image, None).any()  # the box is the table's colour
+    coloured = image.copy()
+    coloured[box] = (40, 60, 200)
+    mask = vision.segment_object(coloured, None)
+    inside = np.zeros(depth.shape, bool)
+    inside[box] = True
+    assert not mask[~inside].any() and mask[inside].sum() >= inside.sum() - 8
+    # With depth, the colour finds it as well.
+    assert_array_equal(vision.segment_object(coloured, depth), mask)
+
+
+def test_read_depth_round_trip_through_npy(tmp_path):
+    _, depth, _ = table_scene(12, 16)
+    depth[1, 2] = np.nan
+    depth[3, 4] = 0.0  # missing too: NaN
+    depth[5, 6] = -1.0
+    for dtype in (np.float32, np.float64):
+        path = tmp_path / f"depth_{np.dtype(dtype).name}.npy"
+        np.save(path, depth.astype(dtype))
+        read = vision.read_depth(str(path))
+        assert read.dtype == np.float32 and read.shape == depth.shape
+        missing = np.zeros(depth.shape, bool)
+        missing[1, 2] = missing[3, 4] = missing[5, 6] = True
+        assert np.isnan(read[missing]).all()
+        assert_array_equal(read[~missing], depth[~missing])
+    np.save(tmp_path / "three.npy", np.zeros((2, 3, 4), np.float32))
+    with pytest.raises(smoothbeta.FileError, match="three.npy"):
+        vision.read_depth(str(tmp_path / "three.npy"))
+    with pytest.raises(smoothbeta.FileError, match="nothing_here"):
+        vision.read_depth(str(tmp_path / "nothing_here.npy"))
+
+
+def test_feature_statistics_add_another():
+    a, b = random_image(10, 12, 1), random_image(10, 12, 2)
+    bank = vision.FilterBank(features=["log_s3", "value:gauss_s2"])
+    fa, fb = bank.compute(a), bank.compute(b)
+    one = vision.FeatureStatistics()
+    one.add(fa)
+    one.add(fb)
+    other = vision.FeatureStatistics()
+    other.add(fb)
+    merged = vision.FeatureStatistics()
+    merged.add(fa)
+    merged.add(other)
+    assert merged.count == one.count == 240
+    names = bank.names
+    np.testing.assert_allclose(merged.scaler(names).mean, one.scaler(names).mean, rtol=1e-12)
+    np.testing.assert_allclose(merged.scaler(names).sd, one.scaler(names).sd, rtol=1e-12)
