@@ -176,7 +176,8 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
                   "rendered views' height (" + render.height + ")" + kImageSideBounds.help())
       ->type_name("PX");
   cmd->add_option("--epochs", args.epochs,
-                  "grasp-active: epochs, one trial per view each (" +
+                  "grasp-active: epochs, one trial per view each; cornell: epochs of the active "
+                  "protocol, one grasp per training image each (0: batch only) (" +
                       std::to_string(active.epochs) + ")" + kEpochsBounds.help())
       ->type_name("N");
   cmd->add_option("--trials", args.trials,
@@ -226,11 +227,10 @@ namespace {
 void run_cornell_experiment(const ExperimentArgs& args, const experiments::ExperimentOptions& options,
                             std::optional<int> stride, PriorMode prior) {
   if (!args.views.empty() || !args.object.empty() || !args.train.empty() || !args.test.empty() ||
-      !args.epochs.empty() || !args.trials.empty() || !args.criteria.empty() ||
-      !args.relearn.empty() || !args.runs.empty())
+      !args.trials.empty() || !args.runs.empty())
     throw std::invalid_argument(
-        "cornell takes --data, --feature-set, --folds, --ids, --stride, --control-sigma and "
-        "--prior, not the simulated world's options");
+        "cornell takes --data, --feature-set, --folds, --ids, --stride, --control-sigma, "
+        "--prior, --epochs, --criteria and --relearn, not the simulated world's options");
   if (args.data.empty()) throw std::invalid_argument("cornell needs --data DIR");
   experiments::CornellOptions c;
   c.data = args.data;
@@ -248,6 +248,10 @@ void run_cornell_experiment(const ExperimentArgs& args, const experiments::Exper
     c.last = integer("--ids", args.ids.substr(dash + 1), Bounds{0, 99999999});
   }
   c.learners = !args.no_learners;
+  if (!args.epochs.empty()) c.epochs = integer("--epochs", args.epochs, kEpochsBounds);
+  if (!args.criteria.empty()) c.criteria = parse_criteria(args.criteria);
+  if (!args.relearn.empty())
+    c.relearn_every = integer("--relearn", args.relearn, Bounds{1, kRelearnBounds.max});
   experiments::run_cornell(options, c);
 }
 

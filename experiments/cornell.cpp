@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ml.hpp>
@@ -16,11 +17,14 @@
 #include <vector>
 
 #include "cornell_data.hpp"
+#include "smoothbeta/acquisition.hpp"
+#include "smoothbeta/active.hpp"
 #include "smoothbeta/beta.hpp"
 #include "smoothbeta/control.hpp"
 #include "smoothbeta/error.hpp"
 #include "smoothbeta/model.hpp"
 #include "smoothbeta/npy.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/vision/depth.hpp"
 #include "smoothbeta/vision/feature_scaler.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
@@ -39,6 +43,7 @@ struct PreparedImage {
   RowMatrix trial_features;  // raw responses at this image's trials, in trial order
   std::vector<Index> trials; // their indices in the trial list
   vision::FeatureStatistics statistics;
+  cv::Mat strided;  // raw responses at the candidates (every stride-th pixel), when needed
 };
 
 cv::Mat read_colour(const std::string& path) {
@@ -54,7 +59,7 @@ cv::Point whole_pixel(const cv::Point2d& p, const cv::Mat& image) {
 
 std::vector<PreparedImage> prepare(const std::vector<CornellImage>& images,
                                    const std::vector<CornellTrial>& trials,
-                                   const vision::FilterBank& bank,
+                                   const vision::FilterBank& bank, int stride,
                                    const ExperimentOptions& options) {
   std::vector<PreparedImage> out(images.size());
   for (std::size_t i = 0; i < images.size(); ++i) {
@@ -67,6 +72,15 @@ std::vector<PreparedImage> prepare(const std::vector<CornellImage>& images,
     p.mask = vision::segment_object(p.colour, p.depth);
     const cv::Mat responses = bank.compute_with_depth(p.colour, p.depth);
     p.statistics.add(responses);
+    if (stride > 0) {  // the candidates' rows of the full responses: the bank at the stride
+      cv::Mat sampled(static_cast<int>((responses.rows + stride - 1) / stride),
+                      static_cast<int>((responses.cols + stride - 1) / stride), responses.type());
+      for (int y = 0; y < sampled.rows; ++y)
+        for (int x = 0; x < sampled.cols; ++x)
+          std::copy_n(responses.ptr<float>(y * stride) + static_cast<std::size_t>(x * stride) * bank.size(),
+                      bank.size(), sampled.ptr<float>(y) + static_cast<std::size_t>(x) * bank.size());
+      p.strided = sampled;
+    }
     for (std::size_t t = 0; t < trials.size(); ++t)
       if (trials[t].image == static_cast<int>(i)) p.trials.push_back(static_cast<Index>(t));
     p.trial_features.resize(static_cast<Index>(p.trials.size()), bank.size());
@@ -209,6 +223,44 @@ cv::Mat interior_of(const cv::Mat& mask) {
   return distance >= 0.5 * most;
 }
 
+// The ceiling study's training set: the strict verdict at candidates of the fold's training
+// images (all the ground truth there is, not only the rectangles' centres), standardised. Per
+// image, up to kCeilingPerImage of its object's candidates and as many others, drawn from the
+// seed, so that every image counts alike and the learners stay fast.
+constexpr std::size_t kCeilingPerImage = 200;
+cv::Mat dense_truth(const std::vector<CornellImage>& images,
+                    const std::vector<PreparedImage>& prepared, const std::vector<int>& fold,
+                    int f, const vision::FeatureScaler& scaler, int stride, std::uint64_t seed,
+                    std::vector<int>& labels) {
+  cv::Mat out;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    if (fold[i] == f) continue;
+    const PreparedImage& p = prepared[i];
+    std::vector<Index> on, off;
+    for (int y = 0; y < p.strided.rows; ++y)
+      for (int x = 0; x < p.strided.cols; ++x)
+        (p.mask.at<unsigned char>(y * stride, x * stride) ? on : off)
+            .push_back(static_cast<Index>(y) * p.strided.cols + x);
+    std::mt19937_64 draw(stream_seed(stream_seed(seed, 0xCE11), static_cast<std::uint64_t>(images[i].id)));
+    std::vector<Index> chosen;
+    for (std::vector<Index>* group : {&on, &off}) {
+      std::shuffle(group->begin(), group->end(), draw);
+      const std::size_t keep = std::min(group->size(), std::min(kCeilingPerImage, on.size()));
+      chosen.insert(chosen.end(), group->begin(), group->begin() + static_cast<long>(keep));
+    }
+    cv::Mat scaled = p.strided.clone();
+    scaler.apply(scaled);
+    const cv::Mat rows = scaled.reshape(1, p.strided.rows * p.strided.cols);
+    for (const Index k : chosen) {
+      out.push_back(rows.row(static_cast<int>(k)));
+      const cv::Point2d px(static_cast<double>((k % p.strided.cols) * stride),
+                           static_cast<double>((k / p.strided.cols) * stride));
+      labels.push_back(strict_hit(images[i], px) ? 1 : 0);
+    }
+  }
+  return out;
+}
+
 double ranking_share(const CornellImage& image, const Grid& grid, const VectorXd& mean) {
   double right = 0.0, pairs = 0.0;
   for (const GraspRectangle& p : image.positive)
@@ -218,6 +270,141 @@ double ranking_share(const CornellImage& image, const Grid& grid, const VectorXd
       pairs += 1.0;
     }
   return pairs > 0.0 ? right / pairs : std::nan("");
+}
+
+// The candidates of an image as model rows: its strided responses, standardised.
+RowMatrix candidate_rows(const PreparedImage& p, const vision::FeatureScaler& scaler) {
+  cv::Mat scaled = p.strided.clone();
+  scaler.apply(scaled);
+  const int d = scaled.channels();
+  RowMatrix out(static_cast<Index>(scaled.rows) * scaled.cols, d);
+  for (int y = 0; y < scaled.rows; ++y) {
+    const float* from = scaled.ptr<float>(y);
+    for (int x = 0; x < scaled.cols; ++x)
+      for (int c = 0; c < d; ++c)
+        out(static_cast<Index>(y) * scaled.cols + x, c) = from[static_cast<std::size_t>(x) * d + c];
+  }
+  return out;
+}
+
+// The object flags of the candidates, for best_point.
+std::vector<unsigned char> object_flags(const PreparedImage& p, int stride) {
+  std::vector<unsigned char> flags;
+  for (int y = 0; y < p.strided.rows; ++y)
+    for (int x = 0; x < p.strided.cols; ++x)
+      flags.push_back(p.mask.at<unsigned char>(y * stride, x * stride) != 0);
+  return flags;
+}
+
+// Table 2 on real images, for each fold and criterion: a bootstrap on the fold's training
+// images (their background failures and one uniformly drawn candidate each, told by the
+// oracle), then `epochs` epochs of one grasp per training image at the candidate the criterion
+// chooses, told by the oracle (the strict verdict), the precisions learned again every
+// `relearn_every` epochs and after the last. Then the default best point on every training
+// image (the paper's own score) and on the fold's test images (objects never seen).
+void run_active(const ExperimentOptions& options, const CornellOptions& cornell,
+                const std::vector<CornellImage>& images,
+                const std::vector<PreparedImage>& prepared,
+                const std::vector<CornellTrial>& trials, const std::vector<int>& fold,
+                const std::vector<std::string>& names) {
+  Table learning({"fold", "criterion", "epoch", "trials", "successes"});
+  Table hits({"fold", "criterion", "set", "image", "row", "col", "hit"});
+  std::map<std::string, std::vector<double>> rate;  // "criterion,set" -> hits
+  std::map<std::string, std::vector<double>> found;  // criterion -> successes during learning
+  std::vector<std::string> order;
+  const Grid grid{prepared.front().strided.rows, prepared.front().strided.cols, cornell.stride};
+  for (int f = 0; f < cornell.folds; ++f) {
+    vision::FeatureStatistics statistics;
+    std::vector<std::size_t> train, test;
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      (fold[i] == f ? test : train).push_back(i);
+      if (fold[i] != f) statistics.add(prepared[i].statistics);
+    }
+    const vision::FeatureScaler scaler = statistics.scaler(names);
+    std::vector<RowMatrix> pools(images.size());
+    for (std::size_t i = 0; i < images.size(); ++i) pools[i] = candidate_rows(prepared[i], scaler);
+    for (const std::string& name : cornell.criteria) {
+      const Criterion criterion = parse_criterion(name);
+      if (std::find(order.begin(), order.end(), name) == order.end()) order.push_back(name);
+      // The bootstrap.
+      std::vector<Index> rows_of;  // per bootstrap trial: (image, candidate) as image * n + k
+      RowMatrix x(0, static_cast<Index>(names.size()));
+      std::vector<double> s, u;
+      auto tell = [&](std::size_t i, Index k, bool success) {
+        x.conservativeResize(x.rows() + 1, Eigen::NoChange);
+        x.row(x.rows() - 1) = pools[i].row(k);
+        s.push_back(success ? 1.0 : 0.0);
+        u.push_back(success ? 0.0 : 1.0);
+      };
+      for (std::size_t i : train) {
+        for (const Index t : prepared[i].trials)
+          if (trials[static_cast<std::size_t>(t)].background)
+            tell(i, grid.nearest(trials[static_cast<std::size_t>(t)].pixel), false);
+        const Index k = static_cast<Index>(
+            stream_seed(stream_seed(options.seed, 0xB007), static_cast<std::uint64_t>(images[i].id)) %
+            static_cast<std::uint64_t>(grid.size()));
+        tell(i, k, strict_hit(images[i], grid.pixel(k)));
+      }
+      SmoothedBeta model(x, Eigen::Map<const VectorXd>(s.data(), static_cast<Index>(s.size())),
+                         Eigen::Map<const VectorXd>(u.data(), static_cast<Index>(u.size())),
+                         default_precision(static_cast<Index>(names.size())));
+      BandwidthOptions search;
+      search.prior = cornell.prior;
+      search.seed = options.seed;
+      learn_precision(model, search);
+      for (int epoch = 1; epoch <= cornell.epochs; ++epoch) {
+        int successes = 0;
+        for (std::size_t i : train) {
+          SelectOptions pick;
+          pick.seed = stream_seed(stream_seed(options.seed, static_cast<std::uint64_t>(epoch)),
+                                  static_cast<std::uint64_t>(images[i].id));
+          const Index k = select(model, pools[i], criterion, pick).indices.front();
+          const bool success = strict_hit(images[i], grid.pixel(k));
+          model.add(pools[i].row(k).transpose(), success ? 1.0 : 0.0, success ? 0.0 : 1.0);
+          successes += success;
+        }
+        if (epoch % cornell.relearn_every == 0 || epoch == cornell.epochs)
+          learn_precision(model, search);
+        learning.integer(f).text(name).integer(epoch).integer(static_cast<long long>(train.size()))
+            .integer(successes);
+        learning.end_row();
+        found[name].push_back(static_cast<double>(successes) / static_cast<double>(train.size()));
+      }
+      report(options, "cornell active: fold " + std::to_string(f + 1) + ", " + name + ": " +
+                          std::to_string(model.size()) + " trials");
+      for (const auto& [set, members] : {std::pair{std::string("train"), &train},
+                                         std::pair{std::string("test"), &test}})
+        for (std::size_t i : *members) {
+          BestPointOptions rule;
+          const BetaPosterior posterior = model.posterior(pools[i]);
+          const Index k = best_point(posterior, grid.rows, grid.cols,
+                                     object_flags(prepared[i], cornell.stride), rule)
+                              .candidate;
+          const cv::Point2d p = grid.pixel(k);
+          const double hit = strict_hit(images[i], p) ? 1.0 : 0.0;
+          hits.integer(f).text(name).text(set).integer(images[i].id).integer(std::lround(p.y))
+              .integer(std::lround(p.x)).number(hit);
+          hits.end_row();
+          rate[name + "," + set].push_back(hit);
+        }
+    }
+  }
+  Table summary({"criterion", "set", "hits", "images", "rate", "standard_error",
+                 "successes_during_learning"});
+  for (const std::string& name : order)
+    for (const std::string set : {"train", "test"}) {
+      const std::vector<double>& v = rate[name + "," + set];
+      const double r = mean_of(v);
+      summary.text(name).text(set).number(r * static_cast<double>(v.size()))
+          .integer(static_cast<long long>(v.size())).number(r)
+          .number(std::sqrt(r * (1.0 - r) / static_cast<double>(v.size())))
+          .number(mean_of(found[name]));
+      summary.end_row();
+    }
+  const fs::path out(options.out_dir);
+  learning.write((out / "active_learning.csv").string());
+  hits.write((out / "active_hits.csv").string());
+  summary.write((out / "active_summary.csv").string());
 }
 
 }  // namespace
@@ -235,6 +422,10 @@ void CornellOptions::validate() const {
     throw std::invalid_argument("cornell: control_sigma must be a finite number >= 0");
   if (!(level > 0.0 && level < 1.0)) throw std::invalid_argument("cornell: level must be in (0, 1)");
   vision::feature_set_channels(feature_set);
+  if (epochs < 0) throw std::invalid_argument("cornell: epochs must be >= 0");
+  if (relearn_every < 1) throw std::invalid_argument("cornell: relearn_every must be >= 1");
+  if (epochs > 0 && criteria.empty()) throw std::invalid_argument("cornell: no criteria");
+  for (const std::string& c : criteria) parse_criterion(c);
 }
 
 void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell) {
@@ -257,7 +448,9 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
   const vision::FilterBank bank(bank_options);
   const std::vector<std::string>& names = bank.names();
   make_output_dir(options.out_dir);
-  const std::vector<PreparedImage> prepared = prepare(images, trials, bank, options);
+  const bool strided = cornell.learners || cornell.epochs > 0;
+  const std::vector<PreparedImage> prepared =
+      prepare(images, trials, bank, strided ? cornell.stride : 0, options);
 
   Table hits({"fold", "image", "rule", "row", "col", "hit"});
   Table ranking({"fold", "image", "positive_over_negative"});
@@ -320,15 +513,18 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
     report(options, "cornell: fold " + std::to_string(f + 1) + " of " +
                         std::to_string(cornell.folds) + ": " + std::to_string(n) + " trials, " +
                         std::to_string(summary.active.size()) + " active features");
-    std::unique_ptr<Learners> learners;
-    if (cornell.learners) learners = std::make_unique<Learners>(as_float(x), labels);
+    std::unique_ptr<Learners> learners, ceiling;
+    if (cornell.learners) {
+      learners = std::make_unique<Learners>(as_float(x), labels);
+      std::vector<int> dense_labels;
+      const cv::Mat dense = dense_truth(images, prepared, fold, f, scaler, cornell.stride,
+                                        options.seed, dense_labels);
+      ceiling = std::make_unique<Learners>(dense, dense_labels);
+    }
 
     vision::ImagePoolOptions pool_options;
     pool_options.bank.stride = cornell.stride;
     const vision::ImagePool pool(model, standardization, pool_options);
-    vision::FilterBankOptions all_options = bank_options;
-    all_options.stride = cornell.stride;
-    const vision::FilterBank strided(all_options);
     for (std::size_t i = 0; i < images.size(); ++i) {
       if (fold[i] != f) continue;
       const CornellImage& image = images[i];
@@ -376,13 +572,15 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
         record(f, image, name, grid.pixel(k), hit_at[static_cast<std::size_t>(k)]);
       }
       if (learners) {
-        cv::Mat all = strided.compute_with_depth(p.colour, p.depth);
+        cv::Mat all = p.strided.clone();
         scaler.apply(all);
         const cv::Mat rows = all.reshape(1, static_cast<int>(grid.size()));
         for (const auto& [name, score] : learners->scores(rows)) {
           choose(name, score, false);
           choose(name + "+object", score, true);
         }
+        for (const auto& [name, score] : ceiling->scores(rows))
+          choose("ceiling:" + name + "+object", score, true);
       }
       const cv::Point2d centre(p.colour.cols / 2.0, p.colour.rows / 2.0);
       record(f, image, "baseline:image_centre", centre, strict_hit(image, centre) ? 1.0 : 0.0);
@@ -423,6 +621,7 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
   precisions.write((out / "precisions.csv").string());
   summary.write((out / "summary.csv").string());
   settings.write((out / "settings.csv").string());
+  if (cornell.epochs > 0) run_active(options, cornell, images, prepared, trials, fold, names);
   if (options.plots) draw_figures("cornell.py", options.out_dir);
 }
 

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "experiment.hpp"
 #include "smoothbeta/bandwidth.hpp"
@@ -36,6 +37,10 @@ struct CornellOptions {
   std::string feature_set = "paper";  // vision::FilterBankOptions::feature_set
   PriorMode prior = PriorMode::kFixed;
   bool learners = true;        // the boosted trees, logistic regression and k-NN rows
+  // The active protocol (Table 2 on real images), after the batch one when epochs > 0.
+  int epochs = 0;
+  int relearn_every = 2;  // epochs between two searches of the precisions
+  std::vector<std::string> criteria{"ei", "variance", "random"};
 
   void validate() const;  // std::invalid_argument naming the bad option
 };
@@ -44,6 +49,9 @@ struct CornellOptions {
 // hits, images, rate, the standard error of the rate), ranking.csv (per test image, the share
 // of positive-negative centre pairs the model's mean orders right), precisions.csv (per fold,
 // the learned active features) and, with plots, panels.png (image, rectangles, map, points).
+// With epochs > 0 also active_learning.csv (per fold, criterion and epoch: the successes of the
+// epoch's grasps), active_hits.csv (the default best point on every training and test image
+// after learning) and active_summary.csv (their rates, and the successes during learning).
 void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell);
 
 }  // namespace smoothbeta::experiments

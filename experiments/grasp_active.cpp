@@ -8,14 +8,21 @@
 
 #include "grasp_baselines.hpp"
 #include "grasp_common.hpp"
+#include "grasp_transfer.hpp"
 #include "smoothbeta/bandwidth.hpp"
+#include "smoothbeta/control.hpp"
 #include "smoothbeta/learner.hpp"
 #include "smoothbeta/npy.hpp"
 #include "smoothbeta/seeds.hpp"
+#include "smoothbeta/vision/depth.hpp"
 
 namespace smoothbeta::experiments {
 
 namespace {
+
+// The positioning error of the robust best-point rules, in image pixels: grasp-transfer's
+// (Fig. 12), so that both experiments judge the same rule.
+const double kRuleControlSigma = GraspTransferOptions{}.control_sigma;
 
 // The bootstrap trials, added to the model and to the trials table (epoch 0).
 void add_initial_trials(SmoothedBeta& model, const std::vector<PreparedView>& views,
@@ -71,6 +78,19 @@ void score_answer(const std::string& name, const PreparedView& view, const Candi
   per_view.text(name).integer(view.record->index).integer(graspable).integer(p.row);
   per_view.integer(p.col).number(a.mean).integer(a.above_half).integer(correct);
   per_view.integer(on_object).number(truth.probability(k)).integer(strict).end_row();
+}
+
+// Per candidate, whether the view's own segmentation (vision::segment_object on its colour
+// image and depth, as a robot would have them, not the renderer's body ids) calls it the
+// object.
+std::vector<unsigned char> segmented_object(const PreparedView& view) {
+  const cv::Mat mask = vision::segment_object(view.data.image, view.data.depth);
+  std::vector<unsigned char> flags(static_cast<std::size_t>(view.pool.rows()));
+  for (Index k = 0; k < view.pool.rows(); ++k) {
+    const Pixel p = pixel_of(view, k);
+    flags[static_cast<std::size_t>(k)] = mask.at<unsigned char>(p.row, p.col);
+  }
+  return flags;
 }
 
 // An entry's Table 2 row, once every view is scored.
@@ -172,6 +192,11 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
   Table trials({"criterion", "epoch", "view", "row", "col", "outcome", "score"});
   Table per_view({"criterion", "view", "graspable", "best_row", "best_col", "best_mean",
                   "above_half", "correct", "on_object", "true_probability", "strict_correct"});
+  // The strict count of every best-point rule (control.hpp), beside the paper's (the mean's
+  // argmax, which table2.csv reports).
+  Table rules({"criterion", "rule", "graspable_strict", "graspable_total"});
+  std::vector<std::vector<unsigned char>> objects;
+  for (const PreparedView& view : views) objects.push_back(segmented_object(view));
   Table table2({"criterion", "graspable_correct", "graspable_total", "non_graspable_correct",
                 "non_graspable_total", "graspable_on_object", "strict_correct", "true_at_best_mean",
                 "expected_strict_fraction"});
@@ -264,6 +289,20 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
                 map.data(), {static_cast<std::size_t>(view.rows), static_cast<std::size_t>(view.cols)});
     }
     finish_score(cs, true_at_best, table2);
+    for (const std::string& rule_name : best_rule_names()) {
+      BestPointOptions rule = parse_best_rule(rule_name);
+      rule.control.sigma = kRuleControlSigma / g.stride;
+      rule.control.seed = stream_seed(run_seed, kTieStream);
+      long strict = 0, total = 0;
+      for (std::size_t v = 0; v < views.size(); ++v) {
+        if (!views[v].record->graspable) continue;
+        const BestPoint b = best_point(learner.pool_cache(views[v].pool).posterior(),
+                                       views[v].rows, views[v].cols, objects[v], rule);
+        strict += strict_hit(truths[v], b.candidate);
+        ++total;
+      }
+      rules.text(name).text(rule_name).integer(strict).integer(total).end_row();
+    }
     report(options, "grasp-active: " + name + ": strict " + std::to_string(cs.graspable_strict) +
                         "/" + std::to_string(cs.graspable_total) + ", graspable views " +
                         std::to_string(cs.graspable_correct) + "/" +
@@ -307,6 +346,7 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
   trials.write(dir + "/trials.csv");
   per_view.write(dir + "/views.csv");
   table2.write(dir + "/table2.csv");
+  rules.write(dir + "/rules.csv");
   precision_table.write(dir + "/precision.csv");
   if (g.prior != PriorMode::kFixed) prior_table.write(dir + "/prior.csv");
   Table settings = view_settings(set, oracle, options.seed);
