@@ -201,8 +201,9 @@ void run_init(const SessionArgs& args) {
 void run_ask(const SessionArgs& args) {
   if (args.pool.empty() == args.image.image.empty())
     throw std::invalid_argument("give exactly one of --pool FILE and --image IMG");
-  if (args.image.image.empty() && (args.image.roi_given || args.image.stride != "1"))
-    throw std::invalid_argument("--stride and --roi need --image");
+  if (args.image.image.empty() &&
+      (args.image.roi_given || args.image.stride != "1" || !args.image.depth.empty()))
+    throw std::invalid_argument("--stride, --roi and --depth need --image");
   const AskSettings settings = ask_settings(args);
   if (!args.image.image.empty()) {
     check_image_options(args);
@@ -229,6 +230,8 @@ void run_ask(const SessionArgs& args) {
 void run_tell(const SessionArgs& args) {
   if (args.image.image.empty() != args.pixel.empty())
     throw std::invalid_argument("--image and --pixel go together");
+  if (args.image.image.empty() && !args.image.depth.empty())
+    throw std::invalid_argument("--depth needs --image and --pixel");
   const int sources = int{!args.trial.empty()} + int{!args.values.empty()} +
                       int{!args.image.image.empty()};
   if (sources != 1)
@@ -354,6 +357,11 @@ CLI::App* add_session_command(CLI::App& app, SessionArgs& args) {
                    "with --image: region of interest (default: the whole image)")
       ->type_name("x,y,w,h")
       ->each([&args](const std::string&) { args.image.roi_given = true; });
+  args.ask
+      ->add_option("--depth", args.image.depth,
+                   "with --image: its depth image (float TIFF or .npy), for sessions of "
+                   "height: or object: features")
+      ->type_name("FILE");
   args.ask->footer(
       "With --image, the features are the descriptor bank's (the session's features must be "
       "bank features: 'smoothbeta features --names'), computed only for the features of "
@@ -383,6 +391,10 @@ CLI::App* add_session_command(CLI::App& app, SessionArgs& args) {
       ->type_name("IMG");
   args.tell->add_option("--pixel", args.pixel, "with --image: the pixel, row and column")
       ->type_name("R,C");
+  args.tell
+      ->add_option("--depth", args.image.depth,
+                   "with --image: its depth image, as ask's --depth")
+      ->type_name("FILE");
   args.tell->add_flag("--success", args.success, "the trial succeeded");
   args.tell->add_flag("--failure", args.failure, "the trial failed");
   args.tell->add_option("--counts", args.counts, "successes and failures of a repeated trial")

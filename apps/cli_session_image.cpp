@@ -58,6 +58,8 @@ void session_ask_image(const SessionArgs& args) {
   // The image first: smoothbeta-image hands over to smoothbeta-full an image it cannot read
   // (cli_image.hpp), which must happen before the session is opened.
   const cv::Mat image = read_image(path);
+  const cv::Mat depth =
+      args.image.depth.empty() ? cv::Mat() : read_depth_image(args.image.depth, image, "--depth");
   if (args.image.roi_given) check_roi(options.bank.roi, args.image.roi, image, path);
   Session session = open_session(args, true);
   const std::vector<std::string> names = session.model().feature_names();
@@ -76,7 +78,8 @@ void session_ask_image(const SessionArgs& args) {
   session.store().exclusive([&] {
     const std::vector<vision::ImageChoice> chosen = on_image(path, [&] {
       return vision::ask_image(session, image, options, settings.count, settings.lease,
-                               [&](vision::Pixel p) { return where_json(path, p); });
+                               [&](vision::Pixel p) { return where_json(path, p); }, nullptr,
+                               depth);
     });
     std::ostringstream csv;
     csv << "trial,row,col,score\n";
@@ -92,6 +95,8 @@ void session_tell_pixel(const SessionArgs& args) {
   const auto [row, col] = pixel_option(args.pixel);
   const std::string& path = args.image.image;
   const cv::Mat image = read_image(path);  // first, as in session_ask_image
+  const cv::Mat depth =
+      args.image.depth.empty() ? cv::Mat() : read_depth_image(args.image.depth, image, "--depth");
   Session session = open_session(args, true);
   const std::vector<std::string> names = session.model().feature_names();
   check_bank_features(names, session.path());
@@ -111,7 +116,7 @@ void session_tell_pixel(const SessionArgs& args) {
   print_tell(on_image(path, [&] {
     // (Copies: a lambda may not capture a structured binding before C++20, as clang enforces.)
     return vision::tell_pixel(session, image, pixel, counts.first, counts.second,
-                              where_json(path, pixel));
+                              where_json(path, pixel), depth);
   }));
 }
 

@@ -76,6 +76,53 @@ void BM_ImagePool12(benchmark::State& state) {
 }
 BENCHMARK(BM_ImagePool12)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The RGB-D feature set: the paper's bank on saturation, value and height (453 features; the
+// height plane from a fitted table, vision/depth.hpp), and a pool of 12 features spread over
+// all four channels (every 12th of the saturation, value and height banks' features, and an
+// object one), as a model of the rgbd set that keeps 12 computes them. Arg 0: paper set, 1: rgbd.
+cv::Mat test_depth() {
+  cv::Mat depth(480, 640, CV_32F);
+  for (int y = 0; y < depth.rows; ++y)
+    for (int x = 0; x < depth.cols; ++x)
+      depth.at<float>(y, x) = static_cast<float>(
+          1.2 - 0.4 * y / 480.0 - ((x - 320) * (x - 320) + (y - 240) * (y - 240) < 2500 ? 0.05 : 0.0));
+  return depth;
+}
+
+void BM_FeatureSet(benchmark::State& state) {
+  const cv::Mat image = test_image(), depth = test_depth();
+  vision::FilterBankOptions options;
+  options.feature_set = state.range(0) == 1 ? "rgbd" : "paper";
+  const vision::FilterBank bank(options);
+  cv::Mat f;
+  bank.compute_with_depth(image, depth, f);
+  for (auto _ : state) {
+    bank.compute_with_depth(image, depth, f);
+    benchmark::DoNotOptimize(f.data);
+  }
+  state.counters["features"] = bank.size();
+}
+BENCHMARK(BM_FeatureSet)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ImagePool12Channels(benchmark::State& state) {
+  const cv::Mat image = test_image(), depth = test_depth();
+  std::vector<std::string> names;
+  const std::vector<std::string> base = every_12th_feature();
+  for (std::size_t k = 0; k < base.size(); ++k)
+    names.push_back(std::string(k % 4 == 0 ? "" : k % 4 == 1 ? "value:" : k % 4 == 2 ? "height:" : "object:") + base[k]);
+  Standardization standardization;
+  standardization.mean = VectorXd::Constant(12, 0.25);
+  standardization.sd = VectorXd::Constant(12, 0.5);
+  const vision::ImagePool pool(names, VectorXd::Ones(12), standardization);
+  vision::PixelPool p = pool.compute_with_depth(image, depth);
+  for (auto _ : state) {
+    pool.compute_with_depth(image, depth, p);
+    benchmark::DoNotOptimize(p.features.data());
+  }
+  state.counters["features"] = 12;
+}
+BENCHMARK(BM_ImagePool12Channels)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The same with LargeScaleMethod::kRecursive, the 1-D kernels with sigma >= arg / 100
 // recursive (the default threshold is 4).
 void BM_FilterBankRecursive(benchmark::State& state) {

@@ -14,7 +14,6 @@
 #include "smoothbeta/learner.hpp"
 #include "smoothbeta/npy.hpp"
 #include "smoothbeta/seeds.hpp"
-#include "smoothbeta/vision/depth.hpp"
 
 namespace smoothbeta::experiments {
 
@@ -78,19 +77,6 @@ void score_answer(const std::string& name, const PreparedView& view, const Candi
   per_view.text(name).integer(view.record->index).integer(graspable).integer(p.row);
   per_view.integer(p.col).number(a.mean).integer(a.above_half).integer(correct);
   per_view.integer(on_object).number(truth.probability(k)).integer(strict).end_row();
-}
-
-// Per candidate, whether the view's own segmentation (vision::segment_object on its colour
-// image and depth, as a robot would have them, not the renderer's body ids) calls it the
-// object.
-std::vector<unsigned char> segmented_object(const PreparedView& view) {
-  const cv::Mat mask = vision::segment_object(view.data.image, view.data.depth);
-  std::vector<unsigned char> flags(static_cast<std::size_t>(view.pool.rows()));
-  for (Index k = 0; k < view.pool.rows(); ++k) {
-    const Pixel p = pixel_of(view, k);
-    flags[static_cast<std::size_t>(k)] = mask.at<unsigned char>(p.row, p.col);
-  }
-  return flags;
 }
 
 // An entry's Table 2 row, once every view is scored.

@@ -8,6 +8,7 @@
 
 #include "smoothbeta/seeds.hpp"
 #include "smoothbeta/model_file.hpp"
+#include "smoothbeta/vision/depth.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -191,6 +192,19 @@ Index random_candidate(const PreparedView& v, double sigma, std::uint64_t seed,
   const double dy = radius * std::cos(angle), dx = radius * std::sin(angle);
   const int h = v.data.image.rows, w = v.data.image.cols;
   return candidate_at(v, (h - 1) / 2.0 + dy * sigma * h, (w - 1) / 2.0 + dx * sigma * w);
+}
+
+// Per candidate, whether the view's own segmentation (vision::segment_object on its colour
+// image and depth, as a robot would have them, not the renderer's body ids) calls it the
+// object.
+std::vector<unsigned char> segmented_object(const PreparedView& view) {
+  const cv::Mat mask = vision::segment_object(view.data.image, view.data.depth);
+  std::vector<unsigned char> flags(static_cast<std::size_t>(view.pool.rows()));
+  for (Index k = 0; k < view.pool.rows(); ++k) {
+    const Pixel p = pixel_of(view, k);
+    flags[static_cast<std::size_t>(k)] = mask.at<unsigned char>(p.row, p.col);
+  }
+  return flags;
 }
 
 }  // namespace smoothbeta::experiments

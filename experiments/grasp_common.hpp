@@ -85,6 +85,10 @@ std::vector<PreparedView> prepare_views(const ViewSet& set, int stride,
 PreparedView prepare_view(const ViewSet& set, std::size_t index, int stride,
                           vision::FeatureScaler& scaler);
 std::vector<std::string> bank_feature_names();
+// Per candidate, 1 where the view's own segmentation (vision::segment_object on its colour
+// image and depth, as a robot has them, not the renderer's body ids) finds the object: the
+// flags of the best-point rules that keep to the object (control.hpp, best_point).
+std::vector<unsigned char> segmented_object(const PreparedView& view);
 
 // Writes `model` to `path` (model_file.hpp) with the standardisation of `scaler`, so that
 // `smoothbeta predict --image` and sessions apply it to any image the way the experiment

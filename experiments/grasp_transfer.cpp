@@ -167,6 +167,8 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   // Each novel object: its first view with a true grasp point (issue 13, item 6: a row that
   // cannot succeed on its view says nothing of the model; the first view where none has one),
   // the two points, test_trials grasps at each.
+  // Every best-point rule's point on the same views, judged by the ground truth.
+  Table rules({"object", "view", "rule", "row", "col", "true", "strict"});
   Table table3({"object", "view", "point", "row", "col", "predicted", "expected", "variance",
                 "successes", "trials", "true", "view_max_true", "object_max_true"});
   int trial_index = 0;
@@ -205,6 +207,17 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
       table3.number(v.data.probability.empty() ? NAN : v.data.probability.at<float>(p.row, p.col));
       table3.number(view_max).number(object_max).end_row();
     }
+    const std::vector<unsigned char> on_object = segmented_object(v);
+    const CandidateTruth truth = candidate_truth(v);
+    for (const std::string& rule_name : best_rule_names()) {
+      BestPointOptions rule = parse_best_rule(rule_name);
+      rule.control = control;
+      const Index k = best_point(post, v.rows, v.cols, on_object, rule).candidate;
+      const Pixel p = pixel_of(v, k);
+      rules.text(object).integer(v.record->index).text(rule_name).integer(p.row).integer(p.col);
+      rules.number(truth.has_probability ? truth.probability(k) : NAN);
+      rules.integer(v.record->graspable && strict_hit(truth, k)).end_row();
+    }
     const std::vector<float> values(mean.data(), mean.data() + mean.size());
     write_npy(dir + "/maps/" + object + ".npy", values.data(),
               {static_cast<std::size_t>(v.rows), static_cast<std::size_t>(v.cols)});
@@ -214,6 +227,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   if (g.prior != PriorMode::kFixed) priors.write(dir + "/prior.csv");
   features.write(dir + "/features.csv");
   table3.write(dir + "/table3.csv");
+  rules.write(dir + "/rules.csv");
   Table settings({"name", "value"});
   std::string train_dirs, test_dirs;
   for (const ViewSet& s : training) train_dirs += (train_dirs.empty() ? "" : ";") + std::filesystem::absolute(s.dir).string();

@@ -300,6 +300,26 @@ refused "image and features" "$DB" "exactly one of" session tell --db "$DB" --im
 refused "features not of the bank" "$WORK/uv.db" "not all descriptor-bank features" \
   session ask --db "$WORK/uv.db" --image "$A"
 
+# A session of features that need depth (the height and value channels): asked and told with
+# --depth, refused by name without it.
+"$PY" -c '
+import sys, numpy as np
+h = int(sys.argv[2]); w = int(sys.argv[3])
+d = 1.2 - 0.3 * np.arange(h)[:, None] / h + np.zeros((1, w))
+d[h // 3:h // 2, w // 3:w // 2] -= 0.04
+np.save(sys.argv[1], d.astype(np.float32))' "$WORK/depth.npy" 48 64 ||
+  fail "writing the depth"
+"$BIN" session init --db "$WORK/depth.db" --features "gauss_s0,height:gauss_s2,value:log_s1" \
+  --criterion variance --relearn 0 >/dev/null || fail "init with depth features"
+refused "ask without depth" "$WORK/depth.db" "needs a depth image" \
+  session ask --db "$WORK/depth.db" --image "$A"
+expect_ok "ask with depth" session ask --db "$WORK/depth.db" --image "$A" --depth "$WORK/depth.npy" \
+  --count 2
+expect_ok "tell with depth" session tell --db "$WORK/depth.db" --image "$A" --pixel 1,1 \
+  --depth "$WORK/depth.npy" --success
+refused "depth without image" "$WORK/depth.db" "--depth need" \
+  session ask --db "$WORK/depth.db" --pool "$WORK/trials.csv" --depth "$WORK/depth.npy"
+
 if [ "$failed" -ne 0 ]; then
   echo "cli_session_image_test: $failed of $checks checks failed" >&2
   exit 1

@@ -23,12 +23,16 @@
 
 namespace smoothbeta::vision {
 
+// Every function here takes the image's depth too (CV_32F, its size; empty: none), which the
+// features of the height and object channels need (filter_bank.hpp).
+
 // The mean and sd of each named bank feature over every pixel of `image`.
 inline Standardization fit_standardization(const cv::Mat& image,
-                                           const std::vector<std::string>& names) {
+                                           const std::vector<std::string>& names,
+                                           const cv::Mat& depth = cv::Mat()) {
   FilterBankOptions options;
   options.features = names;
-  const cv::Mat responses = FilterBank(options).compute(image);
+  const cv::Mat responses = FilterBank(options).compute_with_depth(image, depth);
   return FeatureScaler::fit(responses, names).standardization(names);
 }
 
@@ -37,7 +41,8 @@ inline Standardization fit_standardization(const cv::Mat& image,
 // the arithmetic of its columns, so these agree bit for bit with the columns of an image pool
 // (and with `features --standardize`). std::invalid_argument outside the image.
 inline VectorXd pixel_features(const cv::Mat& image, const std::vector<std::string>& names,
-                               const Standardization& standardization, Pixel pixel) {
+                               const Standardization& standardization, Pixel pixel,
+                               const cv::Mat& depth = cv::Mat()) {
   if (pixel.row < 0 || pixel.col < 0 || pixel.row >= image.rows || pixel.col >= image.cols)
     throw std::invalid_argument("pixel (" + std::to_string(pixel.row) + ", " +
                                 std::to_string(pixel.col) + ") is outside the " +
@@ -47,7 +52,7 @@ inline VectorXd pixel_features(const cv::Mat& image, const std::vector<std::stri
   options.bank.roi = cv::Rect(pixel.col, pixel.row, 1, 1);
   const ImagePool pool(names, VectorXd::Ones(static_cast<Index>(names.size())), standardization,
                        options);
-  return pool.compute(image).features.row(0).transpose();
+  return pool.compute_with_depth(image, depth).features.row(0).transpose();
 }
 
 struct ImageChoice {
@@ -69,7 +74,8 @@ inline std::vector<ImageChoice> ask_image(Session& session, const cv::Mat& image
                                           const ImagePoolOptions& options, Index count,
                                           std::optional<double> lease_seconds,
                                           const std::function<std::string(Pixel)>& where,
-                                          PixelPool* workspace = nullptr) {
+                                          PixelPool* workspace = nullptr,
+                                          const cv::Mat& depth = cv::Mat()) {
   const std::vector<std::string> names = session.model().feature_names();
   PixelPool own;
   PixelPool& pool = workspace != nullptr ? *workspace : own;
@@ -77,11 +83,11 @@ inline std::vector<ImageChoice> ask_image(Session& session, const cv::Mat& image
   const auto build = [&](const SmoothedBeta& model) -> const RowMatrix& {
     std::optional<Standardization> stored = session.standardization();
     if (!stored) {
-      stored = fit_standardization(image, names);
+      stored = fit_standardization(image, names, depth);
       session.set_standardization(*stored);  // in the ask's transaction
     }
     standardization = *stored;
-    ImagePool(model, standardization, options).compute(image, pool);
+    ImagePool(model, standardization, options).compute_with_depth(image, depth, pool);
     if (count > pool.size())
       throw std::invalid_argument("asked for " + std::to_string(count) +
                                   " pixels of an image pool of " + std::to_string(pool.size()));
@@ -90,7 +96,7 @@ inline std::vector<ImageChoice> ask_image(Session& session, const cv::Mat& image
   AskHooks hooks;
   hooks.where = [&](Index i) { return where(pool.pixel(i)); };
   hooks.features = [&](Index i) {
-    return pixel_features(image, names, standardization, pool.pixel(i));
+    return pixel_features(image, names, standardization, pool.pixel(i), depth);
   };
   std::vector<ImageChoice> out;
   for (const Choice& c : session.ask_built_pool(build, count, lease_seconds, hooks))
@@ -101,14 +107,15 @@ inline std::vector<ImageChoice> ask_image(Session& session, const cv::Mat& image
 // A trial made without asking at a pixel of `image`: its features standardised as the session
 // says. std::invalid_argument if the session has no standardisation yet.
 inline TellResult tell_pixel(Session& session, const cv::Mat& image, Pixel pixel,
-                             double successes, double failures, const std::string& where = {}) {
+                             double successes, double failures, const std::string& where = {},
+                             const cv::Mat& depth = cv::Mat()) {
   const std::optional<Standardization> standardization = session.standardization();
   if (!standardization)
     throw std::invalid_argument(
         "the session has no standardisation yet, so the features at a pixel cannot be scaled");
   return session.tell(
-      pixel_features(image, session.model().feature_names(), *standardization, pixel), successes,
-      failures, where);
+      pixel_features(image, session.model().feature_names(), *standardization, pixel, depth),
+      successes, failures, where);
 }
 
 }  // namespace smoothbeta::vision
