@@ -50,6 +50,9 @@ SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks
 # runs in `make test` only. So does mpi_test: Open MPI's runtime keeps allocations to the end
 # of the process, which LeakSanitizer reports as leaks of mpirun's ranks; the splitting code
 # itself runs under the sanitizers in parallel_test (ranks as threads of one process).
+# The Cornell benchmark's short runs (cornell_experiment_test) test numbers and files too, and
+# filter five full photographs several times; their code (the bank's channels, depth, the
+# segmentation, best_point) runs under the sanitizers in its unit tests: make test only.
 # The crash-safety test's SIGKILLs test atomic renames, not memory: under the sanitizers a tenth
 # of them, which saves about 7 minutes of CI (`make test` runs all 100 of each).
 SANITIZE_CRASH_KILLS ?= 10
@@ -59,12 +62,13 @@ SANITIZE_CRASH_KILLS ?= 10
 # searches with a learned and an adaptive prior.
 TSAN_TESTS = kernel_test loo_loss_test bandwidth_test acquisition_test active_test control_test \
   filter_bank_test recursive_gaussian_test feature_scaler_test image_pool_test ground_truth_test \
-  interrupt_test kernel_tree_test bandwidth_staged_test learned_prior_test adaptive_prior_test
+  interrupt_test kernel_tree_test bandwidth_staged_test learned_prior_test adaptive_prior_test \
+  filter_bank_channels_test
 sanitize: sanitize-deps
 	@cmake -S . -B $(SANITIZE_DIR) $(CLANG_CMAKE) -DSMOOTHBETA_SANITIZE=address,undefined \
 	  -DSMOOTHBETA_FUZZ=ON >/dev/null
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
-	@cd $(SANITIZE_DIR) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -E '^(reproduce_small|mpi_test)$$'
+	@cd $(SANITIZE_DIR) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -E '^(reproduce_small|mpi_test|cornell_experiment_test)$$'
 	@cmake -S . -B $(TSAN_DIR) $(CLANG_CMAKE) -DSMOOTHBETA_SANITIZE=thread -DSMOOTHBETA_BUILD_APPS=OFF \
 	  >/dev/null
 	@cmake --build $(TSAN_DIR) -j $(JOBS) --target $(TSAN_TESTS)
