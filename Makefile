@@ -57,9 +57,9 @@ SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks
 # of them, which saves about 7 minutes of CI (`make test` runs all 100 of each).
 SANITIZE_CRASH_KILLS ?= 10
 # The tests whose code runs OpenMP loops: kernel sums, losses, the search, criteria and the pool
-# cache, the controller, the filter bank (both paths), standardisation, image pools, ground truth,
-# the interrupt check polled inside those loops, the kernel tree and the staged search, and the
-# searches with a learned and an adaptive prior.
+# cache, the controller, the filter bank (both paths, and its channels), standardisation, image
+# pools, ground truth, the interrupt check polled inside those loops, the kernel tree and the
+# staged search, and the searches with a learned and an adaptive prior.
 TSAN_TESTS = kernel_test loo_loss_test bandwidth_test acquisition_test active_test control_test \
   filter_bank_test recursive_gaussian_test feature_scaler_test image_pool_test ground_truth_test \
   interrupt_test kernel_tree_test bandwidth_staged_test learned_prior_test adaptive_prior_test \
