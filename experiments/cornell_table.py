@@ -1,5 +1,6 @@
-"""The Cornell benchmark's table for docs/RESULTS.md: one column per run folder of
-`smoothbeta experiment cornell` (each a feature set), one row per rule, hits of the images."""
+"""The Cornell benchmark's tables for docs/RESULTS.md: one column per run folder of
+`smoothbeta experiment cornell` (each a feature set), one row per rule, hits of the images;
+with --active DIR, the active protocol's table of that run instead."""
 import csv
 import os
 import sys
@@ -23,5 +24,24 @@ def main(folders):
         print(f"| {rule} | " + " | ".join(cells) + " |")
 
 
+def active(folder):
+    by = {}
+    for r in csv.DictReader(open(os.path.join(folder, "active_summary.csv"))):
+        by.setdefault(r["criterion"], {})[r["set"]] = r
+    print("| criterion | best point on the training images | on the test images | "
+          "successes during learning |")
+    print("|---|---|---|---|")
+
+    def cell(r):
+        return (f"{float(r['hits']):.0f} of {r['images']} ({100 * float(r['rate']):.0f} % "
+                f"± {100 * float(r['standard_error']):.0f})")
+    for criterion, sets in by.items():
+        print(f"| {criterion} | {cell(sets['train'])} | {cell(sets['test'])} | "
+              f"{100 * float(sets['train']['successes_during_learning']):.1f} % |")
+
+
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    if sys.argv[1] == "--active":
+        active(sys.argv[2])
+    else:
+        main(sys.argv[1:])

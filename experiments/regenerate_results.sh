@@ -111,5 +111,13 @@ for set in paper rgbd; do
   done
 done
 $PY experiments/cornell_table.py "$DOCS/cornell/paper" "$DOCS/cornell/rgbd" >"$DOCS/cornell/table.md"
+"$BIN" experiment cornell --data "$CORNELL" --no-learners --epochs 8 --no-plots \
+  --out "$WORK/cornell/active" >/dev/null
+for f in active_summary.csv active_learning.csv active_hits.csv; do
+  copy "$WORK/cornell/active/$f" "$DOCS/cornell/active/$f"
+done
+$PY experiments/cornell_table.py --active "$DOCS/cornell/active" >"$DOCS/cornell/active.md"
+# The best-point rules in the simulated world: Table 2's runs (above) wrote rules.csv.
+$PY experiments/rules_table.py table2 "$WORK/table2_seeds" >"$DOCS/rules_table2.md"
 
 say "done; compare with: git status docs/results"
