@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -85,15 +86,11 @@ Samples sample(const cv::Mat& values, const cv::Mat& usable, const SurfaceFit& f
   return s;
 }
 
-Eigen::VectorXd least_squares(const Samples& s, const std::vector<char>& inlier,
-                              const SurfaceFit& fit) {
+// The fit's coefficients, or nothing when fewer inliers than coefficients are left.
+std::optional<Eigen::VectorXd> least_squares(const Samples& s, const std::vector<char>& inlier) {
   const auto used = static_cast<Eigen::Index>(std::count(inlier.begin(), inlier.end(), 1));
   const Eigen::Index p = s.design.cols();
-  if (used < p)
-    throw std::invalid_argument(std::string(fit.what) + ": " + std::to_string(used) +
-                                " sample points for " + std::to_string(p) +
-                                " coefficients (degree " + std::to_string(fit.degree) + ", step " +
-                                std::to_string(fit.step) + ")");
+  if (used < p) return std::nullopt;
   Eigen::MatrixXd a(used, p);
   Eigen::VectorXd b(used);
   for (Eigen::Index i = 0, n = 0; i < s.value.size(); ++i)
@@ -162,20 +159,33 @@ std::vector<char> plane_inliers(const Samples& s, const SurfaceFit& fit) {
 // The first fit on the sampled rows from fit.first_row down (or on those near the seed plane),
 // each later one on the samples inside the band around the one before: the object and other
 // surfaces drop out.
-cv::Mat fit_surface(const cv::Mat& values, const cv::Mat& usable, const SurfaceFit& fit) {
+// Nothing when the first fit has fewer sample points than coefficients; a later round that
+// would keep too few keeps the fit before it.
+std::optional<cv::Mat> fit_surface(const cv::Mat& values, const cv::Mat& usable,
+                                   const SurfaceFit& fit) {
   const Samples s = sample(values, usable, fit);
   std::vector<char> inlier(s.row.size());
   for (std::size_t i = 0; i < inlier.size(); ++i) inlier[i] = s.row[i] >= fit.first_row;
   if (fit.seed_plane) inlier = plane_inliers(s, fit);
-  Eigen::VectorXd coefficients = least_squares(s, inlier, fit);
+  std::optional<Eigen::VectorXd> coefficients = least_squares(s, inlier);
+  if (!coefficients) return std::nullopt;
   for (int round = 1; round < fit.iterations; ++round) {
-    const Eigen::VectorXd residual = s.design * coefficients - s.value;
+    const Eigen::VectorXd residual = s.design * *coefficients - s.value;
     const double limit = band(residual, inlier, fit.min_band);
     for (std::size_t i = 0; i < inlier.size(); ++i)
       inlier[i] = std::abs(residual(static_cast<Eigen::Index>(i))) <= limit;
-    coefficients = least_squares(s, inlier, fit);
+    const std::optional<Eigen::VectorXd> next = least_squares(s, inlier);
+    if (!next) break;
+    coefficients = next;
   }
-  return evaluate(coefficients, values.size(), fit.degree);
+  return evaluate(*coefficients, values.size(), fit.degree);
+}
+
+std::string too_few(const SurfaceFit& fit, const cv::Mat& values, const cv::Mat& usable) {
+  return std::string(fit.what) + ": " + std::to_string(sample(values, usable, fit).row.size()) +
+         " sample points for " + std::to_string(coefficient_count(fit.degree)) +
+         " coefficients (degree " + std::to_string(fit.degree) + ", step " +
+         std::to_string(fit.step) + ")";
 }
 
 cv::Mat depth_present(const cv::Mat& depth) {
@@ -186,8 +196,9 @@ cv::Mat depth_present(const cv::Mat& depth) {
 }
 
 // Per pixel, the Euclidean distance of its colour (in [0,1]) from the table's colour there.
-cv::Mat colour_distance(const cv::Mat& bgr, const cv::Mat& table, const TableOptions& options,
-                        int first_row = 0) {
+// Nothing when the table has too few pixels to fit its colour.
+std::optional<cv::Mat> colour_distance(const cv::Mat& bgr, const cv::Mat& table,
+                                       const TableOptions& options, int first_row = 0) {
   cv::Mat unit;
   bgr.convertTo(unit, CV_32F, 1.0 / 255.0);
   std::vector<cv::Mat> channels;
@@ -196,12 +207,29 @@ cv::Mat colour_distance(const cv::Mat& bgr, const cv::Mat& table, const TableOpt
                        options.step,         first_row, false};
   cv::Mat squared = cv::Mat::zeros(bgr.size(), CV_32F);
   for (const cv::Mat& channel : channels) {
-    const cv::Mat difference = channel - fit_surface(channel, table, fit);
+    const std::optional<cv::Mat> surface = fit_surface(channel, table, fit);
+    if (!surface) return std::nullopt;
+    const cv::Mat difference = channel - *surface;
     squared += difference.mul(difference);
   }
   cv::Mat distance;
   cv::sqrt(squared, distance);
   return distance;
+}
+
+SurfaceFit table_fit(const cv::Mat& depth, const TableOptions& options) {
+  return {"table_height", options.degree, options.iterations, options.min_band, options.step,
+          depth.rows / 2, true};
+}
+
+// The table's height, or nothing when too few pixels have depth to fit it.
+std::optional<cv::Mat> fitted_height(const cv::Mat& depth, const TableOptions& options) {
+  const cv::Mat present = depth_present(depth);
+  std::optional<cv::Mat> surface = fit_surface(depth, present, table_fit(depth, options));
+  if (!surface) return std::nullopt;
+  cv::Mat height = *surface - depth;
+  height.setTo(0.0f, present == 0);
+  return height;
 }
 
 cv::Mat candidates(const cv::Mat& height, const cv::Mat& present, const cv::Mat& colour,
@@ -260,6 +288,17 @@ cv::Mat best_component(const cv::Mat& mask, const SegmentOptions& o) {
   return out;
 }
 
+// Without usable depth: colour alone, the table's colour fitted to every pixel from the lower
+// half of the image down, as the table's depth would be. Too few pixels to fit it: no object.
+cv::Mat segment_by_colour(const cv::Mat& bgr, const SegmentOptions& options) {
+  const cv::Mat none = cv::Mat::zeros(bgr.size(), CV_8U);
+  const cv::Mat every(bgr.size(), CV_8U, cv::Scalar(1));
+  const std::optional<cv::Mat> colour = colour_distance(bgr, every, options.table, bgr.rows / 2);
+  if (!colour) return none;
+  return best_component(
+      clean(candidates(cv::Mat::zeros(bgr.size(), CV_32F), none, *colour, options)), options);
+}
+
 void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument(message);
 }
@@ -306,12 +345,10 @@ cv::Mat table_height(const cv::Mat& depth, const TableOptions& options) {
           "table_height: expected a non-empty CV_32F depth image, not " +
               cv::typeToString(depth.type()) + " of " + std::to_string(depth.cols) + " x " +
               std::to_string(depth.rows));
-  const cv::Mat present = depth_present(depth);
-  const SurfaceFit fit{"table_height",   options.degree, options.iterations,
-                       options.min_band, options.step,   depth.rows / 2, true};
-  cv::Mat height = fit_surface(depth, present, fit) - depth;
-  height.setTo(0.0f, present == 0);
-  return height;
+  const std::optional<cv::Mat> height = fitted_height(depth, options);
+  if (!height)
+    throw std::invalid_argument(too_few(table_fit(depth, options), depth, depth_present(depth)));
+  return *height;
 }
 
 cv::Mat segment_object(const cv::Mat& bgr, const cv::Mat& depth, const SegmentOptions& options) {
@@ -319,22 +356,21 @@ cv::Mat segment_object(const cv::Mat& bgr, const cv::Mat& depth, const SegmentOp
   if (depth.empty()) {
     require(bgr.type() == CV_8UC3 && !bgr.empty(),
             "segment_object: expected a CV_8UC3 image, not " + cv::typeToString(bgr.type()));
-    const cv::Mat none = cv::Mat::zeros(bgr.size(), CV_8U);
-    const cv::Mat every(bgr.size(), CV_8U, cv::Scalar(1));
-    const cv::Mat colour = colour_distance(bgr, every, options.table, bgr.rows / 2);
-    return best_component(
-        clean(candidates(cv::Mat::zeros(bgr.size(), CV_32F), none, colour, options)), options);
+    return segment_by_colour(bgr, options);
   }
   require(bgr.type() == CV_8UC3 && bgr.size() == depth.size(),
           "segment_object: expected a CV_8UC3 image the size of the depth (" +
               std::to_string(depth.cols) + " x " + std::to_string(depth.rows) + "), not " +
               cv::typeToString(bgr.type()) + " of " + std::to_string(bgr.cols) + " x " +
               std::to_string(bgr.rows));
-  const cv::Mat height = table_height(depth, options.table);
+  options.table.validate();
+  const std::optional<cv::Mat> height = fitted_height(depth, options.table);
+  if (!height) return segment_by_colour(bgr, options);  // too little depth to find the table
   const cv::Mat present = depth_present(depth);
-  const cv::Mat table = (present != 0) & (cv::abs(height) < kTableFraction * options.min_height);
-  const cv::Mat colour = colour_distance(bgr, table, options.table);
-  return best_component(clean(candidates(height, present, colour, options)), options);
+  const cv::Mat table = (present != 0) & (cv::abs(*height) < kTableFraction * options.min_height);
+  const std::optional<cv::Mat> colour = colour_distance(bgr, table, options.table);
+  if (!colour) return cv::Mat::zeros(bgr.size(), CV_8U);
+  return best_component(clean(candidates(*height, present, *colour, options)), options);
 }
 
 std::optional<cv::Point2d> mask_centroid(const cv::Mat& mask) {

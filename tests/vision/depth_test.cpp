@@ -313,6 +313,23 @@ TEST(SegmentObject, GivesAnEmptyMaskForAnEmptyTable) {
                std::invalid_argument);
 }
 
+TEST(SegmentObject, FallsBackToColourWhenTheDepthCannotBeFitted) {
+  // Depth at three pixels only: too little for the table's surface, so colour decides, and a
+  // dark stripe is still found (a rendered view seen mostly through nothing is like this).
+  Scene scene;
+  const cv::Rect stripe(120, 110, 60, 12);
+  scene.paint(stripe, 0.1);
+  cv::Mat sparse(scene.depth.size(), CV_32F, cv::Scalar(std::nanf("")));
+  for (int k = 0; k < 3; ++k) sparse.at<float>(200, 100 + 8 * k) = 1.0f;
+  EXPECT_THROW(table_height(sparse), std::invalid_argument);  // the public fit says why
+  expect_mask_is(segment_object(scene.bgr, sparse), stripe);
+  expect_mask_is(segment_object(scene.bgr, cv::Mat()), stripe);
+  // An image too small to fit even the colour: no object, and no error.
+  const cv::Mat tiny = scene.bgr(cv::Rect(0, 0, 6, 6)).clone();
+  EXPECT_EQ(cv::countNonZero(segment_object(tiny, cv::Mat())), 0);
+  EXPECT_EQ(cv::countNonZero(segment_object(tiny, scene.depth(cv::Rect(0, 0, 6, 6)).clone())), 0);
+}
+
 TEST(MaskCentroid, IsTheMeanOfTheSetPixels) {
   cv::Mat mask = cv::Mat::zeros(10, 12, CV_8U);
   mask.at<uchar>(2, 3) = 1;

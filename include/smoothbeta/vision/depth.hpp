@@ -80,8 +80,9 @@ struct SegmentOptions {
 // an all-zero mask. Without depth (an empty `depth`), colour alone decides everywhere and the
 // table's colour is fitted robustly to every pixel, starting from the lower half of the image,
 // as the table's depth is: a photograph without depth still gets its object, less exactly (a
-// white object on the white table is then lost). std::invalid_argument for images of other
-// types or sizes, bad options, or too few table pixels to fit the colour.
+// white object on the white table is then lost). A depth image with too few pixels to fit the
+// table is taken as none; too few table pixels to fit its colour give an all-zero mask.
+// std::invalid_argument for images of other types or sizes, or bad options.
 cv::Mat segment_object(const cv::Mat& bgr, const cv::Mat& depth,
                        const SegmentOptions& options = {});
 
