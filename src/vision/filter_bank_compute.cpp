@@ -116,7 +116,9 @@ void FilterBank::compute_with_depth(const cv::Mat& image, const cv::Mat& depth,
           ", got type " + std::to_string(depth.type()) + " of " + std::to_string(depth.cols) +
           " x " + std::to_string(depth.rows));
   }
-  cv::Mat part_result;
+  std::unique_lock<std::mutex> lock(workspace_->busy, std::try_to_lock);
+  cv::Mat own;
+  cv::Mat& part_result = lock.owns_lock() ? workspace_->part : own;
   for (const Part& part : parts_) {
     cv::Mat plane;
     switch (part.channel) {
@@ -132,14 +134,21 @@ void FilterBank::compute_with_depth(const cv::Mat& image, const cv::Mat& depth,
     part.bank->compute_plane(plane, part_result);
     if (&part == &parts_.front()) result.create(part_result.rows, part_result.cols, CV_32FC(size()));
     const int nf = size(), nj = part_result.channels();
+    // A feature set's channels are consecutive runs of features: one copy per pixel then.
+    const bool run = part.output.back() - part.output.front() == nj - 1;
 #pragma omp parallel for schedule(static)
     for (int y = 0; y < result.rows; ++y) {
       const float* from = part_result.ptr<float>(y);
       float* to = result.ptr<float>(y);
-      for (int x = 0; x < result.cols; ++x)
-        for (int j = 0; j < nj; ++j)
-          to[static_cast<std::size_t>(x) * nf + part.output[static_cast<std::size_t>(j)]] =
-              from[static_cast<std::size_t>(x) * nj + j];
+      for (int x = 0; x < result.cols; ++x) {
+        const float* f = from + static_cast<std::size_t>(x) * nj;
+        float* t = to + static_cast<std::size_t>(x) * nf;
+        if (run) {
+          std::copy_n(f, nj, t + part.output.front());
+          continue;
+        }
+        for (int j = 0; j < nj; ++j) t[part.output[static_cast<std::size_t>(j)]] = f[j];
+      }
     }
   }
 }

@@ -125,6 +125,7 @@ struct FilterBank::Plan {
 struct FilterBank::Workspace {
   std::mutex busy;
   std::vector<cv::Mat> horizontal;
+  cv::Mat part;  // a bank of several channels: one channel's responses before interleaving
   std::vector<cv::Mat> vertical;  // LargeScaleMethod::kRecursive: the vertical planes,
   cv::Mat image;                  // the saturation image padded to whole vectors, and
   struct Scratch {                // each thread's buffers (fresh ones cost page faults)
