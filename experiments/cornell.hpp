@@ -1,8 +1,10 @@
 // `smoothbeta experiment cornell`: the grasping model judged on real photographs, the Cornell
 // Grasping Dataset's RGB-D images with human-drawn grasp rectangles (cornell_data.hpp).
 //
-// Batch protocol: the images are split into folds by blocks of consecutive ids (the poses of
-// one object stay together, so every test image shows an object that no training image shows).
+// Batch protocol: the images are split into folds by blocks of consecutive ids, so that the
+// poses of one object (consecutive ids) mostly stay together and a test image mostly shows an
+// object no training image shows. The folder does not say which ids show one object, so a
+// block boundary can still split one.
 // For each fold a model learns from the trials of the other folds' images (a success at every
 // positive rectangle's centre, a failure at every negative one's, background failures) with its
 // precisions chosen by leave-one-out (Eq. 10); on every test image it then names one best point
@@ -48,7 +50,11 @@ struct CornellOptions {
 // Writes to options.out_dir: hits.csv (fold, image, rule, row, col, hit), summary.csv (rule,
 // hits, images, rate, the standard error of the rate), ranking.csv (per test image, the share
 // of positive-negative centre pairs the model's mean orders right), precisions.csv (per fold,
-// the learned active features) and, with plots, panels.png (image, rectangles, map, points).
+// the learned active features), settings.csv, maps/pcdNNNN_mean.npy (each test image's mean
+// map on the candidate grid) and, with plots, panels.png (image, rectangles, map, points).
+// With learners, the ceiling rows ("ceiling:...") are the same learners trained on the strict
+// verdict at sampled candidates of the training images instead of the rectangles' centres:
+// whether the features can see a grasp point at all, whatever learns from them.
 // With epochs > 0 also active_learning.csv (per fold, criterion and epoch: the successes of the
 // epoch's grasps), active_hits.csv (the default best point on every training and test image
 // after learning) and active_summary.csv (their rates, and the successes during learning).

@@ -18,6 +18,28 @@ trap 'rm -rf "$WORK"' EXIT
 # shellcheck source=tests/cli_lib.sh
 source "$(dirname "$0")/cli_lib.sh"
 
+# The strict verdict, computed here from the rectangle files with a point-in-quadrilateral test
+# of its own, for both checks below.
+cat >"$WORK/verdict.py" <<'PYEOF'
+import math, os
+
+def rectangles(path):
+    values = [l.split() for l in open(path) if l.strip()] if os.path.exists(path) else []
+    quads = [[tuple(map(float, v)) for v in values[i:i + 4]] for i in range(0, len(values), 4)]
+    return [q for q in quads if not any(math.isnan(c) for p in q for c in p)]
+
+def inside(quad, x, y):  # the sign of every edge's cross product agrees (edges count inside)
+    s = [(b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
+         for a, b in zip(quad, quad[1:] + quad[:1])]
+    return all(v >= -1e-9 for v in s) or all(v <= 1e-9 for v in s)
+
+def hit(data, image, x, y):
+    base = os.path.join(data, "pcd%04d" % int(image))
+    return (any(inside(q, x, y) for q in rectangles(base + "cpos.txt")) and
+            not any(inside(q, x, y) for q in rectangles(base + "cneg.txt")))
+PYEOF
+export PYTHONPATH="$WORK"
+
 ARGS=(experiment cornell --data "$DATA" --folds 2 --stride 8 --seed 4)
 expect_ok "cornell" "${ARGS[@]}" --out "$WORK/a"
 grep -q "cornell: fold 2 of 2" "$ERR" || fail "cornell progress: $(cat "$ERR")"
@@ -30,31 +52,20 @@ rows=$(($(wc -l <"$WORK/a/hits.csv") - 1))
 [ "$rows" -eq $((5 * 25)) ] || fail "cornell: hits.csv has $rows rows, expected 125"
 
 "$PY" - "$WORK/a" "$DATA" <<'PYEOF' || fail "cornell: the verdicts do not match the rectangles"
-import csv, math, os, sys
+import csv, os, sys
+from verdict import hit as verdict
 out, data = sys.argv[1], sys.argv[2]
 
-def rectangles(path):
-    values = [l.split() for l in open(path) if l.strip()] if os.path.exists(path) else []
-    quads = [[tuple(map(float, v)) for v in values[i:i + 4]] for i in range(0, len(values), 4)]
-    return [q for q in quads if not any(math.isnan(c) for p in q for c in p)]
-
-def inside(quad, x, y):  # the sign of every edge's cross product agrees (edges count inside)
-    s = [(b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
-         for a, b in zip(quad, quad[1:] + quad[:1])]
-    return all(v >= -1e-9 for v in s) or all(v <= 1e-9 for v in s)
-
 def hit(image, x, y):
-    base = os.path.join(data, "pcd%04d" % int(image))
-    return (any(inside(q, x, y) for q in rectangles(base + "cpos.txt")) and
-            not any(inside(q, x, y) for q in rectangles(base + "cneg.txt")))
+    return verdict(data, image, x, y)
 
 bad = 0
 for r in csv.DictReader(open(os.path.join(out, "hits.csv"))):
     if r["rule"] in ("baseline:uniform_object", "upper_bound"):
         continue
     x, y = float(r["col"]), float(r["row"])
-    # the mean grasp and the centroid are not whole pixels: their verdict is at the rounded one
-    # only where it lies away from every edge, so check those at the rounded pixel loosely
+    # The mean grasp and the centroid are not whole pixels: their verdict is the exact
+    # point's, which the file rounds, so it is not recomputed here.
     if r["rule"] in ("baseline:mean_grasp", "baseline:centroid"):
         continue
     if hit(r["image"], x, y) != (float(r["hit"]) == 1.0):
@@ -83,23 +94,12 @@ shape "$WORK/act/active_hits.csv" "fold,criterion,set,image,row,col,hit" $((2 * 
 shape "$WORK/act/active_summary.csv" \
   "criterion,set,hits,images,rate,standard_error,successes_during_learning" 4
 "$PY" - "$WORK/act" "$DATA" <<'PYEOF' || fail "cornell active: the verdicts do not match"
-import csv, math, os, sys
+import csv, os, sys
+from verdict import hit
 out, data = sys.argv[1], sys.argv[2]
-def rectangles(path):
-    values = [l.split() for l in open(path) if l.strip()] if os.path.exists(path) else []
-    quads = [[tuple(map(float, v)) for v in values[i:i + 4]] for i in range(0, len(values), 4)]
-    return [q for q in quads if not any(math.isnan(c) for p in q for c in p)]
-def inside(quad, x, y):
-    s = [(b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])
-         for a, b in zip(quad, quad[1:] + quad[:1])]
-    return all(v >= -1e-9 for v in s) or all(v <= 1e-9 for v in s)
 bad = 0
 for r in csv.DictReader(open(os.path.join(out, "active_hits.csv"))):
-    base = os.path.join(data, "pcd%04d" % int(r["image"]))
-    x, y = float(r["col"]), float(r["row"])
-    h = (any(inside(q, x, y) for q in rectangles(base + "cpos.txt")) and
-         not any(inside(q, x, y) for q in rectangles(base + "cneg.txt")))
-    if h != (float(r["hit"]) == 1.0):
+    if hit(data, r["image"], float(r["col"]), float(r["row"])) != (float(r["hit"]) == 1.0):
         print("differs:", r); bad += 1
     if int(r["row"]) % 16 or int(r["col"]) % 16:
         print("not a candidate:", r); bad += 1

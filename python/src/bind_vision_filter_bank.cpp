@@ -107,6 +107,17 @@ int feature_index(const FilterBank& bank, const py::object& feature) {
   return feature.cast<int>();
 }
 
+// One of the planes the bank filters (FilterBank::saturation, FilterBank::value), without the GIL.
+py::object channel_of(const ArrayLike& image, cv::Mat (*plane)(const cv::Mat&)) {
+  const Image img = image_arg(image);
+  cv::Mat s;
+  {
+    py::gil_scoped_release release;
+    s = plane(img.mat());
+  }
+  return mat_to_array(std::move(s));
+}
+
 }  // namespace
 
 void bind_vision_filter_bank(py::module_& v) {
@@ -192,29 +203,13 @@ void bind_vision_filter_bank(py::module_& v) {
                              "object channel is computed).")
       .def_static(
           "saturation",
-          [](const ArrayLike& image) {
-            const Image img = image_arg(image);
-            cv::Mat s;
-            {
-              py::gil_scoped_release release;
-              s = FilterBank::saturation(img.mat());
-            }
-            return mat_to_array(std::move(s));
-          },
+          [](const ArrayLike& image) { return channel_of(image, &FilterBank::saturation); },
           py::arg("image"),
           "The saturation channel in [0, 1] (H x W float32) that the bank filters: OpenCV's "
           "HSV S channel / 255 for a BGR image, a copy of a float saturation image.")
       .def_static(
           "value",
-          [](const ArrayLike& image) {
-            const Image img = image_arg(image);
-            cv::Mat s;
-            {
-              py::gil_scoped_release release;
-              s = FilterBank::value(img.mat());
-            }
-            return mat_to_array(std::move(s));
-          },
+          [](const ArrayLike& image) { return channel_of(image, &FilterBank::value); },
           py::arg("image"),
           "The value channel in [0, 1] (H x W float32) that the 'value:' features filter: the "
           "brightest of B, G, R / 255. ValueError for anything but an H x W x 3 uint8 image.")
