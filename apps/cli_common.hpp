@@ -28,7 +28,7 @@ struct ImageArgs {
   std::string roi;
   bool roi_given = false;   // set when --roi appears (even empty); else the whole image
   std::string standardize;  // a features' scaler CSV, instead of the model's standardisation
-  std::string depth;        // the image's depth (float TIFF or .npy), for height and object features
+  std::string depth;  // the image's depth (float TIFF or .npy), for height and object features
 };
 
 struct FitArgs {
@@ -136,10 +136,10 @@ struct ExperimentArgs {
   std::string width, height;  // of rendered views (empty: render's defaults)
   std::string prior;          // grasp-*: fixed, learned or adaptive (empty: fixed)
   // cornell
-  std::string data;           // a folder in the Cornell layout
-  std::string feature_set;    // empty: paper
-  std::string folds;          // empty: 5
-  std::string ids;            // FIRST-LAST, empty: every image
+  std::string data;         // a folder in the Cornell layout
+  std::string feature_set;  // empty: paper
+  std::string folds;        // empty: 5
+  std::string ids;          // FIRST-LAST, empty: every image
   bool no_learners = false;
   // sine
   std::string c;

@@ -135,7 +135,8 @@ TrainingSet pixel_training_set(const FitArgs& args) {
     try {
       return vision::FilterBank(options);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string(args.features.empty() ? "--feature-set: " : "--features: ") + e.what());
+      throw std::invalid_argument(
+          std::string(args.features.empty() ? "--feature-set: " : "--features: ") + e.what());
     }
   }();
   std::optional<vision::FeatureScaler> given;
@@ -158,8 +159,9 @@ TrainingSet pixel_training_set(const FitArgs& args) {
   }
   const std::vector<PixelTrial> trials = read_pixel_trials(args);
   if (bank.needs_depth() && trials.front().depth.empty())
-    throw FileError(args.pixels, "the features of height: and object: need each image's depth: "
-                                 "add a column named 'depth' (the depth image's path)");
+    throw FileError(args.pixels,
+                    "the features of height: and object: need each image's depth: "
+                    "add a column named 'depth' (the depth image's path)");
   // The images are inputs too: the model may not overwrite one of them.
   // (Each image once: a pixel file names the same few images over many rows.)
   std::vector<NamedPath> images;
@@ -190,9 +192,9 @@ TrainingSet pixel_training_set(const FitArgs& args) {
                             std::to_string(head.line) + " and " + t.depth + " here",
                         t.line);
     const cv::Mat depth =
-        !bank.needs_depth() ? cv::Mat()
-                            : read_depth_image(head.depth, image,
-                                               "the depth of line " + std::to_string(head.line));
+        !bank.needs_depth()
+            ? cv::Mat()
+            : read_depth_image(head.depth, image, "the depth of line " + std::to_string(head.line));
     const cv::Mat responses = bank.compute_with_depth(image, depth);
     if (!given) statistics.add(responses);
     for (std::size_t i = first; i < trials.size(); ++i) {

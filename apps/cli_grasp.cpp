@@ -224,7 +224,8 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
 
 namespace {
 
-void run_cornell_experiment(const ExperimentArgs& args, const experiments::ExperimentOptions& options,
+void run_cornell_experiment(const ExperimentArgs& args,
+                            const experiments::ExperimentOptions& options,
                             std::optional<int> stride, PriorMode prior) {
   if (!args.views.empty() || !args.object.empty() || !args.train.empty() || !args.test.empty() ||
       !args.trials.empty() || !args.runs.empty())

@@ -72,8 +72,9 @@ vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptio
   }
   const vision::ImagePool pool(model, standardization, options);  // checks the names first
   if (pool.needs_depth() && args.depth.empty())
-    throw std::invalid_argument("the model reads height: or object: features, which need the "
-                                "image's depth: give --depth");
+    throw std::invalid_argument(
+        "the model reads height: or object: features, which need the "
+        "image's depth: give --depth");
   const cv::Mat image = read_image(args.image);
   if (args.roi_given) check_roi(options.bank.roi, args.roi, image, args.image);
   if (image_out != nullptr) *image_out = image;

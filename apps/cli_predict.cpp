@@ -87,7 +87,8 @@ CLI::App* add_predict_command(CLI::App& app, PredictArgs& args) {
                   "mean), lower (of the credible interval's lower end), robust or robust-lower "
                   "(those blurred by --control-sigma), each optionally +object: only where "
                   "the segmentation of the image (with --depth: of depth and colour) finds the "
-                  "object (default " + best_rule_name(BestPointOptions{}) + ")")
+                  "object (default " +
+                      best_rule_name(BestPointOptions{}) + ")")
       ->type_name("RULE");
   return cmd;
 }

@@ -97,8 +97,7 @@ void predict_image(const PredictArgs& args, double level) {
     control.sigma = sigma / options.bank.stride;  // the map's pixels are stride image pixels
   }
   control.validate();
-  BestPointOptions rule =
-      args.best.empty() ? BestPointOptions{} : parse_best_rule(args.best);
+  BestPointOptions rule = args.best.empty() ? BestPointOptions{} : parse_best_rule(args.best);
   rule.level = level;
   rule.control = control;
   if ((rule.score == BestScore::kRobust || rule.score == BestScore::kRobustLower) && !robust)

@@ -392,8 +392,7 @@ CLI::App* add_session_command(CLI::App& app, SessionArgs& args) {
   args.tell->add_option("--pixel", args.pixel, "with --image: the pixel, row and column")
       ->type_name("R,C");
   args.tell
-      ->add_option("--depth", args.image.depth,
-                   "with --image: its depth image, as ask's --depth")
+      ->add_option("--depth", args.image.depth, "with --image: its depth image, as ask's --depth")
       ->type_name("FILE");
   args.tell->add_flag("--success", args.success, "the trial succeeded");
   args.tell->add_flag("--failure", args.failure, "the trial failed");

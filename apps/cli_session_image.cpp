@@ -77,9 +77,9 @@ void session_ask_image(const SessionArgs& args) {
   // As session ask --pool: the reservations and the output in one transaction.
   session.store().exclusive([&] {
     const std::vector<vision::ImageChoice> chosen = on_image(path, [&] {
-      return vision::ask_image(session, image, options, settings.count, settings.lease,
-                               [&](vision::Pixel p) { return where_json(path, p); }, nullptr,
-                               depth);
+      return vision::ask_image(
+          session, image, options, settings.count, settings.lease,
+          [&](vision::Pixel p) { return where_json(path, p); }, nullptr, depth);
     });
     std::ostringstream csv;
     csv << "trial,row,col,score\n";

@@ -84,8 +84,9 @@ cv::Mat test_depth() {
   cv::Mat depth(480, 640, CV_32F);
   for (int y = 0; y < depth.rows; ++y)
     for (int x = 0; x < depth.cols; ++x)
-      depth.at<float>(y, x) = static_cast<float>(
-          1.2 - 0.4 * y / 480.0 - ((x - 320) * (x - 320) + (y - 240) * (y - 240) < 2500 ? 0.05 : 0.0));
+      depth.at<float>(y, x) =
+          static_cast<float>(1.2 - 0.4 * y / 480.0 -
+                             ((x - 320) * (x - 320) + (y - 240) * (y - 240) < 2500 ? 0.05 : 0.0));
   return depth;
 }
 
@@ -109,7 +110,11 @@ void BM_ImagePool12Channels(benchmark::State& state) {
   std::vector<std::string> names;
   const std::vector<std::string> base = every_12th_feature();
   for (std::size_t k = 0; k < base.size(); ++k)
-    names.push_back(std::string(k % 4 == 0 ? "" : k % 4 == 1 ? "value:" : k % 4 == 2 ? "height:" : "object:") + base[k]);
+    names.push_back(std::string(k % 4 == 0   ? ""
+                                : k % 4 == 1 ? "value:"
+                                : k % 4 == 2 ? "height:"
+                                             : "object:") +
+                    base[k]);
   Standardization standardization;
   standardization.mean = VectorXd::Constant(12, 0.25);
   standardization.sd = VectorXd::Constant(12, 0.5);

@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <optional>
-#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ml.hpp>
+#include <optional>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -40,8 +40,8 @@ namespace fs = std::filesystem;
 // at its trials (raw) and the statistics of its responses over all its pixels.
 struct PreparedImage {
   cv::Mat colour, depth, mask;
-  RowMatrix trial_features;  // raw responses at this image's trials, in trial order
-  std::vector<Index> trials; // their indices in the trial list
+  RowMatrix trial_features;   // raw responses at this image's trials, in trial order
+  std::vector<Index> trials;  // their indices in the trial list
   vision::FeatureStatistics statistics;
   cv::Mat strided;  // raw responses at the candidates (every stride-th pixel), when needed
 };
@@ -67,8 +67,8 @@ std::vector<PreparedImage> prepare(const std::vector<CornellImage>& images,
     p.colour = read_colour(images[i].colour_path);
     p.depth = vision::read_depth(images[i].depth_path);
     if (p.depth.size() != p.colour.size())
-      throw FileError(images[i].depth_path, "the depth image's size differs from " +
-                                                images[i].colour_path + "'s");
+      throw FileError(images[i].depth_path,
+                      "the depth image's size differs from " + images[i].colour_path + "'s");
     p.mask = vision::segment_object(p.colour, p.depth);
     const cv::Mat responses = bank.compute_with_depth(p.colour, p.depth);
     p.statistics.add(responses);
@@ -77,15 +77,17 @@ std::vector<PreparedImage> prepare(const std::vector<CornellImage>& images,
                       static_cast<int>((responses.cols + stride - 1) / stride), responses.type());
       for (int y = 0; y < sampled.rows; ++y)
         for (int x = 0; x < sampled.cols; ++x)
-          std::copy_n(responses.ptr<float>(y * stride) + static_cast<std::size_t>(x * stride) * bank.size(),
-                      bank.size(), sampled.ptr<float>(y) + static_cast<std::size_t>(x) * bank.size());
+          std::copy_n(
+              responses.ptr<float>(y * stride) + static_cast<std::size_t>(x * stride) * bank.size(),
+              bank.size(), sampled.ptr<float>(y) + static_cast<std::size_t>(x) * bank.size());
       p.strided = sampled;
     }
     for (std::size_t t = 0; t < trials.size(); ++t)
       if (trials[t].image == static_cast<int>(i)) p.trials.push_back(static_cast<Index>(t));
     p.trial_features.resize(static_cast<Index>(p.trials.size()), bank.size());
     for (std::size_t k = 0; k < p.trials.size(); ++k) {
-      const cv::Point px = whole_pixel(trials[static_cast<std::size_t>(p.trials[k])].pixel, p.colour);
+      const cv::Point px =
+          whole_pixel(trials[static_cast<std::size_t>(p.trials[k])].pixel, p.colour);
       const float* f = responses.ptr<float>(px.y) + static_cast<std::size_t>(px.x) * bank.size();
       for (int c = 0; c < bank.size(); ++c) p.trial_features(static_cast<Index>(k), c) = f[c];
     }
@@ -135,7 +137,8 @@ RowMatrix standardised(const RowMatrix& raw, const vision::FeatureScaler& scaler
 cv::Mat as_float(const RowMatrix& x) {
   cv::Mat out(static_cast<int>(x.rows()), static_cast<int>(x.cols()), CV_32F);
   for (Index i = 0; i < x.rows(); ++i)
-    for (Index c = 0; c < x.cols(); ++c) out.at<float>(static_cast<int>(i), static_cast<int>(c)) = static_cast<float>(x(i, c));
+    for (Index c = 0; c < x.cols(); ++c)
+      out.at<float>(static_cast<int>(i), static_cast<int>(c)) = static_cast<float>(x(i, c));
   return out;
 }
 
@@ -229,8 +232,8 @@ cv::Mat interior_of(const cv::Mat& mask) {
 // seed, so that every image counts alike and the learners stay fast.
 constexpr std::size_t kCeilingPerImage = 200;
 cv::Mat dense_truth(const std::vector<CornellImage>& images,
-                    const std::vector<PreparedImage>& prepared, const std::vector<int>& fold,
-                    int f, const vision::FeatureScaler& scaler, int stride, std::uint64_t seed,
+                    const std::vector<PreparedImage>& prepared, const std::vector<int>& fold, int f,
+                    const vision::FeatureScaler& scaler, int stride, std::uint64_t seed,
                     std::vector<int>& labels) {
   cv::Mat out;
   for (std::size_t i = 0; i < images.size(); ++i) {
@@ -241,7 +244,8 @@ cv::Mat dense_truth(const std::vector<CornellImage>& images,
       for (int x = 0; x < p.strided.cols; ++x)
         (p.mask.at<unsigned char>(y * stride, x * stride) ? on : off)
             .push_back(static_cast<Index>(y) * p.strided.cols + x);
-    std::mt19937_64 draw(stream_seed(stream_seed(seed, 0xCE11), static_cast<std::uint64_t>(images[i].id)));
+    std::mt19937_64 draw(
+        stream_seed(stream_seed(seed, 0xCE11), static_cast<std::uint64_t>(images[i].id)));
     std::vector<Index> chosen;
     for (std::vector<Index>* group : {&on, &off}) {
       std::shuffle(group->begin(), group->end(), draw);
@@ -303,13 +307,12 @@ std::vector<unsigned char> object_flags(const PreparedImage& p, int stride) {
 // `relearn_every` epochs and after the last. Then the default best point on every training
 // image (the paper's own score) and on the fold's test images (objects never seen).
 void run_active(const ExperimentOptions& options, const CornellOptions& cornell,
-                const std::vector<CornellImage>& images,
-                const std::vector<PreparedImage>& prepared,
+                const std::vector<CornellImage>& images, const std::vector<PreparedImage>& prepared,
                 const std::vector<CornellTrial>& trials, const std::vector<int>& fold,
                 const std::vector<std::string>& names) {
   Table learning({"fold", "criterion", "epoch", "trials", "successes"});
   Table hits({"fold", "criterion", "set", "image", "row", "col", "hit"});
-  std::map<std::string, std::vector<double>> rate;  // "criterion,set" -> hits
+  std::map<std::string, std::vector<double>> rate;   // "criterion,set" -> hits
   std::map<std::string, std::vector<double>> found;  // criterion -> successes during learning
   std::vector<std::string> order;
   const Grid grid{prepared.front().strided.rows, prepared.front().strided.cols, cornell.stride};
@@ -340,9 +343,9 @@ void run_active(const ExperimentOptions& options, const CornellOptions& cornell,
         for (const Index t : prepared[i].trials)
           if (trials[static_cast<std::size_t>(t)].background)
             tell(i, grid.nearest(trials[static_cast<std::size_t>(t)].pixel), false);
-        const Index k = static_cast<Index>(
-            stream_seed(stream_seed(options.seed, 0xB007), static_cast<std::uint64_t>(images[i].id)) %
-            static_cast<std::uint64_t>(grid.size()));
+        const Index k = static_cast<Index>(stream_seed(stream_seed(options.seed, 0xB007),
+                                                       static_cast<std::uint64_t>(images[i].id)) %
+                                           static_cast<std::uint64_t>(grid.size()));
         tell(i, k, strict_hit(images[i], grid.pixel(k)));
       }
       SmoothedBeta model(x, Eigen::Map<const VectorXd>(s.data(), static_cast<Index>(s.size())),
@@ -365,15 +368,18 @@ void run_active(const ExperimentOptions& options, const CornellOptions& cornell,
         }
         if (epoch % cornell.relearn_every == 0 || epoch == cornell.epochs)
           learn_precision(model, search);
-        learning.integer(f).text(name).integer(epoch).integer(static_cast<long long>(train.size()))
+        learning.integer(f)
+            .text(name)
+            .integer(epoch)
+            .integer(static_cast<long long>(train.size()))
             .integer(successes);
         learning.end_row();
         found[name].push_back(static_cast<double>(successes) / static_cast<double>(train.size()));
       }
       report(options, "cornell active: fold " + std::to_string(f + 1) + ", " + name + ": " +
                           std::to_string(model.size()) + " trials");
-      for (const auto& [set, members] : {std::pair{std::string("train"), &train},
-                                         std::pair{std::string("test"), &test}})
+      for (const auto& [set, members] :
+           {std::pair{std::string("train"), &train}, std::pair{std::string("test"), &test}})
         for (std::size_t i : *members) {
           BestPointOptions rule;
           const BetaPosterior posterior = model.posterior(pools[i]);
@@ -382,8 +388,13 @@ void run_active(const ExperimentOptions& options, const CornellOptions& cornell,
                               .candidate;
           const cv::Point2d p = grid.pixel(k);
           const double hit = strict_hit(images[i], p) ? 1.0 : 0.0;
-          hits.integer(f).text(name).text(set).integer(images[i].id).integer(std::lround(p.y))
-              .integer(std::lround(p.x)).number(hit);
+          hits.integer(f)
+              .text(name)
+              .text(set)
+              .integer(images[i].id)
+              .integer(std::lround(p.y))
+              .integer(std::lround(p.x))
+              .number(hit);
           hits.end_row();
           rate[name + "," + set].push_back(hit);
         }
@@ -395,8 +406,11 @@ void run_active(const ExperimentOptions& options, const CornellOptions& cornell,
     for (const std::string set : {"train", "test"}) {
       const std::vector<double>& v = rate[name + "," + set];
       const double r = mean_of(v);
-      summary.text(name).text(set).number(r * static_cast<double>(v.size()))
-          .integer(static_cast<long long>(v.size())).number(r)
+      summary.text(name)
+          .text(set)
+          .number(r * static_cast<double>(v.size()))
+          .integer(static_cast<long long>(v.size()))
+          .number(r)
           .number(std::sqrt(r * (1.0 - r) / static_cast<double>(v.size())))
           .number(mean_of(found[name]));
       summary.end_row();
@@ -411,7 +425,8 @@ void run_active(const ExperimentOptions& options, const CornellOptions& cornell,
 
 void CornellOptions::validate() const {
   if (data.empty()) throw std::invalid_argument("cornell: --data names no folder");
-  if (folds < 2) throw std::invalid_argument("cornell: folds must be >= 2, got " + std::to_string(folds));
+  if (folds < 2)
+    throw std::invalid_argument("cornell: folds must be >= 2, got " + std::to_string(folds));
   if (blocks != 0 && blocks < folds)
     throw std::invalid_argument("cornell: blocks (" + std::to_string(blocks) +
                                 ") must be at least the folds (" + std::to_string(folds) + ")");
@@ -420,7 +435,8 @@ void CornellOptions::validate() const {
   if (stride < 1) throw std::invalid_argument("cornell: stride must be >= 1");
   if (!(control_sigma >= 0.0) || !std::isfinite(control_sigma))
     throw std::invalid_argument("cornell: control_sigma must be a finite number >= 0");
-  if (!(level > 0.0 && level < 1.0)) throw std::invalid_argument("cornell: level must be in (0, 1)");
+  if (!(level > 0.0 && level < 1.0))
+    throw std::invalid_argument("cornell: level must be in (0, 1)");
   vision::feature_set_channels(feature_set);
   if (epochs < 0) throw std::invalid_argument("cornell: epochs must be >= 0");
   if (relearn_every < 1) throw std::invalid_argument("cornell: relearn_every must be >= 1");
@@ -440,9 +456,8 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
                                 " blocks of " + std::to_string(cornell.folds) + " folds");
   const std::vector<int> fold = block_folds(images.size(), cornell.folds, blocks);
   const cv::Mat first = read_colour(images.front().colour_path);
-  const std::vector<CornellTrial> trials =
-      cornell_trials(images, cornell.background, cornell.min_distance, options.seed, first.cols,
-                     first.rows);
+  const std::vector<CornellTrial> trials = cornell_trials(
+      images, cornell.background, cornell.min_distance, options.seed, first.cols, first.rows);
   vision::FilterBankOptions bank_options;
   bank_options.feature_set = cornell.feature_set;
   const vision::FilterBank bank(bank_options);
@@ -459,7 +474,12 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
   std::vector<std::string> rule_order;
   auto record = [&](int f, const CornellImage& image, const std::string& rule, cv::Point2d p,
                     double hit) {
-    hits.integer(f).integer(image.id).text(rule).integer(std::lround(p.y)).integer(std::lround(p.x)).number(hit);
+    hits.integer(f)
+        .integer(image.id)
+        .text(rule)
+        .integer(std::lround(p.y))
+        .integer(std::lround(p.x))
+        .number(hit);
     hits.end_row();
     if (by_rule.find(rule) == by_rule.end()) rule_order.push_back(rule);
     by_rule[rule].push_back(hit);
@@ -507,8 +527,14 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
     search.seed = options.seed;
     const BandwidthSummary summary = learn_precision(model, search);
     std::string active;
-    for (Index k : summary.active) active += (active.empty() ? "" : ";") + names[static_cast<std::size_t>(k)];
-    precisions.integer(f).integer(n).number(successes.sum()).integer(static_cast<long long>(summary.active.size())).number(summary.loss).text(active);
+    for (Index k : summary.active)
+      active += (active.empty() ? "" : ";") + names[static_cast<std::size_t>(k)];
+    precisions.integer(f)
+        .integer(n)
+        .number(successes.sum())
+        .integer(static_cast<long long>(summary.active.size()))
+        .number(summary.loss)
+        .text(active);
     precisions.end_row();
     report(options, "cornell: fold " + std::to_string(f + 1) + " of " +
                         std::to_string(cornell.folds) + ": " + std::to_string(n) + " trials, " +
@@ -558,12 +584,13 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
       // applies them; "+interior" restricts to the middle of the object instead.
       const std::vector<unsigned char> object_flags(on_object.begin(), on_object.end());
       const std::vector<unsigned char> interior_flags(inside.begin(), inside.end());
-      for (const std::string& name : {"mean", "lower", "robust", "robust-lower", "mean+object",
-                                      "lower+object", "robust+object", "robust-lower+object",
-                                      "mean+interior", "lower+interior"}) {
-        const bool interior_rule = name.size() > 9 && name.compare(name.size() - 9, 9, "+interior") == 0;
-        BestPointOptions rule = parse_best_rule(
-            interior_rule ? name.substr(0, name.size() - 9) + "+object" : name);
+      for (const std::string& name :
+           {"mean", "lower", "robust", "robust-lower", "mean+object", "lower+object",
+            "robust+object", "robust-lower+object", "mean+interior", "lower+interior"}) {
+        const bool interior_rule =
+            name.size() > 9 && name.compare(name.size() - 9, 9, "+interior") == 0;
+        BestPointOptions rule =
+            parse_best_rule(interior_rule ? name.substr(0, name.size() - 9) + "+object" : name);
         rule.level = cornell.level;
         rule.control.sigma = cornell.control_sigma / cornell.stride;
         const Index k = best_point(posterior, grid.rows, grid.cols,
@@ -584,7 +611,8 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
       }
       const cv::Point2d centre(p.colour.cols / 2.0, p.colour.rows / 2.0);
       record(f, image, "baseline:image_centre", centre, strict_hit(image, centre) ? 1.0 : 0.0);
-      record(f, image, "baseline:mean_grasp", grasp_mean, strict_hit(image, grasp_mean) ? 1.0 : 0.0);
+      record(f, image, "baseline:mean_grasp", grasp_mean,
+             strict_hit(image, grasp_mean) ? 1.0 : 0.0);
       const cv::Point2d centroid = vision::mask_centroid(p.mask).value_or(centre);
       record(f, image, "baseline:centroid", centroid, strict_hit(image, centroid) ? 1.0 : 0.0);
       record(f, image, "baseline:medial", medial(p.mask).value_or(centre),
@@ -604,16 +632,27 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
     double sum = 0.0;
     for (double h : v) sum += h;
     const double rate = sum / static_cast<double>(v.size());
-    summary.text(rule).number(sum).integer(static_cast<long long>(v.size())).number(rate).number(
-        std::sqrt(rate * (1.0 - rate) / static_cast<double>(v.size())));
+    summary.text(rule)
+        .number(sum)
+        .integer(static_cast<long long>(v.size()))
+        .number(rate)
+        .number(std::sqrt(rate * (1.0 - rate) / static_cast<double>(v.size())));
     summary.end_row();
   }
   Table settings({"data", "images", "folds", "blocks", "background", "min_distance", "stride",
                   "control_sigma", "level", "feature_set", "prior", "seed"});
-  settings.text(fs::absolute(cornell.data).string()).integer(static_cast<long long>(images.size())).integer(cornell.folds).integer(blocks)
-      .integer(cornell.background).number(cornell.min_distance).integer(cornell.stride)
-      .number(cornell.control_sigma).number(cornell.level).text(cornell.feature_set)
-      .text(to_string(cornell.prior)).integer(static_cast<long long>(options.seed));
+  settings.text(fs::absolute(cornell.data).string())
+      .integer(static_cast<long long>(images.size()))
+      .integer(cornell.folds)
+      .integer(blocks)
+      .integer(cornell.background)
+      .number(cornell.min_distance)
+      .integer(cornell.stride)
+      .number(cornell.control_sigma)
+      .number(cornell.level)
+      .text(cornell.feature_set)
+      .text(to_string(cornell.prior))
+      .integer(static_cast<long long>(options.seed));
   settings.end_row();
   const fs::path out(options.out_dir);
   hits.write((out / "hits.csv").string());

@@ -26,8 +26,8 @@
 namespace smoothbeta::experiments {
 
 struct CornellOptions {
-  std::string data;            // a folder in the Cornell layout (read_cornell_folder)
-  int first = 0;               // image ids in [first, last]
+  std::string data;  // a folder in the Cornell layout (read_cornell_folder)
+  int first = 0;     // image ids in [first, last]
   int last = 1 << 30;
   int folds = 5;               // cross-validation folds
   int blocks = 0;              // blocks of consecutive ids; 0: 2 per fold
@@ -38,7 +38,7 @@ struct CornellOptions {
   double level = 0.95;         // mass of the credible interval whose lower end "lower" ranks by
   std::string feature_set = "paper";  // vision::FilterBankOptions::feature_set
   PriorMode prior = PriorMode::kFixed;
-  bool learners = true;        // the boosted trees, logistic regression and k-NN rows
+  bool learners = true;  // the boosted trees, logistic regression and k-NN rows
   // The active protocol (Table 2 on real images), after the batch one when epochs > 0.
   int epochs = 0;
   int relearn_every = 2;  // epochs between two searches of the precisions

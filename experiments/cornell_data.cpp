@@ -108,8 +108,8 @@ int colour_id(const std::string& name, std::string& digits) {
       name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
     return -1;
   digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-  if (digits.size() > 9 || !std::all_of(digits.begin(), digits.end(),
-                                        [](char c) { return c >= '0' && c <= '9'; }))
+  if (digits.size() > 9 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
     return -1;
   return std::stoi(digits);
 }
@@ -200,11 +200,10 @@ std::vector<CornellTrial> cornell_trials(const std::vector<CornellImage>& images
         trials.push_back({index, p, false, true});
         ++drawn;
       } else if (++rejected >= kMaxRejections) {
-        throw std::runtime_error("cornell_trials: image " + std::to_string(image.id) + " (" +
-                                 image.colour_path + "): no background pixel " +
-                                 std::to_string(min_distance) +
-                                 " px from every rectangle centre after " +
-                                 std::to_string(kMaxRejections) + " draws");
+        throw std::runtime_error(
+            "cornell_trials: image " + std::to_string(image.id) + " (" + image.colour_path +
+            "): no background pixel " + std::to_string(min_distance) +
+            " px from every rectangle centre after " + std::to_string(kMaxRejections) + " draws");
       }
     }
   }

@@ -51,7 +51,7 @@ std::vector<int> block_folds(std::size_t images, int folds, int blocks);
 
 // One trial of the batch protocol.
 struct CornellTrial {
-  int image = 0;  // index into the images given to cornell_trials
+  int image = 0;      // index into the images given to cornell_trials
   cv::Point2d pixel;  // x = column, y = row
   bool success = false;
   bool background = false;  // a seeded background draw, not a rectangle centre

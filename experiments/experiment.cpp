@@ -146,6 +146,8 @@ void report(const ExperimentOptions& options, const std::string& line) {
   throw_if_interrupted();  // between steps (interrupt.hpp): a caller's Ctrl-C ends the run here
 }
 
-std::vector<std::string> experiment_names() { return {"sine", "controller", "grasp-active", "grasp-single", "grasp-transfer", "cornell"}; }
+std::vector<std::string> experiment_names() {
+  return {"sine", "controller", "grasp-active", "grasp-single", "grasp-transfer", "cornell"};
+}
 
 }  // namespace smoothbeta::experiments

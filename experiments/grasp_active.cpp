@@ -282,8 +282,8 @@ std::vector<CriterionScore> run_grasp_active(const ViewSet& set, GraspOracle& or
       long strict = 0, total = 0;
       for (std::size_t v = 0; v < views.size(); ++v) {
         if (!views[v].record->graspable) continue;
-        const BestPoint b = best_point(learner.pool_cache(views[v].pool).posterior(),
-                                       views[v].rows, views[v].cols, objects[v], rule);
+        const BestPoint b = best_point(learner.pool_cache(views[v].pool).posterior(), views[v].rows,
+                                       views[v].cols, objects[v], rule);
         strict += strict_hit(truths[v], b.candidate);
         ++total;
       }

@@ -4,14 +4,13 @@
 #include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <filesystem>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/model_file.hpp"
+#include "smoothbeta/seeds.hpp"
 #include "smoothbeta/vision/depth.hpp"
 #include "smoothbeta/vision/filter_bank.hpp"
-
-#include <opencv2/imgproc.hpp>
 
 namespace smoothbeta::experiments {
 

@@ -370,10 +370,14 @@ namespace {
 
 const char* score_name(BestScore s) {
   switch (s) {
-    case BestScore::kMean: return "mean";
-    case BestScore::kLower: return "lower";
-    case BestScore::kRobust: return "robust";
-    case BestScore::kRobustLower: return "robust-lower";
+    case BestScore::kMean:
+      return "mean";
+    case BestScore::kLower:
+      return "lower";
+    case BestScore::kRobust:
+      return "robust";
+    case BestScore::kRobustLower:
+      return "robust-lower";
   }
   return "?";
 }
@@ -387,8 +391,8 @@ std::string best_rule_name(const BestPointOptions& options) {
 std::vector<std::string> best_rule_names() {
   const BestPointOptions defaults;
   std::vector<std::string> names{best_rule_name(defaults)};
-  for (BestScore s : {BestScore::kMean, BestScore::kLower, BestScore::kRobust,
-                      BestScore::kRobustLower})
+  for (BestScore s :
+       {BestScore::kMean, BestScore::kLower, BestScore::kRobust, BestScore::kRobustLower})
     for (bool object : {false, true}) {
       BestPointOptions o;
       o.score = s;
@@ -399,8 +403,8 @@ std::vector<std::string> best_rule_names() {
 }
 
 BestPointOptions parse_best_rule(const std::string& name, BestPointOptions base) {
-  for (BestScore s : {BestScore::kMean, BestScore::kLower, BestScore::kRobust,
-                      BestScore::kRobustLower})
+  for (BestScore s :
+       {BestScore::kMean, BestScore::kLower, BestScore::kRobust, BestScore::kRobustLower})
     for (bool object : {false, true}) {
       base.score = s;
       base.object_only = object;
@@ -416,8 +420,8 @@ VectorXd best_point_scores(const BetaPosterior& posterior, Index rows, Index col
   options.validate();
   if (rows < 1 || cols < 1 || rows * cols != posterior.size())
     throw std::invalid_argument("best_point: a grid of " + std::to_string(rows) + " x " +
-                                std::to_string(cols) + " for " +
-                                std::to_string(posterior.size()) + " posteriors");
+                                std::to_string(cols) + " for " + std::to_string(posterior.size()) +
+                                " posteriors");
   VectorXd score(posterior.size());
   const bool lower = options.score == BestScore::kLower || options.score == BestScore::kRobustLower;
   const double q = (1.0 - options.level) / 2.0;
@@ -439,8 +443,8 @@ BestPoint best_point(const BetaPosterior& posterior, Index rows, Index cols,
     throw std::invalid_argument("best_point: " + std::to_string(object.size()) +
                                 " object flags for " + std::to_string(score.size()) +
                                 " candidates");
-  const bool restrict = options.object_only &&
-                        std::any_of(object.begin(), object.end(), [](unsigned char o) { return o != 0; });
+  const bool restrict = options.object_only && std::any_of(object.begin(), object.end(),
+                                                           [](unsigned char o) { return o != 0; });
   VectorXd allowed = score;
   if (restrict)
     for (Index k = 0; k < score.size(); ++k)

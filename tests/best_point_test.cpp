@@ -40,7 +40,8 @@ TEST(BestPoint, TheLowerBoundPrefersSupportedSuccessToALoneLuckyPixel) {
 }
 
 TEST(BestPoint, OnlyTheObjectsCandidatesCountWhenItIsMarked) {
-  const BetaPosterior p = posteriors({9.0, 2.0, 3.0, 1.0, 1.0, 4.0}, {1.0, 1.0, 1.0, 1.0, 1.0, 1.0});
+  const BetaPosterior p =
+      posteriors({9.0, 2.0, 3.0, 1.0, 1.0, 4.0}, {1.0, 1.0, 1.0, 1.0, 1.0, 1.0});
   BestPointOptions rule = parse_best_rule("mean+object");
   const std::vector<unsigned char> object{0, 1, 1, 0, 0, 1};
   const BestPoint chosen = best_point(p, 2, 3, object, rule);
@@ -58,7 +59,8 @@ TEST(BestPoint, TheRobustRuleTakesTheBroadPlateauOverTheSpike) {
   // One row of 11: a spike of mean 0.9 at 1, a plateau of 0.7 over 6..10.
   std::vector<double> a(11, 1.0), b(11, 9.0);
   a[1] = 9.0, b[1] = 1.0;
-  for (int k = 6; k <= 10; ++k) a[static_cast<std::size_t>(k)] = 7.0, b[static_cast<std::size_t>(k)] = 3.0;
+  for (int k = 6; k <= 10; ++k)
+    a[static_cast<std::size_t>(k)] = 7.0, b[static_cast<std::size_t>(k)] = 3.0;
   const BetaPosterior p = posteriors(a, b);
   BestPointOptions rule = parse_best_rule("robust");
   rule.control.sigma = 1.0;

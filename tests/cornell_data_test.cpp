@@ -119,10 +119,8 @@ TEST(CornellData, MalformedRectangleFilesNameFileAndLine) {
   } cases[] = {
       {"1 2\n3 4\n5 6\n", 1},            // three corners: the rectangle starting at line 1
       {corners + "1 2\n3 4\n5 6\n", 5},  // the same after a whole rectangle
-      {"1 2\n1 2 3\n5 6\n7 8\n", 2},
-      {"1 2\n3 4\nabc 4\n7 8\n", 3},
-      {"1 2\n3 4\n5 6\n7 inf\n", 4},
-      {"1 2\n3 4\n5 6\n7 -inf\n", 4},
+      {"1 2\n1 2 3\n5 6\n7 8\n", 2},    {"1 2\n3 4\nabc 4\n7 8\n", 3},
+      {"1 2\n3 4\n5 6\n7 inf\n", 4},    {"1 2\n3 4\n5 6\n7 -inf\n", 4},
       {"1 2\n3 4\n5 6\n7\n", 4},
   };
   for (const auto& c : cases) {
@@ -173,7 +171,7 @@ TEST(CornellData, RectangleGeometry) {
       inside += a < 4.0 && b < 2.0;
     }
   EXPECT_GT(inside, 100);
-  EXPECT_TRUE(rotated.contains(c + 4.0 * u));  // the middle of an edge
+  EXPECT_TRUE(rotated.contains(c + 4.0 * u));            // the middle of an edge
   EXPECT_TRUE(rotated.contains(c + 4.0 * u + 2.0 * v));  // a corner
 
   // Plate edge vertical: the gripper closes along x.

@@ -191,7 +191,7 @@ enum class BestScore { kMean, kLower, kRobust, kRobustLower };
 struct BestPointOptions {
   BestScore score = BestScore::kLower;
   bool object_only = true;
-  double level = 0.95;  // in (0, 1): predict's --level, whose default this is
+  double level = 0.95;          // in (0, 1): predict's --level, whose default this is
   ControlErrorOptions control;  // kRobust*: sigma in grid cells; seed breaks ties for every rule
 
   void validate() const;  // std::invalid_argument naming the bad option

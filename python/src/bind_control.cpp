@@ -166,8 +166,7 @@ void bind_control(py::module_& m) {
                ", score=" + std::to_string(b.score) +
                ", on_object=" + (b.on_object ? "True" : "False") + ")";
       });
-  m.def("best_rule_names", &best_rule_names,
-        "The rules best_point takes, the default first.");
+  m.def("best_rule_names", &best_rule_names, "The rules best_point takes, the default first.");
   m.def(
       "best_point",
       [options](const BetaPosterior& posterior, Index rows, Index cols, const py::object& object,

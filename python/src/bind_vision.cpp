@@ -1,7 +1,7 @@
 // vision/*.hpp: the submodule smoothbeta._core.vision (re-exported as smoothbeta.vision): the
 // descriptor bank of paper Sec. 5.2, feature scaling, depth images and the object's mask, image
-// pools, sessions asked about images, view folders and image files. One binding file per header (bind_vision_*.cpp); the numpy <->
-// cv::Mat conversions they share are in vision_common.hpp.
+// pools, sessions asked about images, view folders and image files. One binding file per header
+// (bind_vision_*.cpp); the numpy <-> cv::Mat conversions they share are in vision_common.hpp.
 #include <algorithm>
 #include <opencv2/core.hpp>
 

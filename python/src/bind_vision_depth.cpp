@@ -104,8 +104,8 @@ void bind_vision_depth(py::module_& v) {
   v.def(
       "segment_object",
       [](const ArrayLike& image_value, const ArrayLike& depth_value, double min_height,
-         double max_height, double below, double colour_distance, int min_area,
-         double centre_scale, int degree, int iterations, double min_band, int step) {
+         double max_height, double below, double colour_distance, int min_area, double centre_scale,
+         int degree, int iterations, double min_band, int step) {
         SegmentOptions o;
         o.table = table_options(degree, iterations, min_band, step);
         o.min_height = min_height;
@@ -117,8 +117,9 @@ void bind_vision_depth(py::module_& v) {
         o.validate();
         const Image image = image_arg(image_value);
         if (image.mat().type() != CV_8UC3)
-          throw py::type_error("image must be an H x W x 3 uint8 colour image (B, G, R): the "
-                               "object is segmented by colour too");
+          throw py::type_error(
+              "image must be an H x W x 3 uint8 colour image (B, G, R): the "
+              "object is segmented by colour too");
         std::optional<Image> depth;
         if (!depth_value.value.is_none())
           depth = depth_arg(depth_value, "depth", image.mat().rows, image.mat().cols);
@@ -129,17 +130,18 @@ void bind_vision_depth(py::module_& v) {
         }
         return mat_to_array(std::move(mask));
       },
-      py::arg("image"), py::arg("depth"), py::kw_only(),
-      py::arg("min_height") = segment.min_height, py::arg("max_height") = segment.max_height,
-      py::arg("below") = segment.below, py::arg("colour_distance") = segment.colour_distance,
-      py::arg("min_area") = segment.min_area, py::arg("centre_scale") = segment.centre_scale,
-      py::arg("degree") = segment.table.degree, py::arg("iterations") = segment.table.iterations,
+      py::arg("image"), py::arg("depth"), py::kw_only(), py::arg("min_height") = segment.min_height,
+      py::arg("max_height") = segment.max_height, py::arg("below") = segment.below,
+      py::arg("colour_distance") = segment.colour_distance, py::arg("min_area") = segment.min_area,
+      py::arg("centre_scale") = segment.centre_scale, py::arg("degree") = segment.table.degree,
+      py::arg("iterations") = segment.table.iterations,
       py::arg("min_band") = segment.table.min_band, py::arg("step") = segment.table.step,
       "Which pixels show the object: an H x W uint8 mask, 1 on the object, 0 elsewhere (all 0 "
       "if nothing qualifies). `image` is H x W x 3 uint8 BGR, `depth` the same size "
       "(read_depth), or None for a photograph without depth: colour alone decides then, the "
       "table's colour fitted robustly to every pixel from the lower half up (less exact: a "
-      "white object on a white table is lost). A pixel is a candidate if it stands more than min_height above the table "
+      "white object on a white table is lost). A pixel is a candidate if it stands more than "
+      "min_height above the table "
       "(table_height, with degree, iterations, min_band, step) or its RGB in [0, 1] is more "
       "than colour_distance from the table's colour there, and it is neither more than `below` "
       "under the table nor max_height or more above it; where depth is missing colour alone "

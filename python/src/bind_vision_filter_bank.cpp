@@ -208,8 +208,7 @@ void bind_vision_filter_bank(py::module_& v) {
           "The saturation channel in [0, 1] (H x W float32) that the bank filters: OpenCV's "
           "HSV S channel / 255 for a BGR image, a copy of a float saturation image.")
       .def_static(
-          "value",
-          [](const ArrayLike& image) { return channel_of(image, &FilterBank::value); },
+          "value", [](const ArrayLike& image) { return channel_of(image, &FilterBank::value); },
           py::arg("image"),
           "The value channel in [0, 1] (H x W float32) that the 'value:' features filter: the "
           "brightest of B, G, R / 255. ValueError for anything but an H x W x 3 uint8 image.")

@@ -152,8 +152,7 @@ Image image_arg(const py::handle& value, const char* name) {
 }
 
 Image depth_arg(const py::handle& value, const char* name, int rows, int cols) {
-  if (value.is_none())
-    throw py::type_error(std::string(name) + " must be a depth image, not None");
+  if (value.is_none()) throw py::type_error(std::string(name) + " must be a depth image, not None");
   py::array a = as_array(value, name);
   const std::string what =
       std::string(name) + " (shape " + shape_text(a) + ", dtype " + dtype_text(a) + ")";

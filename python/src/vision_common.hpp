@@ -51,8 +51,7 @@ Image image_arg(const py::handle& value, const char* name = "image");
 // missing), viewed where it lies when its rows are contiguous; other float dtypes and layouts are
 // converted once to float32. With rows and cols (>= 0), it must have that shape (the colour
 // image's). TypeError for other dtypes, ValueError for other shapes, naming `name`.
-Image depth_arg(const py::handle& value, const char* name = "depth", int rows = -1,
-                int cols = -1);
+Image depth_arg(const py::handle& value, const char* name = "depth", int rows = -1, int cols = -1);
 
 // Feature images (CV_32FC(n), 1 <= n <= 512): an H x W x n float32 array, or N x n (taken as
 // N pixels of one column). With `writable`, the array itself must be float32, writable and

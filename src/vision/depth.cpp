@@ -37,7 +37,7 @@ struct SurfaceFit {
   int iterations;
   double min_band;
   int step;
-  int first_row;  // the first fit uses sampled rows from here down only
+  int first_row;    // the first fit uses sampled rows from here down only
   bool seed_plane;  // start from the plane most samples lie near, not a least-squares fit
 };
 
@@ -203,8 +203,13 @@ std::optional<cv::Mat> colour_distance(const cv::Mat& bgr, const cv::Mat& table,
   bgr.convertTo(unit, CV_32F, 1.0 / 255.0);
   std::vector<cv::Mat> channels;
   cv::split(unit, channels);
-  const SurfaceFit fit{"the table's colour", kColourDegree, options.iterations, kColourMinBand,
-                       options.step,         first_row, false};
+  const SurfaceFit fit{"the table's colour",
+                       kColourDegree,
+                       options.iterations,
+                       kColourMinBand,
+                       options.step,
+                       first_row,
+                       false};
   cv::Mat squared = cv::Mat::zeros(bgr.size(), CV_32F);
   for (const cv::Mat& channel : channels) {
     const std::optional<cv::Mat> surface = fit_surface(channel, table, fit);
@@ -218,8 +223,13 @@ std::optional<cv::Mat> colour_distance(const cv::Mat& bgr, const cv::Mat& table,
 }
 
 SurfaceFit table_fit(const cv::Mat& depth, const TableOptions& options) {
-  return {"table_height", options.degree, options.iterations, options.min_band, options.step,
-          depth.rows / 2, true};
+  return {"table_height",
+          options.degree,
+          options.iterations,
+          options.min_band,
+          options.step,
+          depth.rows / 2,
+          true};
 }
 
 // The table's height, or nothing when too few pixels have depth to fit it.

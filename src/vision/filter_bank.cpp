@@ -268,10 +268,14 @@ void FilterBank::Plan::make_batches() {
 
 std::string channel_prefix(Channel channel) {
   switch (channel) {
-    case Channel::kSaturation: return "";
-    case Channel::kValue: return "value:";
-    case Channel::kHeight: return "height:";
-    case Channel::kObject: return "object:";
+    case Channel::kSaturation:
+      return "";
+    case Channel::kValue:
+      return "value:";
+    case Channel::kHeight:
+      return "height:";
+    case Channel::kObject:
+      return "object:";
   }
   throw std::invalid_argument("channel_prefix: not a Channel");
 }
@@ -328,7 +332,8 @@ FilterBank::FilterBank(FilterBankOptions options) : options_(std::move(options))
   }
   for (Channel c : set_channels)
     for (const std::string& name : base) all_names_.push_back(channel_prefix(c) + name);
-  const std::vector<std::string>& wanted = options_.features.empty() ? all_names_ : options_.features;
+  const std::vector<std::string>& wanted =
+      options_.features.empty() ? all_names_ : options_.features;
   // The responses are one OpenCV matrix with a channel per feature, and OpenCV's matrices hold
   // at most CV_CN_MAX (512) channels.
   if (wanted.size() > static_cast<std::size_t>(CV_CN_MAX))

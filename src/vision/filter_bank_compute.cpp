@@ -103,18 +103,20 @@ void FilterBank::compute_with_depth(const cv::Mat& image, const cv::Mat& depth,
   if (image.empty()) throw std::invalid_argument("FilterBank: the image is empty");
   if (needs_depth()) {
     if (depth.empty()) {
-      const Part& part = *std::find_if(parts_.begin(), parts_.end(),
-                                       [](const Part& p) { return vision::needs_depth(p.channel); });
-      throw std::invalid_argument("FilterBank: feature '" + names_[static_cast<std::size_t>(
-                                                                 part.output.front())] +
+      const Part& part = *std::find_if(parts_.begin(), parts_.end(), [](const Part& p) {
+        return vision::needs_depth(p.channel);
+      });
+      throw std::invalid_argument("FilterBank: feature '" +
+                                  names_[static_cast<std::size_t>(part.output.front())] +
                                   "' needs a depth image, and none was given");
     }
     if (depth.type() != CV_32FC1 || depth.size() != image.size())
       throw std::invalid_argument(
           "FilterBank: the depth image must be single-channel float (CV_32F) of the colour "
-          "image's size " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
-          ", got type " + std::to_string(depth.type()) + " of " + std::to_string(depth.cols) +
-          " x " + std::to_string(depth.rows));
+          "image's size " +
+          std::to_string(image.cols) + " x " + std::to_string(image.rows) + ", got type " +
+          std::to_string(depth.type()) + " of " + std::to_string(depth.cols) + " x " +
+          std::to_string(depth.rows));
   }
   std::unique_lock<std::mutex> lock(workspace_->busy, std::try_to_lock);
   cv::Mat own;
@@ -122,9 +124,15 @@ void FilterBank::compute_with_depth(const cv::Mat& image, const cv::Mat& depth,
   for (const Part& part : parts_) {
     cv::Mat plane;
     switch (part.channel) {
-      case Channel::kSaturation: plane = saturation(image); break;
-      case Channel::kValue: plane = value(image); break;
-      case Channel::kHeight: plane = table_height(depth); break;
+      case Channel::kSaturation:
+        plane = saturation(image);
+        break;
+      case Channel::kValue:
+        plane = value(image);
+        break;
+      case Channel::kHeight:
+        plane = table_height(depth);
+        break;
       case Channel::kObject: {
         value(image);  // the same check of the image as the value channel's
         segment_object(image, depth).convertTo(plane, CV_32F);
@@ -132,7 +140,8 @@ void FilterBank::compute_with_depth(const cv::Mat& image, const cv::Mat& depth,
       }
     }
     part.bank->compute_plane(plane, part_result);
-    if (&part == &parts_.front()) result.create(part_result.rows, part_result.cols, CV_32FC(size()));
+    if (&part == &parts_.front())
+      result.create(part_result.rows, part_result.cols, CV_32FC(size()));
     const int nf = size(), nj = part_result.channels();
     // A feature set's channels are consecutive runs of features: one copy per pixel then.
     const bool run = part.output.back() - part.output.front() == nj - 1;

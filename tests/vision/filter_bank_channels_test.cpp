@@ -20,7 +20,8 @@ cv::Mat random_bgr(int rows, int cols, unsigned seed) {
   std::mt19937 rng(seed);
   for (int y = 0; y < rows; ++y)
     for (int x = 0; x < cols; ++x)
-      for (int c = 0; c < 3; ++c) image.at<cv::Vec3b>(y, x)[c] = static_cast<unsigned char>(rng() % 256);
+      for (int c = 0; c < 3; ++c)
+        image.at<cv::Vec3b>(y, x)[c] = static_cast<unsigned char>(rng() % 256);
   cv::GaussianBlur(image, image, cv::Size(5, 5), 1.5);  // some structure at every scale
   return image;
 }
@@ -57,9 +58,15 @@ TEST(FilterBankChannels, AFeatureOfAChannelIsThePaperFilterOnItsPlane) {
   const cv::Mat on_height = paper.compute(table_height(depth));
   const cv::Mat on_object = paper.compute(object);
   // (output channel, plane's responses, channel there)
-  const struct { int out; const cv::Mat* from; int channel; } expected[] = {
-      {0, &on_saturation, 0}, {1, &on_value, 0}, {2, &on_height, 1}, {3, &on_object, 2},
-      {4, &on_saturation, 3}};
+  const struct {
+    int out;
+    const cv::Mat* from;
+    int channel;
+  } expected[] = {{0, &on_saturation, 0},
+                  {1, &on_value, 0},
+                  {2, &on_height, 1},
+                  {3, &on_object, 2},
+                  {4, &on_saturation, 3}};
   for (const auto& e : expected)
     for (int y = 0; y < got.rows; ++y)
       for (int x = 0; x < got.cols; ++x)
@@ -75,7 +82,8 @@ TEST(FilterBankChannels, TheRgbdSetIsThePaperBankOnThreeChannels) {
   const FilterBank paper;
   ASSERT_EQ(bank.size(), 3 * paper.size());
   for (int f = 0; f < paper.size(); ++f) {
-    EXPECT_EQ(bank.names()[static_cast<std::size_t>(f)], paper.names()[static_cast<std::size_t>(f)]);
+    EXPECT_EQ(bank.names()[static_cast<std::size_t>(f)],
+              paper.names()[static_cast<std::size_t>(f)]);
     EXPECT_EQ(bank.names()[static_cast<std::size_t>(paper.size() + f)],
               "value:" + paper.names()[static_cast<std::size_t>(f)]);
     EXPECT_EQ(bank.names()[static_cast<std::size_t>(2 * paper.size() + f)],

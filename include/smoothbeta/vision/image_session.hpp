@@ -106,8 +106,8 @@ inline std::vector<ImageChoice> ask_image(Session& session, const cv::Mat& image
 
 // A trial made without asking at a pixel of `image`: its features standardised as the session
 // says. std::invalid_argument if the session has no standardisation yet.
-inline TellResult tell_pixel(Session& session, const cv::Mat& image, Pixel pixel,
-                             double successes, double failures, const std::string& where = {},
+inline TellResult tell_pixel(Session& session, const cv::Mat& image, Pixel pixel, double successes,
+                             double failures, const std::string& where = {},
                              const cv::Mat& depth = cv::Mat()) {
   const std::optional<Standardization> standardization = session.standardization();
   if (!standardization)
