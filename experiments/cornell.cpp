@@ -584,9 +584,10 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
       // applies them; "+interior" restricts to the middle of the object instead.
       const std::vector<unsigned char> object_flags(on_object.begin(), on_object.end());
       const std::vector<unsigned char> interior_flags(inside.begin(), inside.end());
-      for (const std::string& name :
+      for (const char* text :
            {"mean", "lower", "robust", "robust-lower", "mean+object", "lower+object",
             "robust+object", "robust-lower+object", "mean+interior", "lower+interior"}) {
+        const std::string name = text;
         const bool interior_rule =
             name.size() > 9 && name.compare(name.size() - 9, 9, "+interior") == 0;
         BestPointOptions rule =

@@ -119,5 +119,6 @@ done
 $PY experiments/cornell_table.py --active "$DOCS/cornell/active" >"$DOCS/cornell/active.md"
 # The best-point rules in the simulated world: Table 2's runs (above) wrote rules.csv.
 $PY experiments/rules_table.py table2 "$WORK/table2_seeds" >"$DOCS/rules_table2.md"
+$PY experiments/rules_table.py table3 "$WORK/transfer_seeds" >"$DOCS/rules_table3.md"
 
 say "done; compare with: git status docs/results"
