@@ -60,7 +60,7 @@ vision::ImagePoolOptions image_pool_options(const ImageArgs& args) {
 
 vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptions& options,
                              const SmoothedBeta& model, const ModelMetadata& metadata,
-                             cv::Mat* image_out) {
+                             cv::Mat* image_out, cv::Mat* depth_out) {
   Standardization standardization = metadata.standardization;
   if (!args.standardize.empty()) {
     const vision::FeatureScaler scaler = vision::FeatureScaler::load(args.standardize);
@@ -80,6 +80,7 @@ vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptio
   if (image_out != nullptr) *image_out = image;
   const cv::Mat depth =
       args.depth.empty() ? cv::Mat() : read_depth_image(args.depth, image, "--depth");
+  if (depth_out != nullptr) *depth_out = depth;
   try {
     return pool.compute_with_depth(image, depth);
   } catch (const cv::Exception& e) {

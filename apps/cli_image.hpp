@@ -42,9 +42,9 @@ vision::ImagePoolOptions image_pool_options(const ImageArgs& args);
 
 // An image as the pool of a model: its standardisation from --standardize if given, else the
 // model file's, else none (raw responses: the model was fitted on raw features).
-// `image`, if given, receives the image read.
+// `image` and `depth`, if given, receive the image and the --depth image read (empty without).
 vision::PixelPool image_pool(const ImageArgs& args, const vision::ImagePoolOptions& options,
                              const SmoothedBeta& model, const ModelMetadata& metadata,
-                             cv::Mat* image = nullptr);
+                             cv::Mat* image = nullptr, cv::Mat* depth = nullptr);
 
 }  // namespace smoothbeta::cli

@@ -108,7 +108,8 @@ void predict_image(const PredictArgs& args, double level) {
   ModelMetadata metadata;
   const SmoothedBeta model = load_beta_model(args.model, &metadata);
   cv::Mat image;
-  const vision::PixelPool pool = image_pool(args.image, options, model, metadata, &image);
+  cv::Mat depth;  // empty without --depth
+  const vision::PixelPool pool = image_pool(args.image, options, model, metadata, &image, &depth);
   const BetaPosterior posterior = model.posterior(pool.features);
   const RowMatrix maps = posterior_table(posterior, level, [&](Index i, const std::string& what) {
     const Pixel p = pool.pixel(i);
@@ -120,8 +121,6 @@ void predict_image(const PredictArgs& args, double level) {
       Eigen::Map<const RowMatrix>(mean.data(), pool.grid_rows, pool.grid_cols), control);
   std::vector<unsigned char> on_object;
   if (rule.object_only) {
-    const cv::Mat depth =
-        args.image.depth.empty() ? cv::Mat() : read_depth_image(args.image.depth, image, "--depth");
     const cv::Mat mask = vision::segment_object(image, depth);
     on_object.resize(static_cast<std::size_t>(pool.size()));
     for (Index i = 0; i < pool.size(); ++i) {

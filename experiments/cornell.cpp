@@ -616,8 +616,8 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
              strict_hit(image, grasp_mean) ? 1.0 : 0.0);
       const cv::Point2d centroid = vision::mask_centroid(p.mask).value_or(centre);
       record(f, image, "baseline:centroid", centroid, strict_hit(image, centroid) ? 1.0 : 0.0);
-      record(f, image, "baseline:medial", medial(p.mask).value_or(centre),
-             strict_hit(image, medial(p.mask).value_or(centre)) ? 1.0 : 0.0);
+      const cv::Point2d middle = medial(p.mask).value_or(centre);
+      record(f, image, "baseline:medial", middle, strict_hit(image, middle) ? 1.0 : 0.0);
       record(f, image, "baseline:uniform_object", centroid,
              object_candidates > 0.0 ? object_hits / object_candidates : 0.0);
       record(f, image, "upper_bound", centre, any_hit ? 1.0 : 0.0);
