@@ -53,6 +53,11 @@ Json describe(const LoadedModel& loaded) {
     out["adaptive_prior"] = {{"strength", a->strength},           {"features", std::move(features)},
                              {"center", numbers(a->mean.center)}, {"scale", numbers(a->mean.scale)},
                              {"coefficients", std::move(rows)},   {"penalty", a->mean.lambda}};
+    // Where the regression is trusted (format version 4); the reference rows only counted.
+    const bool everywhere = a->mean.reference.rows() == 0;
+    out["adaptive_prior"]["reach"] = everywhere ? Json(nullptr) : Json(a->mean.reach);
+    out["adaptive_prior"]["base"] = everywhere ? Json(nullptr) : numbers(a->mean.base);
+    out["adaptive_prior"]["reference_rows"] = a->mean.reference.rows();
   } else {
     out["adaptive_prior"] = nullptr;
   }

@@ -173,6 +173,7 @@ PriorSearch prior_search(const BandwidthOptions& options, const LooProblem& prob
   p.prior_upper = options.prior_upper;
   p.weight_lower = options.weight_lower;
   p.weight_upper = options.weight_upper;
+  p.strength_lower = options.strength_lower;
   return p;
 }
 
@@ -206,7 +207,8 @@ StartResult run_start(const LooProblem& problem, const std::vector<Index>& free,
     for (Index c = 0; c < problem.classes(); ++c)
       log_entry(prior.terms.prior(c), prior.prior_lower, prior.prior_upper);
   if (prior.learn_weight) log_entry(prior.terms.weight, prior.weight_lower, prior.weight_upper);
-  if (prior.learn_strength) log_entry(prior.terms.strength, prior.prior_lower, prior.prior_upper);
+  if (prior.learn_strength)
+    log_entry(prior.terms.strength, prior.strength_lower, prior.prior_upper);
   nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, size);
   if (opt == nullptr) throw std::runtime_error("NLopt could not create the L-BFGS search");
   nlopt_set_lower_bounds(opt, lo.data());
@@ -269,6 +271,10 @@ void BandwidthOptions::validate(Index dims) const {
   };
   positive_range(prior_lower, prior_upper, "prior");
   positive_range(weight_lower, weight_upper, "weight");
+  if (!(strength_lower > 0.0 && strength_lower <= prior_upper))
+    throw std::invalid_argument("BandwidthOptions::strength_lower must be > 0 and at most "
+                                "prior_upper, not " +
+                                std::to_string(strength_lower));
 }
 
 const char* to_string(PriorMode mode) noexcept {

@@ -28,6 +28,7 @@ struct PriorSearch {
   bool learn_weight = false;
   bool learn_strength = false;  // the adaptive prior's (terms.row_mean set)
   double prior_lower = 0.0, prior_upper = 0.0, weight_lower = 0.0, weight_upper = 0.0;
+  double strength_lower = 0.0;
 };
 // The prior search the options ask for on `problem`, starting from `prior` and `weight`; with
 // row_mean (the adaptive prior's means at the problem's trials), the strength is learned from

@@ -45,6 +45,14 @@ std::string encode_prior(const SmoothedBeta& model) {
     for (const VectorXd* v : {&m.center, &m.scale})
       for (Index k = 0; k < v->size(); ++k) append_number(out, (*v)(k));
     for (Index k = 0; k < m.coefficients.cols(); ++k) append_number(out, m.coefficients(0, k));
+    if (m.reference.rows() > 0) {
+      out += " trust";
+      append_number(out, m.reach);
+      out += ' ' + std::to_string(m.reference.rows());
+      for (Index c = 0; c < m.base.size(); ++c) append_number(out, m.base(c));
+      for (Index i = 0; i < m.reference.rows(); ++i)
+        for (Index k = 0; k < m.reference.cols(); ++k) append_number(out, m.reference(i, k));
+    }
   }
   return out;
 }
@@ -109,6 +117,20 @@ void decode_prior(const std::string& text, SmoothedBeta& model) {
       for (Index k = 0; k < f; ++k) a.mean.scale(k) = number();
       for (Index k = 0; k <= f; ++k) a.mean.coefficients(0, k) = number();
       while (*p == ' ') ++p;
+      if (std::strncmp(p, "trust", 5) == 0) {
+        p += 5;
+        a.mean.reach = number();
+        const double rows = number();
+        if (!(rows >= 1.0 && rows <= static_cast<double>(kPriorReferenceRows)) ||
+            rows != std::floor(rows))
+          throw bad("does not give a count of reference rows");
+        a.mean.base.resize(2);
+        for (Index c = 0; c < 2; ++c) a.mean.base(c) = number();
+        a.mean.reference.resize(static_cast<Index>(rows), f);
+        for (Index i = 0; i < a.mean.reference.rows(); ++i)
+          for (Index k = 0; k < f; ++k) a.mean.reference(i, k) = number();
+        while (*p == ' ') ++p;
+      }
       if (*p != '\0') throw bad("holds more numbers than its adaptive prior");
       model.set_prior(alpha0, beta0, weight);
       model.set_adaptive_prior(std::move(a));

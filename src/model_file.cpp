@@ -24,6 +24,11 @@
 //     center, scale      q doubles each
 //     coefficients       (M - 1) x (q + 1) doubles, row-major
 //     lambda    double
+// Format version 4 appends, to an adaptive prior (where the regression is trusted, prior_mean.hpp):
+//     r         uint64  reference rows (0: trusted everywhere); if r > 0:
+//     reach     double
+//     base      M doubles
+//     reference r x q doubles, row-major
 // Every value is written byte by byte, never as a memory dump, so files move between machines.
 #include "smoothbeta/model_file.hpp"
 
@@ -233,6 +238,13 @@ std::string serialize_model(const SmoothedDirichlet& engine, ModelKind kind,
     payload.doubles(adaptive->mean.scale);
     payload.doubles(adaptive->mean.coefficients);
     payload.f64(adaptive->mean.lambda);
+    const PriorMean& m = adaptive->mean;
+    payload.u64(static_cast<std::uint64_t>(m.reference.rows()));
+    if (m.reference.rows() > 0) {
+      payload.f64(m.reach);
+      payload.doubles(m.base);
+      payload.doubles(m.reference);
+    }
   }
 
   Writer file;
@@ -318,6 +330,15 @@ LoadedModel deserialize_model(const std::string& bytes, const std::string& sourc
       a.mean.scale = in.doubles(q, 1, "the adaptive prior's scales").col(0);
       a.mean.coefficients = in.doubles(classes - 1, q + 1, "the adaptive prior's coefficients");
       a.mean.lambda = in.f64();
+      if (version >= 4) {
+        const std::uint64_t r =
+            in.count("the adaptive prior's reference rows", std::max<std::uint64_t>(1, 8 * q));
+        if (r > 0) {
+          a.mean.reach = in.f64();
+          a.mean.base = in.doubles(classes, 1, "the adaptive prior's base rates").col(0);
+          a.mean.reference = in.doubles(r, q, "the adaptive prior's reference");
+        }
+      }
       adaptive = std::move(a);
     }
   }

@@ -19,6 +19,43 @@ double lambda_at(int k) { return std::pow(10.0, 3.0 - 0.5 * k); }
 constexpr int kMaxNewton = 100;
 // The least mean the regression gives a class (PriorMean::mean, approximate_loo).
 constexpr double kFloor = 1e-12;
+// The reaches tried, as multiples of the trials' median distance to their nearest neighbour,
+// largest first. Even the largest leaves a query several such distances from every trial
+// with little of the regression: exp(-(6 / 4)^2 / 2) = 0.32 at six, 0.007 at twelve.
+constexpr double kReachFactors[] = {4.0, 2.0, 1.0, 0.5};
+
+// The squared distance from z (q values) to the nearest row of ref other than row `skip`
+// (-1: none skipped); +inf if there is none. Stops adding up a row once it is farther than the
+// nearest so far, which leaves the minimum unchanged.
+double nearest_squared(const RowMatrix& ref, const double* z, Index skip) {
+  double best = std::numeric_limits<double>::infinity();
+  const Index q = ref.cols();
+  for (Index r = 0; r < ref.rows(); ++r) {
+    if (r == skip) continue;
+    const double* row = ref.row(r).data();
+    double s = 0.0;
+    for (Index k = 0; k < q && s < best; ++k) {
+      const double e = z[k] - row[k];
+      s += e * e;
+    }
+    if (s < best) best = s;
+  }
+  return best;
+}
+
+double trust_at(double squared, double reach) {
+  return std::exp(-0.5 * squared / (reach * reach));
+}
+
+// base + g (p - base) (p itself without a base), floored and summing to 1, into p (M values).
+void damp(double* p, const double* base, double g, Index m) {
+  double total = 0.0;
+  for (Index c = 0; c < m; ++c) {
+    const double v = base == nullptr ? p[c] : base[c] + g * (p[c] - base[c]);
+    total += (p[c] = std::max(v, kFloor));
+  }
+  for (Index c = 0; c < m; ++c) p[c] /= total;
+}
 
 // Softmax of M - 1 logits and the reference's 0, into p (M values), stable for large logits.
 void softmax(const double* eta, Index m1, double* p) {
@@ -265,23 +302,39 @@ double loo_score(const RowMatrix& mean, const Eigen::Ref<const RowMatrix>& y, co
 
 RowMatrix PriorMean::mean(const Eigen::Ref<const RowMatrix>& x) const {
   const Index m1 = coefficients.rows(), q = static_cast<Index>(features.size());
+  const bool trusted = reference.rows() == 0;
   RowMatrix out(x.rows(), m1 + 1);
-  std::vector<double> eta(static_cast<std::size_t>(m1));
+  std::vector<double> eta(static_cast<std::size_t>(m1)), z(static_cast<std::size_t>(q));
   for (Index i = 0; i < x.rows(); ++i) {
+    for (Index k = 0; k < q; ++k)
+      z[k] = (x(i, features[static_cast<std::size_t>(k)]) - center(k)) / scale(k);
     for (Index c = 0; c < m1; ++c) {
       double s = coefficients(c, 0);
-      for (Index k = 0; k < q; ++k)
-        s += coefficients(c, k + 1) * (x(i, features[static_cast<std::size_t>(k)]) - center(k)) /
-             scale(k);
+      for (Index k = 0; k < q; ++k) s += coefficients(c, k + 1) * z[k];
       eta[c] = s;
     }
     double* row = out.row(i).data();
     softmax(eta.data(), m1, row);
     // Never exactly 0: a class the regression rules out still gets a prior (a Beta or
     // Dirichlet parameter must be > 0 where no trial is near).
-    double total = 0.0;
-    for (Index c = 0; c <= m1; ++c) total += (row[c] = std::max(row[c], kFloor));
-    for (Index c = 0; c <= m1; ++c) row[c] /= total;
+    if (trusted) {
+      damp(row, nullptr, 1.0, m1 + 1);
+    } else {
+      damp(row, base.data(), trust_at(nearest_squared(reference, z.data(), -1), reach), m1 + 1);
+    }
+  }
+  return out;
+}
+
+VectorXd PriorMean::trust(const Eigen::Ref<const RowMatrix>& x) const {
+  const Index q = static_cast<Index>(features.size());
+  VectorXd out = VectorXd::Ones(x.rows());
+  if (reference.rows() == 0) return out;
+  std::vector<double> z(static_cast<std::size_t>(q));
+  for (Index i = 0; i < x.rows(); ++i) {
+    for (Index k = 0; k < q; ++k)
+      z[k] = (x(i, features[static_cast<std::size_t>(k)]) - center(k)) / scale(k);
+    out(i) = trust_at(nearest_squared(reference, z.data(), -1), reach);
   }
   return out;
 }
@@ -303,13 +356,27 @@ void PriorMean::validate(Index dims, Index classes) const {
   }
   if (!coefficients.allFinite() || !std::isfinite(lambda) || lambda < 0.0)
     throw std::invalid_argument("prior mean: its coefficients and penalty must be finite");
+  if (reference.rows() == 0) return;
+  if (reference.cols() != q || base.size() != classes)
+    throw std::invalid_argument("prior mean: its reference needs " + std::to_string(q) +
+                                " columns and its base rates " + std::to_string(classes) +
+                                " values");
+  if (!reference.allFinite() || !(reach > 0.0) || !std::isfinite(reach))
+    throw std::invalid_argument("prior mean: its reference must be finite and its reach " +
+                                std::to_string(reach) + " finite and > 0");
+  for (Index c = 0; c < classes; ++c)
+    if (!(base(c) >= 0.0 && base(c) <= 1.0))
+      throw std::invalid_argument("prior mean: base rate " + std::to_string(base(c)) +
+                                  " is not in [0, 1]");
 }
 
 bool PriorMean::operator==(const PriorMean& o) const {
   return features == o.features && center == o.center && scale == o.scale &&
          coefficients.rows() == o.coefficients.rows() &&
          coefficients.cols() == o.coefficients.cols() && coefficients == o.coefficients &&
-         lambda == o.lambda;
+         lambda == o.lambda && base.size() == o.base.size() && base == o.base &&
+         reference.rows() == o.reference.rows() && reference.cols() == o.reference.cols() &&
+         reference == o.reference && reach == o.reach;
 }
 
 PriorMeanFit fit_prior_mean(const Eigen::Ref<const RowMatrix>& x,
@@ -338,10 +405,47 @@ PriorMeanFit fit_prior_mean(const Eigen::Ref<const RowMatrix>& x,
   Problem pr{z, counts, n, q + 1, classes - 1, (classes - 1) * (q + 1), counts.rowwise().sum()};
   // The intercepts start at the log ratios of the classes' overall counts.
   std::vector<double> beta(static_cast<std::size_t>(pr.p), 0.0), factor;
-  const VectorXd class_total = counts.colwise().sum().transpose();
+  VectorXd class_total = VectorXd::Zero(classes);
+  for (Index i = 0; i < n; ++i)
+    for (Index c = 0; c < classes; ++c) class_total(c) += counts(i, c);
   for (Index c = 0; c < pr.m1; ++c)
     beta[c * pr.q1] =
         std::log(std::max(class_total(c), 0.5)) - std::log(std::max(class_total(pr.m1), 0.5));
+  // Where the regression is trusted: up to kPriorReferenceRows trials evenly spaced, each
+  // trial's squared distance to the nearest reference row but its own, and the reaches to try
+  // (none when no two trials differ: the regression is then flat).
+  const Index r = q == 0 ? 0 : std::min(n, kPriorReferenceRows);
+  RowMatrix reference(r, q);
+  std::vector<Index> own(static_cast<std::size_t>(n), -1);
+  for (Index j = 0; j < r; ++j) {
+    const Index i = j * n / r;
+    reference.row(j) = z.row(i).tail(q);
+    own[static_cast<std::size_t>(i)] = j;
+  }
+  VectorXd far(n);
+  std::vector<double> spacing;
+  for (Index i = 0; i < n; ++i) {
+    far(i) = r == 0 ? 0.0 : nearest_squared(reference, z.row(i).data() + 1, own[i]);
+    if (far(i) > 0.0 && std::isfinite(far(i))) spacing.push_back(std::sqrt(far(i)));
+  }
+  std::vector<double> reaches;
+  if (!spacing.empty()) {
+    const auto middle = spacing.begin() + static_cast<std::ptrdiff_t>(spacing.size() / 2);
+    std::nth_element(spacing.begin(), middle, spacing.end());
+    for (const double f : kReachFactors) reaches.push_back(f * *middle);
+  }
+  // The base rates, overall and without each trial.
+  double all = 0.0;
+  for (Index c = 0; c < classes; ++c) all += class_total(c);
+  m.base = class_total / all;
+  RowMatrix loo_base(n, classes);
+  for (Index i = 0; i < n; ++i) {
+    const double rest = all - pr.total(i);
+    for (Index c = 0; c < classes; ++c)
+      loo_base(i, c) = rest > 0.0 ? (class_total(c) - counts(i, c)) / rest : m.base(c);
+  }
+  if (!reaches.empty()) m.reference = std::move(reference);
+
   fit.loo_loss = std::numeric_limits<double>::infinity();
   std::vector<double> grid = lambdas;
   if (grid.empty())
@@ -350,13 +454,22 @@ PriorMeanFit fit_prior_mean(const Eigen::Ref<const RowMatrix>& x,
     if (!(lambda > 0.0) || !std::isfinite(lambda))
       throw std::invalid_argument("prior mean: a penalty must be finite and > 0");
     newton(pr, lambda, beta, factor);
-    RowMatrix loo = approximate_loo(pr, beta, factor);
-    const double score = loo_score(loo, counts, pr.total, loss);
-    if (score < fit.loo_loss) {
+    const RowMatrix loo = approximate_loo(pr, beta, factor);
+    const auto keep = [&](RowMatrix&& mean, double reach) {
+      const double score = loo_score(mean, counts, pr.total, loss);
+      if (!(score < fit.loo_loss)) return;
       fit.loo_loss = score;
-      fit.loo_mean = std::move(loo);
+      fit.loo_mean = std::move(mean);
       m.lambda = lambda;
+      m.reach = reach;
       m.coefficients = Eigen::Map<const RowMatrix>(beta.data(), pr.m1, pr.q1);
+    };
+    if (reaches.empty()) keep(RowMatrix(loo), 0.0);
+    for (const double reach : reaches) {
+      RowMatrix damped = loo;
+      for (Index i = 0; i < n; ++i)
+        damp(damped.row(i).data(), loo_base.row(i).data(), trust_at(far(i), reach), classes);
+      keep(std::move(damped), reach);
     }
   }
   return fit;

@@ -1,6 +1,6 @@
-// The adaptive prior (issue 15, item 2): the logistic regression of its mean and its
-// approximate leave-one-out against refits, the strength's gradient, the model far from every
-// trial, the search, the pool cache and model files.
+// The adaptive prior: the logistic regression of its mean and its approximate leave-one-out
+// against refits, where the regression is trusted, the strength's gradient, the model far from
+// every trial, the search, the pool cache and model files.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -98,8 +98,9 @@ SmoothedBeta beta_of(const Data& d, const VectorXd& w) {
   return SmoothedBeta(d.x, d.counts.col(0), d.counts.col(1), w);
 }
 
-// Far from every trial the kernel sums vanish and the posterior mean is the regression's.
-TEST(AdaptivePrior, FarFromTheTrialsThePosteriorMeanIsTheRegressions) {
+// Far from every trial the kernel sums vanish, the regression is not trusted and the posterior
+// mean is the trials' overall rate of success.
+TEST(AdaptivePrior, FarFromTheTrialsThePosteriorMeanIsTheBaseRate) {
   const Data d = trend(150, 2, 7);
   SmoothedBeta model = beta_of(d, VectorXd::Constant(3, 50.0));
   const PriorMeanFit fit = fit_prior_mean(d.x, d.counts, {0, 1}, Loss::kLeastSquares);
@@ -107,12 +108,16 @@ TEST(AdaptivePrior, FarFromTheTrialsThePosteriorMeanIsTheRegressions) {
   RowMatrix far(2, 3);
   far << 40.0, -35.0, 0.0, -30.0, 30.0, 60.0;
   const BetaPosterior p = model.posterior(far);
-  const RowMatrix m = fit.mean.mean(far);
+  const double rate = d.counts.col(0).sum() / 150.0;
   for (Index q = 0; q < 2; ++q) {
-    EXPECT_DOUBLE_EQ(p.alpha(q), 3.0 * m(q, 0));
-    EXPECT_DOUBLE_EQ(p.beta(q), 3.0 * m(q, 1));
-    EXPECT_NEAR(p.mean()(q), m(q, 0), 1e-15);
+    EXPECT_NEAR(p.alpha(q), 3.0 * rate, 1e-12);
+    EXPECT_NEAR(p.beta(q), 3.0 * (1.0 - rate), 1e-12);
   }
+  // Where the logistic regression alone would have been nearly certain.
+  const double eta = fit.mean.coefficients(0, 0) +
+                     fit.mean.coefficients(0, 1) * (40.0 - fit.mean.center(0)) / fit.mean.scale(0) +
+                     fit.mean.coefficients(0, 2) * (-35.0 - fit.mean.center(1)) / fit.mean.scale(1);
+  EXPECT_GT(1.0 / (1.0 + std::exp(-eta)), 1.0 - 1e-9);
   // A constant prior would have said 1/2 there.
   SmoothedBeta fixed = beta_of(d, VectorXd::Constant(3, 50.0));
   EXPECT_DOUBLE_EQ(fixed.posterior(far).mean()(0), 0.5);
@@ -179,6 +184,14 @@ TEST(AdaptivePrior, TheSearchLearnsItAndLowersTheLoss) {
   for (const Index k : adaptive.adaptive_prior()->mean.features)
     EXPECT_GT(adaptive.precision()(k), 0.0);
   EXPECT_NE(c.brief_report().find("adaptive prior"), std::string::npos);
+  // The strength stays within its bounds: at least one trial's worth unless asked otherwise.
+  EXPECT_GE(c.prior_strength, 1.0 - 1e-12);  // searched as its log
+  BandwidthOptions weak = o;
+  weak.strength_lower = 0.0;
+  EXPECT_THROW(weak.validate(3), std::invalid_argument);
+  weak.strength_lower = 5.0;
+  SmoothedBeta strong = fixed;
+  EXPECT_GE(learn_precision(strong, weak).prior_strength, 5.0 - 1e-12);
   // The loss reported is the search's (leave-one-out means of the regression); the model's
   // own loss uses the regression fitted on all trials, and is lower.
   EXPECT_LE(loo_loss(adaptive, adaptive.precision(), o.loss, false).value, c.loss + 1e-12);
@@ -200,6 +213,87 @@ TEST(AdaptivePrior, TheSearchLearnsItAndLowersTheLoss) {
   const BandwidthSummary t = learn_precision(subset, o);
   EXPECT_EQ(t.loss_rows, 150);
   EXPECT_TRUE(std::isfinite(t.loss) && t.prior_strength > 0.0);
+}
+
+// The trust g(x) against a brute-force distance to the reference, the regression undamped on
+// a reference row, the reach one of the grid's multiples of the trials' spacing.
+TEST(AdaptivePrior, TheRegressionIsTrustedNearItsTrials) {
+  const Data d = trend(200, 2, 23);
+  const PriorMeanFit fit = fit_prior_mean(d.x, d.counts, {0, 1}, Loss::kPseudoLikelihood);
+  const PriorMean& m = fit.mean;
+  ASSERT_EQ(m.reference.rows(), 200);  // fewer trials than kPriorReferenceRows: all of them
+  ASSERT_EQ(m.base.size(), 2);
+  EXPECT_NEAR(m.base(0), d.counts.col(0).sum() / 200.0, 1e-15);
+  // Each trial's distance to its nearest neighbour, standardised as the regression does.
+  std::vector<double> nearest;
+  const auto z = [&](const RowMatrix& x, Index i, Index k) {
+    return (x(i, k) - m.center(k)) / m.scale(k);
+  };
+  for (Index i = 0; i < 200; ++i) {
+    double best = 1e300;
+    for (Index j = 0; j < 200; ++j) {
+      if (j == i) continue;
+      const double a = z(d.x, i, 0) - z(d.x, j, 0), b = z(d.x, i, 1) - z(d.x, j, 1);
+      best = std::min(best, a * a + b * b);
+    }
+    nearest.push_back(std::sqrt(best));
+  }
+  std::nth_element(nearest.begin(), nearest.begin() + 100, nearest.end());
+  const double ratio = m.reach / nearest[100];
+  EXPECT_TRUE(ratio == 4.0 || ratio == 2.0 || ratio == 1.0 || ratio == 0.5) << ratio;
+  // On a trial the trust is 1 and the mean is the plain regression's.
+  const RowMatrix on = d.x.row(17);
+  EXPECT_EQ(m.trust(on)(0), 1.0);
+  const double eta = m.coefficients(0, 0) + m.coefficients(0, 1) * z(d.x, 17, 0) +
+                     m.coefficients(0, 2) * z(d.x, 17, 1);
+  EXPECT_NEAR(m.mean(on)(0, 0), 1.0 / (1.0 + std::exp(-eta)), 1e-14);
+  // Off the trials: exp(-(dist / reach)^2 / 2), and the mean between the regression and the
+  // base rate in that proportion; the third feature is not read.
+  const RowMatrix off = random_matrix(30, 3, 29, -6.0, 6.0);
+  const VectorXd g = m.trust(off);
+  for (Index q = 0; q < off.rows(); ++q) {
+    double best = 1e300;
+    for (Index j = 0; j < 200; ++j) {
+      const double a = z(off, q, 0) - z(d.x, j, 0), b = z(off, q, 1) - z(d.x, j, 1);
+      best = std::min(best, a * a + b * b);
+    }
+    EXPECT_NEAR(g(q), std::exp(-0.5 * best / (m.reach * m.reach)), 1e-12) << q;
+    const double e = m.coefficients(0, 0) + m.coefficients(0, 1) * z(off, q, 0) +
+                     m.coefficients(0, 2) * z(off, q, 1);
+    const double plain = 1.0 / (1.0 + std::exp(-e));
+    EXPECT_NEAR(m.mean(off)(q, 0), std::max(m.base(0) + g(q) * (plain - m.base(0)), 1e-12),
+                1e-12);
+  }
+  EXPECT_GT(g.minCoeff(), -1e-300);
+  EXPECT_LT(g.minCoeff(), 1e-3);  // some of the queries are far
+  // Without a feature nothing is damped: the intercept is the base rate already.
+  const PriorMeanFit flat = fit_prior_mean(d.x, d.counts, {}, Loss::kLeastSquares);
+  EXPECT_EQ(flat.mean.reference.rows(), 0);
+  EXPECT_EQ(flat.mean.trust(off)(0), 1.0);
+  // Bad trust settings are refused by name.
+  PriorMean bad = m;
+  bad.reach = 0.0;
+  EXPECT_THROW(bad.validate(3, 2), std::invalid_argument);
+  bad = m;
+  bad.base(0) = 1.5;
+  EXPECT_THROW(bad.validate(3, 2), std::invalid_argument);
+  bad = m;
+  bad.reference.resize(3, 1);
+  bad.reference.setZero();
+  EXPECT_THROW(bad.validate(3, 2), std::invalid_argument);
+}
+
+// Past kPriorReferenceRows trials the reference is that many of them, evenly spaced.
+TEST(AdaptivePrior, TheReferenceKeepsAtMostItsRows) {
+  const Data d = trend(kPriorReferenceRows * 2 + 3, 2, 31);
+  const PriorMeanFit fit = fit_prior_mean(d.x, d.counts, {0, 1, 2}, Loss::kLeastSquares, {1.0});
+  ASSERT_EQ(fit.mean.reference.rows(), kPriorReferenceRows);
+  const Index n = d.x.rows();
+  for (const Index j : {Index{0}, Index{1}, kPriorReferenceRows - 1}) {
+    const Index i = j * n / kPriorReferenceRows;
+    for (Index k = 0; k < 3; ++k)
+      EXPECT_EQ(fit.mean.reference(j, k), (d.x(i, k) - fit.mean.center(k)) / fit.mean.scale(k));
+  }
 }
 
 TEST(AdaptivePrior, ModelFilesKeepIt) {

@@ -102,7 +102,7 @@ check "fit --pixels equals fit --data (precisions, loss, names), and keeps the s
 p, c = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 for key in ("features", "precision", "loss", "trials", "alpha0", "beta0"):
     assert p[key] == c[key], (key, p[key], c[key])
-assert p["format_version"] == 3 and c["standardization"] is None
+assert p["format_version"] == 4 and c["standardization"] is None
 rows = list(csv.reader(open(sys.argv[3])))
 names = rows[0]
 for k, n in enumerate(p["features"]):

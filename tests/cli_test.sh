@@ -69,7 +69,7 @@ grep -q "learned prior" "$OUT" || fail "fit --prior learned does not report its 
 expect_ok "info (learned prior)" info --model "$WORK/learned.sbm"
 cp "$OUT" "$WORK/learned.json"
 json_check "$WORK/learned.json" 'j["prior_mode"] == "learned" and (j["alpha0"], j["beta0"]) != (1, 1)'
-json_check "$WORK/learned.json" 'j["format_version"] == 3 and j["count_weight"] == 1'
+json_check "$WORK/learned.json" 'j["format_version"] == 4 and j["count_weight"] == 1'
 "$PY" -c 'import json, sys; a, b = (json.load(open(f))["loss"] for f in sys.argv[1:]); assert b < a, (a, b)' \
   "$WORK/info.json" "$WORK/learned.json" || fail "the learned prior did not lower the loss"
 # The adaptive prior: info shows its regression, on the features the kernel keeps.
@@ -80,6 +80,7 @@ cp "$OUT" "$WORK/adaptive.json"
 json_check "$WORK/adaptive.json" 'j["prior_mode"] == "adaptive" and j["adaptive_prior"]["strength"] > 0'
 json_check "$WORK/adaptive.json" 'set(j["adaptive_prior"]["features"]) <= set(j["active_features"])'
 json_check "$WORK/adaptive.json" 'len(j["adaptive_prior"]["coefficients"]) == 1'
+json_check "$WORK/adaptive.json" 'j["adaptive_prior"]["reach"] > 0 and len(j["adaptive_prior"]["base"]) == 2 and j["adaptive_prior"]["reference_rows"] == j["trials"]'
 expect_ok "predict (adaptive prior)" predict --model "$WORK/adaptive.sbm" --data "$QUERY" --out "$WORK/adaptive.csv"
 
 expect_ok "predict" predict --model "$MODEL" --data "$QUERY" --out "$PRED" --level 0.9

@@ -320,7 +320,11 @@ INSTANTIATE_TEST_SUITE_P(Modes, LearnedPriorInTheStore,
 TEST(ActiveLearner, AStoredPriorThatIsNotOneIsRefusedNamingTheSetting) {
   const Data data;
   for (const char* text : {"1 2", "1 2 1 x", "0 1 1", "1 1 1 adaptive 2 0.1 1 7 0 1 0 0",
-                           "1 1 1 adaptive 2 0.1 1 0 0 1 0 0 5"}) {
+                           "1 1 1 adaptive 2 0.1 1 0 0 1 0 0 5",
+                           "1 1 1 adaptive 2 0.1 1 0 0 1 0 0 trust 0 1 0.5 0.5 1",
+                           "1 1 1 adaptive 2 0.1 1 0 0 1 0 0 trust 0.5 0 0.5 0.5",
+                           "1 1 1 adaptive 2 0.1 1 0 0 1 0 0 trust 0.5 2 0.5 0.5 1",
+                           "1 1 1 adaptive 2 0.1 1 0 0 1 0 0 trust 0.5 1 1.5 0.5 1"}) {
     auto store = std::make_shared<MemoryTrialStore>(3);
     store->set_setting(kLearnerPriorKey, text);
     try {
@@ -334,7 +338,8 @@ TEST(ActiveLearner, AStoredPriorThatIsNotOneIsRefusedNamingTheSetting) {
   // A valid one is taken, to the bit, a subnormal coefficient too.
   auto store = std::make_shared<MemoryTrialStore>(3);
   store->set_setting(kLearnerPriorKey,
-                     "0.25 3.5 1.5 adaptive 2 0.125 1 1 0.5 2 -1 4.9406564584124654e-324");
+                     "0.25 3.5 1.5 adaptive 2 0.125 1 1 0.5 2 -1 4.9406564584124654e-324 "
+                     "trust 0.75 2 0.25 0.75 -1 3");
   ActiveLearner learner(data.bootstrapped(), Criterion::mean(), learner_options(0, true), store);
   const SmoothedBeta& m = learner.model();
   EXPECT_EQ(m.alpha0(), 0.25);
@@ -348,6 +353,9 @@ TEST(ActiveLearner, AStoredPriorThatIsNotOneIsRefusedNamingTheSetting) {
   EXPECT_EQ(m.adaptive_prior()->mean.scale(0), 2.0);
   EXPECT_EQ(m.adaptive_prior()->mean.coefficients(0, 0), -1.0);
   EXPECT_EQ(m.adaptive_prior()->mean.coefficients(0, 1), std::numeric_limits<double>::denorm_min());
+  EXPECT_EQ(m.adaptive_prior()->mean.reach, 0.75);
+  EXPECT_EQ(m.adaptive_prior()->mean.base, (VectorXd(2) << 0.25, 0.75).finished());
+  EXPECT_EQ(m.adaptive_prior()->mean.reference, (RowMatrix(2, 1) << -1.0, 3.0).finished());
 }
 
 TEST(ActiveLearner, BadRequestsChangeNothing) {

@@ -219,10 +219,10 @@ TEST(ModelFile, ForeignFilesAreNotModels) {
 
 TEST(ModelFile, NewerVersionSaysSo) {
   std::string bytes = serialize_model(beta_model(4).engine(), ModelKind::kBeta, {});
-  put_le(bytes, kVersionAt, 4, 4);
+  put_le(bytes, kVersionAt, 5, 4);
   reseal(bytes);
   expect_rejected(bytes,
-                  "written by a newer smoothbeta (format version 4, this build reads up to 3)");
+                  "written by a newer smoothbeta (format version 5, this build reads up to 4)");
   put_le(bytes, kVersionAt, 0, 4);
   reseal(bytes);
   expect_rejected(bytes, "format version 0");
@@ -430,6 +430,57 @@ TEST(ModelFile, DamagedStandardisationIsRejected) {
   expect_rejected(cut, "the standardisation's means would be larger than the file");
   std::string old = patched(kVersionAt, 1, 4);
   expect_rejected(old, "unused bytes in the payload");
+}
+
+// An adaptive prior whose regression is trusted near two reference rows (format version 4),
+// written out by hand so that its bytes are known.
+AdaptivePrior trusted_near_two_rows() {
+  AdaptivePrior a;
+  a.strength = 2.5;
+  a.mean.features = {1};
+  a.mean.center = VectorXd::Constant(1, 0.25);
+  a.mean.scale = VectorXd::Constant(1, 2.0);
+  a.mean.coefficients = RowMatrix::Constant(1, 2, 0.75);
+  a.mean.lambda = 0.5;
+  a.mean.base = (VectorXd(2) << 0.25, 0.75).finished();
+  a.mean.reference = (RowMatrix(2, 1) << -1.0, 1.5).finished();
+  a.mean.reach = 0.125;
+  return a;
+}
+
+TEST(ModelFile, VersionThreeAdaptivePriorsAreTrustedEverywhere) {
+  SmoothedBeta model = beta_model(6);
+  model.set_adaptive_prior(trusted_near_two_rows());
+  const std::string bytes = serialize_model(model.engine(), ModelKind::kBeta, {});
+  const LoadedModel same = deserialize_model(bytes, "v4.sbm");
+  EXPECT_TRUE(*same.engine.adaptive_prior() == *model.adaptive_prior());
+  // Version 4 appended r (8 bytes), the reach (8), 2 base rates and 2 x 1 reference values
+  // (32) to the prior; a version 3 file ends with its penalty.
+  std::string old = bytes.substr(0, bytes.size() - 4 - 48) + bytes.substr(bytes.size() - 4);
+  put_le(old, kVersionAt, 3, 4);
+  put_le(old, kVersionAt + 4, old.size() - 24, 8);
+  reseal(old);
+  const LoadedModel back = deserialize_model(old, "v3.sbm");
+  EXPECT_EQ(back.format_version, 3u);
+  ASSERT_NE(back.engine.adaptive_prior(), nullptr);
+  const PriorMean& m = back.engine.adaptive_prior()->mean;
+  EXPECT_EQ(m.reference.rows(), 0);
+  EXPECT_EQ(m.coefficients, model.adaptive_prior()->mean.coefficients);
+  // Trusted everywhere: the plain logistic regression, far from both rows too.
+  const RowMatrix far = (RowMatrix(1, 3) << 0.0, 40.0, 0.0).finished();
+  const double eta = 0.75 + 0.75 * (40.0 - 0.25) / 2.0;
+  EXPECT_NEAR(m.mean(far)(0, 0), 1.0 / (1.0 + std::exp(-eta)), 1e-15);
+  // The version 4 prior says the base rate there.
+  EXPECT_NEAR(model.adaptive_prior()->mean.mean(far)(0, 0), 0.25, 1e-15);
+  // A damaged tail names what is wrong: a reach of 0, and reference rows past the file's end.
+  std::string zero = bytes;
+  put_le(zero, bytes.size() - 4 - 40, bits_of(0.0), 8);
+  reseal(zero);
+  expect_rejected(zero, "reach");
+  std::string many = bytes;
+  put_le(many, bytes.size() - 4 - 48, 1000, 8);
+  reseal(many);
+  expect_rejected(many, "reference rows (1000) does not fit in the file");
 }
 
 TEST(ModelFile, MissingFileAndFailedSave) {

@@ -48,7 +48,7 @@ enum class PriorMode {
   // otherwise, and under least squares, it stays as it is: the leave-one-out means depend on
   // prior / weight only, and the pseudo-likelihood of a single count is the log of that mean.
   kLearned,
-  // The adaptive prior (issue 15, item 2; AdaptivePrior in model.hpp): strength r times a
+  // The adaptive prior (AdaptivePrior in model.hpp): strength r (>= strength_lower) times a
   // logistic regression's mean m(x), set on the model. The regression is fitted on every
   // feature that varies (its penalty chosen by its own leave-one-out loss), the precisions and
   // r are then learned together with each trial's prior mean from the regression without that
@@ -90,6 +90,12 @@ struct BandwidthOptions {
   PriorMode prior = PriorMode::kFixed;
   double prior_lower = 1e-3, prior_upper = 1e4;    // each learned prior parameter (> 0)
   double weight_lower = 1e-2, weight_upper = 1e2;  // the learned count weight (> 0)
+  // The adaptive prior's strength r is learned within [strength_lower, prior_upper]. The
+  // leave-one-out loss only ever looks at a trial with its neighbours, so it is often least as
+  // r goes to 0; the model is then sure wherever a little kernel weight of one trial reaches,
+  // far from every trial too. At r >= 1 the prior counts for at least one trial, so a
+  // posterior that has less than a trial's kernel weight stays near the prior's base rate.
+  double strength_lower = 1.0;
 
   void validate(Index dims) const;  // std::invalid_argument naming the bad option
 };

@@ -47,7 +47,9 @@ inline constexpr const char* kLearnerLossKey = "learner.loss";
 // a learner reopened on the store, or another process's on the same store, predicts with the
 // prior the search chose, not with its model's own: "alpha0 beta0 count_weight", then for an
 // adaptive prior "adaptive r lambda F", its F features, their F centres and F scales and the
-// regression's F + 1 coefficients (intercept first); numbers as the precisions'. Without the
+// regression's F + 1 coefficients (intercept first), and where the regression is trusted
+// (PriorMean::reference): "trust reach R", the 2 base rates and R x F reference values (row by
+// row), or nothing for a regression trusted everywhere; numbers as the precisions'. Without the
 // setting (the paper's fixed prior) the model keeps the prior it was built with.
 inline constexpr const char* kLearnerPriorKey = "learner.prior";
 

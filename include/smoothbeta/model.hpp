@@ -7,7 +7,7 @@
 //   alpha_j(x*) = alpha0_j + sum_i K(x*, x_i) y_ij          (Eq. 7, Eq. 9)
 //
 // Nothing is fitted besides the precisions of K (see bandwidth.hpp) and, where asked, the prior
-// and a weight of the counts (issue 15), so adding a trial is appending a row: a model built by
+// and a weight of the counts, so adding a trial is appending a row: a model built by
 // add() equals one built from all trials at once.
 #pragma once
 
@@ -27,7 +27,7 @@ namespace smoothbeta {
 // log-gamma terms of the losses overflow near 1e305.
 inline constexpr double kMaxCount = 9007199254740992.0;
 
-// The adaptive prior (issue 15, item 2): at x the prior is strength * m(x), m the regression
+// The adaptive prior: at x the prior is strength * m(x), m the regression
 // of prior_mean.hpp, instead of the same M parameters everywhere: Be(r m(x), r (1 - m(x))) for
 // a beta model.
 struct AdaptivePrior {
@@ -61,7 +61,7 @@ class SmoothedDirichlet {
   Eigen::Ref<const RowMatrix> counts() const { return counts_.topRows(size_); }
   const VectorXd& precision() const noexcept { return precision_; }
   const VectorXd& prior() const noexcept { return prior_; }
-  // The weight of every trial's counts in Eq. 7 (issue 15): alpha_j(x*) = alpha0_j +
+  // The weight of every trial's counts in Eq. 7: alpha_j(x*) = alpha0_j +
   // count_weight * sum_i K(x*, x_i) y_ij. 1 (the paper's model) unless learned
   // (BandwidthOptions::prior): below 1 a trial counts for less than one observation.
   double count_weight() const noexcept { return count_weight_; }

@@ -20,9 +20,10 @@
 namespace smoothbeta {
 
 // 2: the payload may carry the features' standardisation. 3: the count weight
-// (SmoothedDirichlet::count_weight, issue 15). Version 1 and 2 files still load (with no
-// standardisation, and a weight of 1).
-inline constexpr std::uint32_t kModelFormatVersion = 3;
+// (SmoothedDirichlet::count_weight) and the adaptive prior. 4: where the adaptive prior's
+// regression is trusted (PriorMean::reference). Older files still load (with no
+// standardisation, a weight of 1, an adaptive prior trusted everywhere).
+inline constexpr std::uint32_t kModelFormatVersion = 4;
 
 enum class ModelKind : std::uint32_t { kBeta = 1, kDirichlet = 2 };
 

@@ -117,6 +117,7 @@ void bind_bandwidth(py::module_& m) {
       .def_readwrite("prior_upper", &BandwidthOptions::prior_upper)
       .def_readwrite("weight_lower", &BandwidthOptions::weight_lower)
       .def_readwrite("weight_upper", &BandwidthOptions::weight_upper)
+      .def_readwrite("strength_lower", &BandwidthOptions::strength_lower)
       .def("validate", &BandwidthOptions::validate, py::arg("dims"),
            "ValueError naming the bad option.");
 

@@ -14,7 +14,9 @@ namespace smoothbeta::python {
 namespace {
 
 // The adaptive prior as a dict (None without one): strength, features, center, scale,
-// coefficients ((M - 1) x (features + 1)), penalty.
+// coefficients ((M - 1) x (features + 1)), penalty, and where the regression is trusted:
+// reach, base (M rates) and reference (r x features; None for all three when trusted
+// everywhere).
 py::object adaptive_dict(const AdaptivePrior* a) {
   if (a == nullptr) return py::none();
   py::dict d;
@@ -24,12 +26,18 @@ py::object adaptive_dict(const AdaptivePrior* a) {
   d["scale"] = a->mean.scale;
   d["coefficients"] = a->mean.coefficients;
   d["penalty"] = a->mean.lambda;
+  const bool everywhere = a->mean.reference.rows() == 0;
+  d["reach"] = everywhere ? py::object(py::none()) : py::cast(a->mean.reach);
+  d["base"] = everywhere ? py::object(py::none()) : py::cast(a->mean.base);
+  d["reference"] = everywhere ? py::object(py::none()) : py::cast(a->mean.reference);
   return std::move(d);
 }
 
 constexpr const char* kAdaptivePriorDoc =
     "The adaptive prior (learn_precision(prior='adaptive')) as a dict: strength, features, "
-    "center, scale, coefficients, penalty; None with a constant prior.";
+    "center, scale, coefficients, penalty, and where its regression is trusted: reach, base "
+    "(the classes' overall rates, the prior mean far from every trial) and reference (the "
+    "standardised features of the trials it was fitted to); None with a constant prior.";
 
 // The prior at each row of `queries` (m x M), for both models' prior_at.
 RowMatrix prior_rows(const SmoothedDirichlet& engine, const ArrayLike& queries) {

@@ -119,8 +119,9 @@ def test_learned_prior_and_count_weight():
 
 
 def test_adaptive_prior():
-    """The adaptive prior (issue 15, item 2): far from the trials the posterior mean is the
-    regression's; the model file keeps it; the loss is below the fixed prior's."""
+    """The adaptive prior: near its trials the prior mean follows the regression, far from
+    every trial it is the base rate; the model file keeps it; the loss is below the fixed
+    prior's."""
     rng = np.random.default_rng(9)
     x = rng.uniform(-2, 2, size=(150, 2))
     s = (rng.uniform(size=150) < 1 / (1 + np.exp(-2 * x[:, 0]))).astype(float)
@@ -131,19 +132,29 @@ def test_adaptive_prior():
     assert b.loss < a.loss and b.prior_mode == "adaptive" and b.prior_strength > 0
     prior = adaptive.adaptive_prior
     assert prior["strength"] == b.prior_strength and set(prior["features"]) <= {0, 1}
-    far = np.array([[40.0, -40.0], [-40.0, 40.0]])
-    mean = adaptive.posterior(far).mean()
-    z = (far[:, prior["features"]] - prior["center"]) / prior["scale"]
+    np.testing.assert_allclose(prior["base"], [s.mean(), 1 - s.mean()], rtol=1e-12)
+    assert prior["reach"] > 0 and prior["reference"].shape == (150, len(prior["features"]))
+    # Queries near the trials, between them and far away: the regression, damped towards the
+    # base rate by exp(-(d / reach)^2 / 2), d the distance to the nearest reference row.
+    queries = np.array([[0.5, 0.5], [1.0, -1.5], [3.0, 0.0], [-4.0, 1.0], [40.0, -40.0]])
+    z = (queries[:, prior["features"]] - prior["center"]) / prior["scale"]
     logit = prior["coefficients"][0, 0] + z @ prior["coefficients"][0, 1:]
-    np.testing.assert_allclose(mean, 1 / (1 + np.exp(-logit)), rtol=1e-12, atol=1e-12)
-    assert mean[0] > 0.99 and mean[1] < 0.01  # the trend, where Be(1, 1) would say 1/2
-    at = adaptive.prior_at(far)
-    np.testing.assert_allclose(at[:, 0] / at.sum(1), mean, rtol=1e-12, atol=1e-12)
+    d2 = ((z[:, None, :] - prior["reference"][None, :, :]) ** 2).sum(2).min(1)
+    g = np.exp(-0.5 * d2 / prior["reach"] ** 2)
+    expected = s.mean() + g * (1 / (1 + np.exp(-logit)) - s.mean())
+    at = adaptive.prior_at(queries)
+    np.testing.assert_allclose(at[:, 0] / at.sum(1), expected, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(at.sum(1), prior["strength"], rtol=1e-12)
-    np.testing.assert_array_equal(fixed.prior_at(far), [[1.0, 1.0], [1.0, 1.0]])
+    assert g[0] > 0.3 and g[-1] == 0.0
+    # Far away: the base rate, where the regression alone says nearly 1.
+    far = queries[-1:]
+    assert 1 / (1 + np.exp(-logit[-1])) > 0.99
+    np.testing.assert_allclose(adaptive.posterior(far).mean(), s.mean(), rtol=1e-12)
+    np.testing.assert_array_equal(fixed.prior_at(far), [[1.0, 1.0]])
     back = sb.SmoothedBeta.from_bytes(adaptive.to_bytes())
     assert back.adaptive_prior["strength"] == prior["strength"]
-    np.testing.assert_array_equal(back.posterior(far).mean(), mean)
+    np.testing.assert_array_equal(back.adaptive_prior["reference"], prior["reference"])
+    np.testing.assert_array_equal(back.posterior(queries).mean(), adaptive.posterior(queries).mean())
     assert fixed.adaptive_prior is None
 
 
