@@ -53,6 +53,8 @@ struct FitArgs {
   std::string held_out = std::to_string(BandwidthOptions{}.held_out);
   std::string warm_start = std::to_string(BandwidthOptions{}.warm_start_trials);
   std::string prior = to_string(BandwidthOptions{}.prior);
+  std::string min_strength;  // empty: BandwidthOptions' default
+  bool balance_classes = false;
 };
 
 struct PredictArgs {
@@ -135,6 +137,8 @@ struct ExperimentArgs {
   std::string cache;          // ground-truth cache (as render's --cache)
   std::string width, height;  // of rendered views (empty: render's defaults)
   std::string prior;          // grasp-*: fixed, learned or adaptive (empty: fixed)
+  std::string loss;           // grasp-transfer: the leave-one-out loss (empty: least squares)
+  bool balance_classes = false;  // grasp-transfer: that loss weighted by class
   // cornell
   std::string data;         // a folder in the Cornell layout
   std::string feature_set;  // empty: paper

@@ -49,8 +49,12 @@ FitSettings settings_from(const FitArgs& args) {
       throw std::invalid_argument(std::string(option) +
                                   " must be at most 2^53 = 9007199254740992 (a count of trials)");
   s.bandwidth.loss = parse_named_option("--loss", args.loss, parse_loss);
+  s.bandwidth.balance_classes = args.balance_classes;
   s.learn = !args.precision_given;
   if (!s.learn) s.precision = parse_precision_list("--precision", args.precision);
+  if (!s.learn && args.balance_classes)
+    throw std::invalid_argument(
+        "--balance-classes weights the loss the precisions are learned by: leave out --precision");
   s.bandwidth.seed = parse_unsigned_option("--seed", args.seed);
   s.bandwidth.restarts =
       static_cast<int>(parse_integer_option("--restarts", args.restarts, kRestarts));
@@ -62,6 +66,14 @@ FitSettings settings_from(const FitArgs& args) {
   if (!s.learn && s.bandwidth.prior != PriorMode::kFixed)
     throw std::invalid_argument("--prior " + args.prior +
                                 " is learned with the precisions: leave out --precision");
+  if (!args.min_strength.empty()) {
+    if (s.bandwidth.prior != PriorMode::kAdaptive)
+      throw std::invalid_argument("--min-strength bounds the adaptive prior: add --prior adaptive");
+    s.bandwidth.strength_lower = parse_positive_option("--min-strength", args.min_strength);
+    if (s.bandwidth.strength_lower > s.bandwidth.prior_upper)
+      throw std::invalid_argument("--min-strength must be at most " +
+                                  std::to_string(s.bandwidth.prior_upper) + ", the largest strength");
+  }
   s.bandwidth.held_out = parse_integer_option("--held-out", args.held_out, kSubsetTrials);
   s.bandwidth.warm_start_trials =
       parse_integer_option("--warm-start", args.warm_start, kSubsetTrials);
@@ -236,9 +248,18 @@ CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
                   "learned with the precisions by the same loss, starting from --alpha0 and "
                   "--beta0; with the pseudo-likelihood of trials of several counts also the "
                   "weight of the trials' counts) or adaptive (Be(r m(x), r (1 - m(x))), m a "
-                  "logistic regression on the features the kernel keeps, r learned)")
+                  "logistic regression on the features the kernel keeps, trusted near the trials "
+                  "it was fitted to and the base rate far from them, r learned)")
       ->capture_default_str()
       ->type_name("NAME");
+  cmd->add_flag("--balance-classes", args.balance_classes,
+                "weight the leave-one-out loss so that successes and failures count for the "
+                "same total (each trial by n / (2 n_class)): for rare successes");
+  cmd->add_option("--min-strength", args.min_strength,
+                  "with --prior adaptive: the least strength r (default 0.001); at 1 or more the "
+                  "prior counts for at least one trial, so that less kernel weight than one "
+                  "trial's leaves the posterior near the base rate")
+      ->type_name("R");
   return cmd;
 }
 

@@ -203,6 +203,13 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
                   "--prior: fixed (the paper's Be(1, 1)), learned or adaptive (" +
                       std::string(to_string(active.prior)) + ")")
       ->type_name("NAME");
+  cmd->add_option("--loss", args.loss,
+                  "grasp-transfer: the leave-one-out loss of every start, as fit's --loss (" +
+                      std::string(to_string(transfer.loss)) + ")")
+      ->type_name("NAME");
+  cmd->add_flag("--balance-classes", args.balance_classes,
+                "grasp-transfer: weight that loss so that successes and failures count for the "
+                "same total, as fit's --balance-classes");
   const experiments::CornellOptions cornell;
   cmd->add_option("--data", args.data,
                   "cornell: a folder of the Cornell Grasping Dataset (pcdNNNNr.png, "
@@ -273,6 +280,8 @@ void run_grasp_experiment(const ExperimentArgs& args,
   const PriorMode prior = args.prior.empty()
                               ? PriorMode::kFixed
                               : parse_named_option("--prior", args.prior, parse_prior_mode);
+  if (args.name != "grasp-transfer" && (!args.loss.empty() || args.balance_classes))
+    throw std::invalid_argument("--loss and --balance-classes apply to grasp-transfer");
   if (args.name == "cornell") {
     run_cornell_experiment(args, options, stride, prior);
     return;
@@ -316,6 +325,8 @@ void run_grasp_experiment(const ExperimentArgs& args,
           "--criteria, --relearn or --runs");
     experiments::GraspTransferOptions g;
     g.prior = prior;
+    if (!args.loss.empty()) g.loss = parse_named_option("--loss", args.loss, parse_loss);
+    g.balance_classes = args.balance_classes;
     if (stride) g.stride = *stride;
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, kTransferTrialsBounds);
     if (!args.control_sigma.empty()) {

@@ -136,6 +136,8 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
     BandwidthOptions b;
     b.max_evaluations = g.max_evaluations;
     b.prior = g.prior;
+    b.loss = g.loss;
+    b.balance_classes = g.balance_classes;
     b.initial_precision.resize(d);
     for (Index k = 0; k < d; ++k) {
       const double u = uniform01(seed, kStart, static_cast<std::uint64_t>(s * d + k));
@@ -242,6 +244,8 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   settings.text("control_sigma").number(g.control_sigma).end_row();
   settings.text("test_trials").integer(g.test_trials).end_row();
   settings.text("prior").text(to_string(g.prior)).end_row();
+  settings.text("loss").text(to_string(g.loss)).end_row();
+  settings.text("balance_classes").integer(g.balance_classes ? 1 : 0).end_row();
   settings.text("success_rate").number(success_rate).end_row();
   settings.text("active").integer(static_cast<long long>(best.active.size())).end_row();
   settings.write(dir + "/settings.csv");

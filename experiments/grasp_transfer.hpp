@@ -27,6 +27,10 @@ struct GraspTransferOptions {
   // What every start does with the prior (issue 15; BandwidthOptions::prior): the paper's fixed
   // Be(1, 1), or learned / adaptive with the precisions.
   PriorMode prior = PriorMode::kFixed;
+  // The leave-one-out loss of every start and whether it is weighted by class
+  // (BandwidthOptions::loss, balance_classes): the paper's is least squares, unweighted.
+  Loss loss = Loss::kLeastSquares;
+  bool balance_classes = false;
 
   void validate() const;  // std::invalid_argument naming the bad option
 };

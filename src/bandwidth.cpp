@@ -393,7 +393,8 @@ BandwidthSummary learn_adaptive(const SmoothedDirichlet& engine, bool binary,
   // staged search's final loss is over a subset.
   const bool exact = !staged || engine.size() <= options.final_exact_limit;
   std::optional<internal::LooProblem> loss_problem;
-  if (exact) loss_problem.emplace(engine, options.loss, binary);
+  if (exact) loss_problem.emplace(engine, options.loss, binary, std::vector<Index>{},
+                                options.balance_classes);
   BandwidthSummary summary = staged ? internal::search_staged(engine, binary, options, mean, start)
                                     : internal::search_exact(*loss_problem, options, mean, start);
   // The regression again on the features kept (the same fit if all were), and its strength
@@ -407,7 +408,7 @@ BandwidthSummary learn_adaptive(const SmoothedDirichlet& engine, bool binary,
     std::vector<Index> rows;
     for (Index r = 0; r < options.final_held_out; ++r)
       rows.push_back(r * engine.size() / options.final_held_out);
-    loss_problem.emplace(engine, options.loss, binary, std::move(rows));
+    loss_problem.emplace(engine, options.loss, binary, std::move(rows), options.balance_classes);
   }
   const internal::LooProblem& problem = *loss_problem;
   const internal::PriorSearch strength = internal::prior_search(
@@ -430,10 +431,17 @@ BandwidthSummary learn(const SmoothedDirichlet& engine, bool binary,
   options.validate(engine.dims());
   const bool staged = options.method == SearchMethod::kStaged ||
                       (options.method == SearchMethod::kAuto && engine.size() > options.auto_limit);
-  if (options.prior == PriorMode::kAdaptive) return learn_adaptive(engine, binary, options, staged);
-  if (staged) return internal::search_staged(engine, binary, options);
-  const internal::LooProblem problem(engine, options.loss, binary);
-  return internal::search_exact(problem, options);
+  BandwidthSummary summary;
+  if (options.prior == PriorMode::kAdaptive) {
+    summary = learn_adaptive(engine, binary, options, staged);
+  } else if (staged) {
+    summary = internal::search_staged(engine, binary, options);
+  } else {
+    const internal::LooProblem problem(engine, options.loss, binary, {}, options.balance_classes);
+    summary = internal::search_exact(problem, options);
+  }
+  summary.balanced = options.balance_classes;
+  return summary;
 }
 
 }  // namespace
@@ -457,7 +465,8 @@ BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& op
 
 std::string BandwidthSummary::brief_report() const {
   std::ostringstream out;
-  out << to_string(loss_kind) << " loss " << std::setprecision(6) << loss << " (start "
+  out << (balanced ? "class-balanced " : "") << to_string(loss_kind) << " loss "
+      << std::setprecision(6) << loss << " (start "
       << initial_loss << ") after " << iterations
       << (iterations == 1 ? " evaluation" : " evaluations");
   if (start_losses.size() > 1)

@@ -86,7 +86,8 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
         m.row(static_cast<Index>(r)) = row_mean->row(warm_rows[r]);
       warm_mean = std::make_shared<const RowMatrix>(std::move(m));
     }
-    summary = search_exact(LooProblem(warm, options.loss, binary), options, warm_mean, strength);
+    summary = search_exact(LooProblem(warm, options.loss, binary, {}, options.balance_classes), options,
+                           warm_mean, strength);
   }
   summary.method = SearchMethod::kStaged;
   summary.warm_start_trials = static_cast<Index>(warm_rows.size());
@@ -95,7 +96,8 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
   StartResult result;
   {
     const LooProblem problem(engine, options.loss, binary,
-                             random_subset(n, options.held_out, stream_seed(seed, kHeldOut)));
+                             random_subset(n, options.held_out, stream_seed(seed, kHeldOut)),
+                             options.balance_classes);
     const SearchSpace space = search_space(problem, options);
     // Stage 1's prior and weight (learned on its subset, or the model's) are stage 2's start.
     PriorSearch prior = prior_search(options, problem, summary.prior, summary.count_weight,
@@ -146,7 +148,8 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
   const LooProblem final_problem(
       engine, options.loss, binary,
       exact ? std::vector<Index>{}
-            : random_subset(n, options.final_held_out, stream_seed(seed, kFinalRows)));
+            : random_subset(n, options.final_held_out, stream_seed(seed, kFinalRows)),
+      options.balance_classes);
   summary.loss = final_problem.evaluate(result.v, nullptr, nullptr, &result.terms);
   summary.prior = result.terms.prior;
   summary.count_weight = result.terms.weight;

@@ -182,7 +182,7 @@ struct LooProblem::GradientColumns {
 };
 
 LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary,
-                       std::vector<Index> held_out)
+                       std::vector<Index> held_out, bool balanced)
     : loss_(loss),
       binary_(binary),
       counts_(engine.counts()),
@@ -231,6 +231,29 @@ LooProblem::LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary,
     for (Index j = 0; j < classes; ++j) c -= boost::math::lgamma(counts_(i, j) + 1.0);
     log_coefficient_(i) = c;
   }
+  if (balanced) {
+    // Row i holds class c in the share y_ic / N_i; T_c adds those shares over the trials, and
+    // w_i = sum_c (y_ic / N_i) n / (M' T_c) over the M' classes present, so that each class
+    // weighs n / M' in all and the weights average to 1.
+    VectorXd share_total = VectorXd::Zero(classes);
+    for (Index i = 0; i < n; ++i) {
+      double total = 0.0;
+      for (Index j = 0; j < classes; ++j) total += counts_(i, j);
+      for (Index j = 0; j < classes; ++j) share_total(j) += counts_(i, j) / total;
+    }
+    Index present = 0;
+    for (Index j = 0; j < classes; ++j) present += share_total(j) > 0.0 ? 1 : 0;
+    row_weight_.resize(n);
+    for (Index i = 0; i < n; ++i) {
+      double total = 0.0, w = 0.0;
+      for (Index j = 0; j < classes; ++j) total += counts_(i, j);
+      for (Index j = 0; j < classes; ++j)
+        if (counts_(i, j) > 0.0)
+          w += counts_(i, j) / total * static_cast<double>(n) /
+               (static_cast<double>(present) * share_total(j));
+      row_weight_(i) = w;
+    }
+  }
 }
 
 VectorXd LooProblem::to_standard(const VectorXd& w) const {
@@ -247,6 +270,8 @@ VectorXd LooProblem::to_feature_units(const VectorXd& v) const {
 double LooProblem::row_loss(Index i, const double* a, double* partial) const {
   const Index classes = counts_.cols();
   const double* y = counts_.row(i).data();
+  // The row's weight in a balanced loss (1 otherwise, which multiplies exactly).
+  const double row_weight = row_weight_.size() == 0 ? 1.0 : row_weight_(i);
   double total_a = 0.0, total_y = 0.0;
   for (Index j = 0; j < classes; ++j) {
     total_a += a[j];
@@ -264,8 +289,9 @@ double LooProblem::row_loss(Index i, const double* a, double* partial) const {
       partial[j] = e;  // completed below
     }
     for (Index j = 0; j < classes; ++j)
-      partial[j] = scale * 2.0 * (partial[j] / total_a - weighted / (total_a * total_a));
-    return scale * value;
+      partial[j] =
+          row_weight * (scale * 2.0 * (partial[j] / total_a - weighted / (total_a * total_a)));
+    return row_weight * (scale * value);
   }
   // Footnote 1's pseudo-likelihood: minus the log Dirichlet-multinomial (beta-binomial for
   // M = 2) probability of row i's counts under its leave-one-out posterior.
@@ -277,9 +303,9 @@ double LooProblem::row_loss(Index i, const double* a, double* partial) const {
   const double common = digamma(total_a) - digamma(total_a + total_y);
   for (Index j = 0; j < classes; ++j) {
     log_p += boost::math::lgamma(a[j] + y[j]) - boost::math::lgamma(a[j]);
-    partial[j] = -(common + digamma(a[j] + y[j]) - digamma(a[j]));
+    partial[j] = -row_weight * (common + digamma(a[j] + y[j]) - digamma(a[j]));
   }
-  return -log_p;
+  return -row_weight * log_p;
 }
 
 void LooProblem::evaluate_tile(Index r0, Index rn, const TrialLanes& lanes,

@@ -41,8 +41,10 @@ class LooProblem {
   // row (the exact loss). Each held-out row is still predicted from all n - 1 other trials, so
   // the loss over a random subset is an unbiased estimate of the exact one (issue 14) at
   // |held_out| / n of its cost.
+  // balanced: every row's loss is weighted so that each class present counts for the same
+  // total (BandwidthOptions::balance_classes); the weights average to 1 over the trials.
   LooProblem(const SmoothedDirichlet& engine, Loss loss, bool binary,
-             std::vector<Index> held_out = {});
+             std::vector<Index> held_out = {}, bool balanced = false);
 
   Index dims() const noexcept { return spread_.size(); }
   Index size() const noexcept { return counts_.rows(); }
@@ -88,6 +90,7 @@ class LooProblem {
   bool several_counts_ = false;
   VectorXd spread_;           // sd of each feature over the trials
   VectorXd log_coefficient_;  // per row: log of the multinomial coefficient (pseudo-likelihood)
+  VectorXd row_weight_;       // per row: its weight in a balanced loss (empty: every row 1)
   // The same in the padded layouts of the fixed-order sums (loo_loss.cpp): n_padded_ and
   // d_padded_ are n and d rounded up to a whole number of lanes, the padding zeros.
   Index n_padded_ = 0, d_padded_ = 0;

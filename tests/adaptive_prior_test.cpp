@@ -184,11 +184,12 @@ TEST(AdaptivePrior, TheSearchLearnsItAndLowersTheLoss) {
   for (const Index k : adaptive.adaptive_prior()->mean.features)
     EXPECT_GT(adaptive.precision()(k), 0.0);
   EXPECT_NE(c.brief_report().find("adaptive prior"), std::string::npos);
-  // The strength stays within its bounds: at least one trial's worth unless asked otherwise.
-  EXPECT_GE(c.prior_strength, 1.0 - 1e-12);  // searched as its log
+  // The strength stays within its bounds (searched as its log).
+  EXPECT_GE(c.prior_strength, o.strength_lower * (1.0 - 1e-12));
   BandwidthOptions weak = o;
   weak.strength_lower = 0.0;
   EXPECT_THROW(weak.validate(3), std::invalid_argument);
+  ASSERT_LT(c.prior_strength, 5.0);  // so that the bound below is what holds it
   weak.strength_lower = 5.0;
   SmoothedBeta strong = fixed;
   EXPECT_GE(learn_precision(strong, weak).prior_strength, 5.0 - 1e-12);

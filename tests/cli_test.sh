@@ -82,6 +82,18 @@ json_check "$WORK/adaptive.json" 'set(j["adaptive_prior"]["features"]) <= set(j[
 json_check "$WORK/adaptive.json" 'len(j["adaptive_prior"]["coefficients"]) == 1'
 json_check "$WORK/adaptive.json" 'j["adaptive_prior"]["reach"] > 0 and len(j["adaptive_prior"]["base"]) == 2 and j["adaptive_prior"]["reference_rows"] == j["trials"]'
 expect_ok "predict (adaptive prior)" predict --model "$WORK/adaptive.sbm" --data "$QUERY" --out "$WORK/adaptive.csv"
+expect_ok "fit --min-strength" fit --data "$TRAIN" --model "$WORK/strong.sbm" --prior adaptive --min-strength 50
+expect_ok "info (strong adaptive prior)" info --model "$WORK/strong.sbm"
+cp "$OUT" "$WORK/strong.json"
+json_check "$WORK/strong.json" 'j["adaptive_prior"]["strength"] >= 50 * (1 - 1e-12)'
+expect_error "fit --min-strength without --prior adaptive" "$WORK/out.sbm" "add --prior adaptive" \
+  fit --data "$TRAIN" --model "$WORK/out.sbm" --min-strength 2
+expect_error "fit --min-strength 0" "$WORK/out.sbm" "--min-strength" \
+  fit --data "$TRAIN" --model "$WORK/out.sbm" --prior adaptive --min-strength 0
+expect_ok "fit --balance-classes" fit --data "$TRAIN" --model "$WORK/balanced.sbm" --balance-classes
+grep -q "class-balanced least-squares loss" "$OUT" || fail "fit --balance-classes does not say so: $(cat "$OUT")"
+expect_error "fit --balance-classes --precision" "$WORK/out.sbm" "leave out --precision" \
+  fit --data "$TRAIN" --model "$WORK/out.sbm" --balance-classes --precision 1,1
 
 expect_ok "predict" predict --model "$MODEL" --data "$QUERY" --out "$PRED" --level 0.9
 [ "$(head -n 1 "$PRED")" = "$HEADER" ] || fail "predict header is '$(head -n 1 "$PRED")'"

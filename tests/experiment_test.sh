@@ -188,6 +188,14 @@ assert info["prior_mode"] == "learned", info["prior_mode"]
 for key in ("alpha0", "beta0"):
     assert info[key] == float(priors[best][key]), (info[key], priors[best])
 PYEOF
+expect_ok "grasp-transfer --balance-classes" experiment grasp-transfer --train "$WORK/views,$WORK/views1" \
+  --test "$WORK/views1,$WORK/views" --trials 60 --loss pseudo-likelihood --balance-classes --no-plots \
+  --out "$WORK/gt_balanced"
+grep -q "^loss,pseudo-likelihood$" "$WORK/gt_balanced/settings.csv" &&
+  grep -q "^balance_classes,1$" "$WORK/gt_balanced/settings.csv" ||
+  fail "grasp-transfer --balance-classes: settings say $(cat "$WORK/gt_balanced/settings.csv")"
+expect_error "grasp-single --loss" "$WORK/none" "apply to grasp-transfer" \
+  experiment grasp-single --views "$WORK/views" --loss pseudo-likelihood --out "$WORK/none"
 expect_error "grasp-transfer without --test" "$WORK/none" "--test" experiment grasp-transfer --train "$WORK/views" --out "$WORK/none"
 expect_error "grasp-single with --train" "$WORK/none" "grasp-transfer" \
   experiment grasp-single --views "$WORK/views" --train "$WORK/views" --out "$WORK/none"

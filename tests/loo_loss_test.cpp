@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "loo_problem.hpp"  // white-box: the gradient of some features only
+#include "smoothbeta/bandwidth.hpp"
 #include "test_util.hpp"
 
 namespace smoothbeta {
@@ -202,6 +203,48 @@ TEST(LooLoss, HeldOutRowsAverageTheirOwnLossesPredictedFromAllTrials) {
 
 // The staged search asks for the gradient of a few features (loo_problem.hpp): those entries
 // are the full gradient's, to the bit, and the others are 0.
+// The class-balanced loss: each row's loss times n / (2 n_c) for its class c, against the
+// plain loops, at 1 success in 8; its gradient against central differences of itself.
+TEST(LooLoss, BalancedRowsWeighEachClassAlike) {
+  Problem p = random_problem(80, 3, 2, 21);
+  for (Index i = 0; i < 80; ++i) {
+    p.y(i, 0) = i % 8 == 3 ? 1.0 : 0.0;
+    p.y(i, 1) = 1.0 - p.y(i, 0);
+  }
+  const SmoothedBeta beta = as_beta(p);
+  VectorXd w(3);
+  w << 2.0, 0.5, 6.0;
+  for (Loss loss : {Loss::kLeastSquares, Loss::kPseudoLikelihood}) {
+    const internal::LooProblem balanced(beta.engine(), loss, true, {}, true);
+    const internal::LooProblem plain(beta.engine(), loss, true);
+    double expected = 0.0;
+    for (Index i = 0; i < 80; ++i)
+      expected += (p.y(i, 0) == 1.0 ? 80.0 / 20.0 : 80.0 / 140.0) *
+                  direct_loss(p.x, p.y, p.prior, w, loss, false, {i});
+    expected /= 80.0;
+    const VectorXd v = balanced.to_standard(w);
+    VectorXd g;
+    const double value = balanced.evaluate(v, &g);
+    EXPECT_LT(relative_error(value, expected), 1e-10) << to_string(loss);
+    EXPECT_GT(std::abs(value - plain.evaluate(v, nullptr)), 1e-3 * value);  // it does weigh
+    for (Index k = 0; k < 3; ++k) {
+      VectorXd up = v, down = v;
+      const double h = 1e-5 * std::max(1.0, v(k));
+      up(k) += h;
+      down(k) -= h;
+      const double fd = (balanced.evaluate(up, nullptr) - balanced.evaluate(down, nullptr)) / (2 * h);
+      EXPECT_LT(std::abs(g(k) - fd), 1e-6 * std::max(1.0, std::abs(fd))) << to_string(loss) << k;
+    }
+  }
+  // Through the search: the summary says so.
+  SmoothedBeta model = beta;
+  BandwidthOptions o;
+  o.balance_classes = true;
+  const BandwidthSummary s = learn_precision(model, o);
+  EXPECT_TRUE(s.balanced);
+  EXPECT_EQ(s.brief_report().rfind("class-balanced least-squares loss", 0), 0u) << s.brief_report();
+}
+
 TEST(LooLoss, GradientOfSomeFeaturesIsTheFullGradientsEntries) {
   const Problem p = random_problem(260, 19, 2, 12);
   const SmoothedBeta beta = as_beta(p);

@@ -62,6 +62,12 @@ PriorMode parse_prior_mode(const std::string& name);
 
 struct BandwidthOptions {
   Loss loss = Loss::kLeastSquares;
+  // Weight each trial's leave-one-out loss so that every outcome class counts for the same
+  // total (a trial of class c by n / (M n_c), n_c the trials of that class; a trial of several
+  // counts by its shares). With 1 % successes the unweighted loss is mostly about the
+  // failures; the weighted one asks as much of the successes. The adaptive prior's regression
+  // is not weighted.
+  bool balance_classes = false;
   // Starting precisions in feature units (empty: the default start). The default is
   // 3 / (d_eff * spread_k^2), d_eff being the number of features with non-zero spread (spread =
   // standard deviation over the trials): a typical kernel between two trials is then exp(-3)
@@ -92,10 +98,12 @@ struct BandwidthOptions {
   double weight_lower = 1e-2, weight_upper = 1e2;  // the learned count weight (> 0)
   // The adaptive prior's strength r is learned within [strength_lower, prior_upper]. The
   // leave-one-out loss only ever looks at a trial with its neighbours, so it is often least as
-  // r goes to 0; the model is then sure wherever a little kernel weight of one trial reaches,
-  // far from every trial too. At r >= 1 the prior counts for at least one trial, so a
-  // posterior that has less than a trial's kernel weight stays near the prior's base rate.
-  double strength_lower = 1.0;
+  // r goes to 0; the model is then sure wherever a little kernel weight of one trial reaches.
+  // With r >= 1 the prior counts for at least one trial, so that a posterior with less than a
+  // trial's kernel weight stays near the prior's base rate; that costs calibration where the
+  // leave-one-out was right (docs/RESULTS.md, the adaptive prior's trust), so it is not the
+  // default.
+  double strength_lower = 1e-3;
 
   void validate(Index dims) const;  // std::invalid_argument naming the bad option
 };
@@ -110,6 +118,7 @@ struct BandwidthSummary {
   std::vector<Index> active;         // features with precision > 0
   std::vector<double> start_losses;  // final loss of every start, in order
   Loss loss_kind = Loss::kLeastSquares;
+  bool balanced = false;  // the loss weighted by class (BandwidthOptions::balance_classes)
   // How it was found. kExact: every figure above is over all trials. kStaged: start_losses,
   // initial_loss and iterations are stage 1's (on its subset of trials), evaluations count
   // every stage; `loss` is stage 3's, over loss_rows trials (n where exact).

@@ -17,7 +17,8 @@ BandwidthOptions make_options(const std::string& loss, const ArrayLike& initial_
                               const ArrayLike& lower_bound, const ArrayLike& upper_bound,
                               int max_evaluations, double relative_tolerance, double max_seconds,
                               int restarts, std::uint64_t seed, const std::string& method,
-                              Index held_out, Index warm_start_trials, const std::string& prior) {
+                              Index held_out, Index warm_start_trials, const std::string& prior,
+                              double strength_lower, bool balance_classes) {
   BandwidthOptions o;
   o.loss = parse_loss(loss);
   o.initial_precision = optional_vector(initial_precision, "initial_precision");
@@ -32,6 +33,8 @@ BandwidthOptions make_options(const std::string& loss, const ArrayLike& initial_
   o.held_out = held_out;
   o.warm_start_trials = warm_start_trials;
   o.prior = parse_prior_mode(prior);
+  o.strength_lower = strength_lower;
+  o.balance_classes = balance_classes;
   return o;
 }
 
@@ -48,7 +51,9 @@ BandwidthOptions make_options(const std::string& loss, const ArrayLike& initial_
                  py::arg("method") = to_string(BandwidthOptions{}.method),                       \
                  py::arg("held_out") = BandwidthOptions{}.held_out,                              \
                  py::arg("warm_start_trials") = BandwidthOptions{}.warm_start_trials,            \
-                 py::arg("prior") = to_string(BandwidthOptions{}.prior)
+                 py::arg("prior") = to_string(BandwidthOptions{}.prior),                         \
+                 py::arg("strength_lower") = BandwidthOptions{}.strength_lower,                  \
+                 py::arg("balance_classes") = BandwidthOptions{}.balance_classes
 
 template <class Model>
 void def_learn(py::module_& m) {
@@ -58,10 +63,11 @@ void def_learn(py::module_& m) {
          const ArrayLike& lower_bound, const ArrayLike& upper_bound, int max_evaluations,
          double relative_tolerance, double max_seconds, int restarts, std::uint64_t seed,
          const std::string& method, Index held_out, Index warm_start_trials,
-         const std::string& prior) {
-        const BandwidthOptions options = make_options(
-            loss, initial_precision, lower_bound, upper_bound, max_evaluations, relative_tolerance,
-            max_seconds, restarts, seed, method, held_out, warm_start_trials, prior);
+         const std::string& prior, double strength_lower, bool balance_classes) {
+        const BandwidthOptions options =
+            make_options(loss, initial_precision, lower_bound, upper_bound, max_evaluations,
+                         relative_tolerance, max_seconds, restarts, seed, method, held_out,
+                         warm_start_trials, prior, strength_lower, balance_classes);
         return interruptible([&] { return learn_precision(model, options); });
       },
       py::arg("model"), SMOOTHBETA_BANDWIDTH_ARGS,
@@ -74,7 +80,9 @@ void def_learn(py::module_& m) {
       "'auto' (exact up to 3000 trials). `prior`: 'fixed' (the model's, the paper's), "
       "'learned' (its parameters learned with the precisions, and under the pseudo-likelihood "
       "of trials with several counts the count weight too) or 'adaptive' (strength times a "
-      "logistic regression's mean; bandwidth.hpp), set on the model. Runs without the GIL; "
+      "logistic regression's mean; bandwidth.hpp), set on the model, its strength at least "
+      "`strength_lower`. `balance_classes`: weight the loss so that every outcome class "
+      "counts for the same total (for rare successes). Runs without the GIL; "
       "Ctrl-C stops it with KeyboardInterrupt and the model keeps its precisions.");
 }
 
@@ -88,10 +96,11 @@ void bind_bandwidth(py::module_& m) {
                        const ArrayLike& lower_bound, const ArrayLike& upper_bound,
                        int max_evaluations, double relative_tolerance, double max_seconds,
                        int restarts, std::uint64_t seed, const std::string& method, Index held_out,
-                       Index warm_start_trials, const std::string& prior) {
+                       Index warm_start_trials, const std::string& prior, double strength_lower,
+                       bool balance_classes) {
              return make_options(loss, initial_precision, lower_bound, upper_bound, max_evaluations,
                                  relative_tolerance, max_seconds, restarts, seed, method, held_out,
-                                 warm_start_trials, prior);
+                                 warm_start_trials, prior, strength_lower, balance_classes);
            }),
            SMOOTHBETA_BANDWIDTH_ARGS)
       .def_property(
@@ -118,6 +127,7 @@ void bind_bandwidth(py::module_& m) {
       .def_readwrite("weight_lower", &BandwidthOptions::weight_lower)
       .def_readwrite("weight_upper", &BandwidthOptions::weight_upper)
       .def_readwrite("strength_lower", &BandwidthOptions::strength_lower)
+      .def_readwrite("balance_classes", &BandwidthOptions::balance_classes)
       .def("validate", &BandwidthOptions::validate, py::arg("dims"),
            "ValueError naming the bad option.");
 
@@ -137,6 +147,8 @@ void bind_bandwidth(py::module_& m) {
       .def_property_readonly(
           "loss_name",
           [](const BandwidthSummary& s) { return std::string(to_string(s.loss_kind)); })
+      .def_readonly("balanced", &BandwidthSummary::balanced,
+                    "Whether the loss was weighted by class (balance_classes).")
       .def_property_readonly(
           "method", [](const BandwidthSummary& s) { return std::string(to_string(s.method)); },
           "'exact' or 'staged': how the search evaluated the loss.")
@@ -172,12 +184,13 @@ void bind_bandwidth(py::module_& m) {
                                   std::string(to_string(s.loss_kind)),
                                   std::string(to_string(s.method)), s.loss_rows, s.held_out,
                                   s.warm_start_trials, s.held_out_loss, s.entered,
-                                  std::string(to_string(s.prior_mode)), s.prior, s.count_weight);
+                                  std::string(to_string(s.prior_mode)), s.prior, s.count_weight,
+                                  s.balanced);
           },
           [](const py::tuple& t) {
             // 9 entries: pickled before the staged search (issue 14), an exact search; 15:
-            // before the learned prior (issue 15), a fixed one.
-            if (t.size() != 9 && t.size() != 15 && t.size() != 18)
+            // before the learned prior, a fixed one; 18: before the class-balanced loss.
+            if (t.size() != 9 && t.size() != 15 && t.size() != 18 && t.size() != 19)
               throw std::invalid_argument("not a pickled BandwidthSummary");
             BandwidthSummary s;
             s.precision = t[0].cast<VectorXd>();
@@ -197,11 +210,12 @@ void bind_bandwidth(py::module_& m) {
               s.held_out_loss = t[13].cast<double>();
               s.entered = t[14].cast<int>();
             }
-            if (t.size() == 18) {
+            if (t.size() >= 18) {
               s.prior_mode = parse_prior_mode(t[15].cast<std::string>());
               s.prior = t[16].cast<VectorXd>();
               s.count_weight = t[17].cast<double>();
             }
+            if (t.size() == 19) s.balanced = t[18].cast<bool>();
             return s;
           }));
 

@@ -138,5 +138,9 @@ def test_criteria_and_search_summaries_pickle():
     back = pickle.loads(pickle.dumps(summary))
     assert back.brief_report() == summary.brief_report()
     np.testing.assert_array_equal(back.precision, summary.precision)
+    assert not back.balanced
+    balanced = sb.learn_precision(m, balance_classes=True)
+    again = pickle.loads(pickle.dumps(balanced))
+    assert again.balanced and again.brief_report().startswith("class-balanced least-squares loss")
     d = sb.BetaDist(2.0, 3.5)
     assert pickle.loads(pickle.dumps(d)).quantile(0.3) == d.quantile(0.3)
