@@ -93,6 +93,7 @@ experiments/prior_seeds.sh "$BIN" 5 3 "$WORK/prior_seeds" "$DOCS/priors" >/dev/n
 BUILD=$(dirname "$(dirname "$BIN")")
 "$PY" experiments/calibration.py --out "$DOCS" --build "$BUILD" >/dev/null
 "$PY" experiments/calibration_loo_gap.py --build "$BUILD" >"$DOCS/calibration_loo_gap.csv"
+"$PY" experiments/adaptive_strength_floor.py --build "$BUILD" >"$DOCS/adaptive_strength_floor.csv"
 
 # The demo: its Fig. 8 panel and its model applied to a view the experiment never saw.
 say "demo"
