@@ -20,8 +20,8 @@ constexpr int kMaxNewton = 100;
 // The least mean the regression gives a class (PriorMean::mean, approximate_loo).
 constexpr double kFloor = 1e-12;
 // The reaches tried, as multiples of the trials' median distance to their nearest neighbour,
-// largest first. Even the largest leaves a query several such distances from every trial
-// with little of the regression: exp(-(6 / 4)^2 / 2) = 0.32 at six, 0.007 at twelve.
+// largest first. With the largest, a query six such distances from every trial keeps 0.32 of
+// the regression's departure from the base rate (exp(-(6 / 4)^2 / 2)), one at twelve 0.011.
 constexpr double kReachFactors[] = {4.0, 2.0, 1.0, 0.5};
 
 // The squared distance from z (q values) to the nearest row of ref other than row `skip`
@@ -41,6 +41,14 @@ double nearest_squared(const RowMatrix& ref, const double* z, Index skip) {
     if (s < best) best = s;
   }
   return best;
+}
+
+// Row i of x on the prior's standardised features, into z.
+void standardise(const PriorMean& m, const Eigen::Ref<const RowMatrix>& x, Index i, double* z) {
+  for (std::size_t k = 0; k < m.features.size(); ++k) {
+    const auto j = static_cast<Index>(k);
+    z[k] = (x(i, m.features[k]) - m.center(j)) / m.scale(j);
+  }
 }
 
 double trust_at(double squared, double reach) {
@@ -306,8 +314,7 @@ RowMatrix PriorMean::mean(const Eigen::Ref<const RowMatrix>& x) const {
   RowMatrix out(x.rows(), m1 + 1);
   std::vector<double> eta(static_cast<std::size_t>(m1)), z(static_cast<std::size_t>(q));
   for (Index i = 0; i < x.rows(); ++i) {
-    for (Index k = 0; k < q; ++k)
-      z[k] = (x(i, features[static_cast<std::size_t>(k)]) - center(k)) / scale(k);
+    standardise(*this, x, i, z.data());
     for (Index c = 0; c < m1; ++c) {
       double s = coefficients(c, 0);
       for (Index k = 0; k < q; ++k) s += coefficients(c, k + 1) * z[k];
@@ -332,8 +339,7 @@ VectorXd PriorMean::trust(const Eigen::Ref<const RowMatrix>& x) const {
   if (reference.rows() == 0) return out;
   std::vector<double> z(static_cast<std::size_t>(q));
   for (Index i = 0; i < x.rows(); ++i) {
-    for (Index k = 0; k < q; ++k)
-      z[k] = (x(i, features[static_cast<std::size_t>(k)]) - center(k)) / scale(k);
+    standardise(*this, x, i, z.data());
     out(i) = trust_at(nearest_squared(reference, z.data(), -1), reach);
   }
   return out;
