@@ -256,9 +256,10 @@ CLI::App* add_fit_command(CLI::App& app, FitArgs& args) {
                 "weight the leave-one-out loss so that successes and failures count for the "
                 "same total (each trial by n / (2 n_class)): for rare successes");
   cmd->add_option("--min-strength", args.min_strength,
-                  "with --prior adaptive: the least strength r (default 0.001); at 1 or more the "
-                  "prior counts for at least one trial, so that less kernel weight than one "
-                  "trial's leaves the posterior near the base rate")
+                  "with --prior adaptive: the least strength r (default 1: the prior counts for at "
+                  "least one trial, so that less kernel weight than one trial's leaves the "
+                  "posterior near the prior; the leave-one-out loss alone would often take the "
+                  "least value allowed)")
       ->type_name("R");
   return cmd;
 }

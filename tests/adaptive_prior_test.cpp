@@ -184,7 +184,8 @@ TEST(AdaptivePrior, TheSearchLearnsItAndLowersTheLoss) {
   for (const Index k : adaptive.adaptive_prior()->mean.features)
     EXPECT_GT(adaptive.precision()(k), 0.0);
   EXPECT_NE(c.brief_report().find("adaptive prior"), std::string::npos);
-  // The strength stays within its bounds (searched as its log).
+  // The strength stays within its bounds (searched as its log): at least one trial's worth.
+  EXPECT_EQ(o.strength_lower, 1.0);
   EXPECT_GE(c.prior_strength, o.strength_lower * (1.0 - 1e-12));
   BandwidthOptions weak = o;
   weak.strength_lower = 0.0;

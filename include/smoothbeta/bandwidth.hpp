@@ -98,12 +98,11 @@ struct BandwidthOptions {
   double weight_lower = 1e-2, weight_upper = 1e2;  // the learned count weight (> 0)
   // The adaptive prior's strength r is learned within [strength_lower, prior_upper]. The
   // leave-one-out loss only ever looks at a trial with its neighbours, so it is often least as
-  // r goes to 0; the model is then sure wherever a little kernel weight of one trial reaches.
-  // With r >= 1 the prior counts for at least one trial, so that a posterior with less than a
-  // trial's kernel weight stays near the prior's base rate; that costs calibration where the
-  // leave-one-out was right (docs/RESULTS.md, the adaptive prior's trust), so it is not the
-  // default.
-  double strength_lower = 1e-3;
+  // r goes to 0 (at 0.001 on every data set of docs/RESULTS.md); the model is then sure
+  // wherever a little kernel weight of one trial reaches, on a photograph's empty table too.
+  // With r >= 1 the prior counts for at least one trial, so that where the kernel weight is
+  // less than a trial's the posterior stays near the prior, and far away at the base rate.
+  double strength_lower = 1.0;
 
   void validate(Index dims) const;  // std::invalid_argument naming the bad option
 };
