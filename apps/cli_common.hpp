@@ -139,6 +139,7 @@ struct ExperimentArgs {
   std::string prior;          // grasp-*: fixed, learned or adaptive (empty: fixed)
   std::string loss;           // grasp-transfer: the leave-one-out loss (empty: least squares)
   bool balance_classes = false;  // grasp-transfer: that loss weighted by class
+  std::string min_strength;      // grasp-transfer: the adaptive prior's least strength
   // cornell
   std::string data;         // a folder in the Cornell layout
   std::string feature_set;  // empty: paper

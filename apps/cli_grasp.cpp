@@ -207,6 +207,10 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
                   "grasp-transfer: the leave-one-out loss of every start, as fit's --loss (" +
                       std::string(to_string(transfer.loss)) + ")")
       ->type_name("NAME");
+  cmd->add_option("--min-strength", args.min_strength,
+                  "grasp-transfer: with --prior adaptive, its least strength, as fit's "
+                  "--min-strength (" + format_number(transfer.strength_lower) + ")")
+      ->type_name("R");
   cmd->add_flag("--balance-classes", args.balance_classes,
                 "grasp-transfer: weight that loss so that successes and failures count for the "
                 "same total, as fit's --balance-classes");
@@ -280,8 +284,9 @@ void run_grasp_experiment(const ExperimentArgs& args,
   const PriorMode prior = args.prior.empty()
                               ? PriorMode::kFixed
                               : parse_named_option("--prior", args.prior, parse_prior_mode);
-  if (args.name != "grasp-transfer" && (!args.loss.empty() || args.balance_classes))
-    throw std::invalid_argument("--loss and --balance-classes apply to grasp-transfer");
+  if (args.name != "grasp-transfer" &&
+      (!args.loss.empty() || args.balance_classes || !args.min_strength.empty()))
+    throw std::invalid_argument("--loss, --balance-classes and --min-strength apply to grasp-transfer");
   if (args.name == "cornell") {
     run_cornell_experiment(args, options, stride, prior);
     return;
@@ -327,6 +332,11 @@ void run_grasp_experiment(const ExperimentArgs& args,
     g.prior = prior;
     if (!args.loss.empty()) g.loss = parse_named_option("--loss", args.loss, parse_loss);
     g.balance_classes = args.balance_classes;
+    if (!args.min_strength.empty()) {
+      if (prior != PriorMode::kAdaptive)
+        throw std::invalid_argument("--min-strength bounds the adaptive prior: add --prior adaptive");
+      g.strength_lower = parse_positive_option("--min-strength", args.min_strength);
+    }
     if (stride) g.stride = *stride;
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, kTransferTrialsBounds);
     if (!args.control_sigma.empty()) {

@@ -138,6 +138,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
     b.prior = g.prior;
     b.loss = g.loss;
     b.balance_classes = g.balance_classes;
+    b.strength_lower = g.strength_lower;
     b.initial_precision.resize(d);
     for (Index k = 0; k < d; ++k) {
       const double u = uniform01(seed, kStart, static_cast<std::uint64_t>(s * d + k));
@@ -246,6 +247,7 @@ void run_grasp_transfer(const std::vector<ViewSet>& training, const std::vector<
   settings.text("prior").text(to_string(g.prior)).end_row();
   settings.text("loss").text(to_string(g.loss)).end_row();
   settings.text("balance_classes").integer(g.balance_classes ? 1 : 0).end_row();
+  settings.text("strength_lower").number(g.strength_lower).end_row();
   settings.text("success_rate").number(success_rate).end_row();
   settings.text("active").integer(static_cast<long long>(best.active.size())).end_row();
   settings.write(dir + "/settings.csv");

@@ -31,6 +31,8 @@ struct GraspTransferOptions {
   // (BandwidthOptions::loss, balance_classes): the paper's is least squares, unweighted.
   Loss loss = Loss::kLeastSquares;
   bool balance_classes = false;
+  // The adaptive prior's least strength (BandwidthOptions::strength_lower).
+  double strength_lower = BandwidthOptions{}.strength_lower;
 
   void validate() const;  // std::invalid_argument naming the bad option
 };

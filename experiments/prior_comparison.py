@@ -144,12 +144,31 @@ def table3(args, write):
     seeds = sorted(tables["learned"])
     if sorted(tables["adaptive"]) != seeds or not set(seeds) <= set(tables["fixed"]):
         sys.exit("prior_comparison: the transfer runs do not have the same seeds")
-    header = ["prior", "best: true grasp points", "best: successes", "robust: true grasp points",
+    lines, csv_rows = table3_rows(tables, seeds, "prior")
+    if write:
+        with open(os.path.join(write, "table3.csv"), "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["prior", "point", "chosen_points", "true_grasp_points", "successes",
+                        "trials"])
+            w.writerows(csv_rows)
+    objects = len({r["object"] for r in tables["fixed"][1]})
+    return ("Table 3, seeds %s: over the novel objects whose test view has a true grasp point "
+            "(view_max_true >= 0.5), the chosen points that are true grasp points and the "
+            "successes of their grasps; then the mean predicted success at the chosen points "
+            "(best and robust) against the share of their grasps that succeeded, over all %d "
+            "objects and over those objects only.\n\n" % (", ".join(map(str, seeds)), objects)
+            + "\n".join(lines) + "\n")
+
+
+def table3_rows(tables, seeds, what):
+    """The Markdown lines of Table 3's summary, one row per key of `tables` ({key: {seed:
+    table3.csv rows}}, in order; `what` names the key's column), and its CSV rows."""
+    header = [what, "best: true grasp points", "best: successes", "robust: true grasp points",
               "robust: successes", "predicted at the chosen points (all objects)",
               "observed (all objects)", "predicted, graspable views", "observed, graspable views"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     csv_rows = []
-    for mode in MODES:
+    for mode in tables:
         rows = [r for s in seeds for r in tables[mode][s]]
         graspable = [r for r in rows if float(r["view_max_true"]) >= 0.5]
         cells = []
@@ -165,19 +184,7 @@ def table3(args, write):
             observed = sum(int(r["successes"]) for r in rs) / sum(int(r["trials"]) for r in rs)
             cells += ["%.0f%%" % (100 * predicted), "%.0f%%" % (100 * observed)]
         lines.append("| %s | %s |" % (mode, " | ".join(cells)))
-    if write:
-        with open(os.path.join(write, "table3.csv"), "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["prior", "point", "chosen_points", "true_grasp_points", "successes",
-                        "trials"])
-            w.writerows(csv_rows)
-    objects = len({r["object"] for r in tables["fixed"][1]})
-    return ("Table 3, seeds %s: over the novel objects whose test view has a true grasp point "
-            "(view_max_true >= 0.5), the chosen points that are true grasp points and the "
-            "successes of their grasps; then the mean predicted success at the chosen points "
-            "(best and robust) against the share of their grasps that succeeded, over all %d "
-            "objects and over those objects only.\n\n" % (", ".join(map(str, seeds)), objects)
-            + "\n".join(lines) + "\n")
+    return lines, csv_rows
 
 
 PRIOR_COLUMNS = ("alpha0", "beta0", "count_weight", "strength", "regression_features", "penalty")

@@ -10,7 +10,8 @@
 # docs/RESULTS.md); PRIOR=learned or adaptive learns every start with that --prior (issue 15;
 # default: fixed, the paper's model); LOSS (least-squares or pseudo-likelihood) and BALANCE=1
 # (--balance-classes) choose every start's leave-one-out loss (default: least squares,
-# unweighted, the paper's). Writes OUT/seed<S>/ (the experiment's files) and OUT/table3.md: per novel
+# unweighted, the paper's); MIN_STRENGTH, with PRIOR=adaptive, its least strength (default:
+# grasp-transfer's). Writes OUT/seed<S>/ (the experiment's files) and OUT/table3.md: per novel
 # object and point, the predicted success, the true probability there (the simulated ground
 # truth) and the successes observed, every seed's next to each other, for the objects whose
 # test view holds a true grasp point (view_max_true >= 0.5), and per seed how many of those
@@ -27,15 +28,16 @@ TRAIN=${TRAIN:-martini_glass,mug,thick_pencil,stapler,box}
 TEST=${TEST:-bat,can,salt_shaker,tea_box_2,pencil_box,plastic_cup,basket,tea_box,ball}
 PRIOR=${PRIOR:-fixed}
 LOSS=${LOSS:-least-squares}
-BALANCE_FLAG=()
-[ "${BALANCE:-0}" = 1 ] && BALANCE_FLAG=(--balance-classes)
+EXTRA=()
+[ "${BALANCE:-0}" = 1 ] && EXTRA=(--balance-classes)
+[ -n "${MIN_STRENGTH:-}" ] && EXTRA+=(--min-strength "$MIN_STRENGTH")
 mkdir -p "$OUT"
 for seed in $(seq 1 "$SEEDS"); do
   run=$OUT/seed$seed
   [ -s "$run/table3.csv" ] && head -n 1 "$run/table3.csv" | grep -q view_max_true && continue
   echo "table3_seeds: seed $seed" >&2
   "$BIN" experiment grasp-transfer --train "$TRAIN" --test "$TEST" --seed "$seed" \
-    --prior "$PRIOR" --loss "$LOSS" "${BALANCE_FLAG[@]}" --out "$run" >/dev/null 2>"$OUT/seed$seed.log"
+    --prior "$PRIOR" --loss "$LOSS" "${EXTRA[@]}" --out "$run" >/dev/null 2>"$OUT/seed$seed.log"
 done
 /usr/bin/python3 - "$OUT" "$SEEDS" <<'PY'
 import csv, math, os, sys

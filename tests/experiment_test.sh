@@ -192,8 +192,11 @@ expect_ok "grasp-transfer --balance-classes" experiment grasp-transfer --train "
   --test "$WORK/views1,$WORK/views" --trials 60 --loss pseudo-likelihood --balance-classes --no-plots \
   --out "$WORK/gt_balanced"
 grep -q "^loss,pseudo-likelihood$" "$WORK/gt_balanced/settings.csv" &&
-  grep -q "^balance_classes,1$" "$WORK/gt_balanced/settings.csv" ||
+  grep -q "^balance_classes,1$" "$WORK/gt_balanced/settings.csv" &&
+  grep -q "^strength_lower,1$" "$WORK/gt_balanced/settings.csv" ||
   fail "grasp-transfer --balance-classes: settings say $(cat "$WORK/gt_balanced/settings.csv")"
+expect_error "grasp-transfer --min-strength without --prior adaptive" "$WORK/none" "add --prior adaptive" \
+  experiment grasp-transfer --train "$WORK/views" --test "$WORK/views1" --min-strength 2 --out "$WORK/none"
 expect_error "grasp-single --loss" "$WORK/none" "apply to grasp-transfer" \
   experiment grasp-single --views "$WORK/views" --loss pseudo-likelihood --out "$WORK/none"
 expect_error "grasp-transfer without --test" "$WORK/none" "--test" experiment grasp-transfer --train "$WORK/views" --out "$WORK/none"
