@@ -122,4 +122,19 @@ $PY experiments/cornell_table.py --active "$DOCS/cornell/active" >"$DOCS/cornell
 $PY experiments/rules_table.py table2 "$WORK/table2_seeds" >"$DOCS/rules_table2.md"
 $PY experiments/rules_table.py table3 "$WORK/transfer_seeds" >"$DOCS/rules_table3.md"
 
+# The adaptive prior far from every trial, and the leave-one-out loss at 1 % successes: Table 3
+# beside the committed rows and the adaptive prior's run of prior_seeds.sh (above).
+say "adaptive prior far from the trials; losses"
+"$PY" experiments/cornell_far_from_trials.py --data "$CORNELL" --build "$BUILD" \
+  >"$DOCS/cornell/far_from_trials.csv"
+PRIOR=adaptive MIN_STRENGTH=0.001 experiments/table3_seeds.sh "$BIN" 3 "$WORK/floor/adaptive_0.001"
+LOSS=pseudo-likelihood experiments/table3_seeds.sh "$BIN" 3 "$WORK/loss_study/pseudo_likelihood"
+BALANCE=1 experiments/table3_seeds.sh "$BIN" 3 "$WORK/loss_study/balanced"
+"$PY" experiments/table3_compare.py "fixed prior, least squares (the paper's)=committed" \
+  "fixed prior, pseudo-likelihood=$WORK/loss_study/pseudo_likelihood" \
+  "fixed prior, class-balanced least squares=$WORK/loss_study/balanced" \
+  "adaptive prior, strength >= 0.001=$WORK/floor/adaptive_0.001" \
+  "adaptive prior, strength >= 1 (default)=$WORK/prior_seeds/transfer_adaptive" \
+  >"$DOCS/grasp-transfer/configurations.md"
+
 say "done; compare with: git status docs/results"
