@@ -36,13 +36,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const LoadedModel loaded = deserialize_model(framed(data, size, version), "fuzz.sbm");
       const SmoothedDirichlet& engine = loaded.engine;
       // At the origin and at the first trial (when there is one): every parameter is finite
-      // and at least its prior's, which is what a loaded model must guarantee.
+      // and at least the prior's there (the constant prior, or an adaptive prior's at that
+      // point), which is what a loaded model must guarantee.
       RowMatrix queries = RowMatrix::Zero(engine.size() > 0 ? 2 : 1, engine.dims());
       if (engine.size() > 0) queries.row(1) = engine.trials().row(0);
       const RowMatrix posterior = engine.posterior(queries);
+      const RowMatrix prior = engine.prior_at(queries);
       for (Index i = 0; i < posterior.rows(); ++i)
         for (Index c = 0; c < posterior.cols(); ++c)
-          if (!std::isfinite(posterior(i, c)) || posterior(i, c) < engine.prior()(c))
+          if (!std::isfinite(posterior(i, c)) || !(prior(i, c) > 0.0) ||
+              posterior(i, c) < prior(i, c))
             __builtin_trap();
     });
   }

@@ -42,6 +42,9 @@ payload $data/model_v1.sbm "$out/model/v1_payload"
 payload "$tmp/fit.sbm" "$out/model/fitted_payload"
 "$sb" fit --data $data/cli_train.csv --precision 0.5,2 --model "$tmp/fixed.sbm" >/dev/null
 payload "$tmp/fixed.sbm" "$out/model/fixed_payload"
+# An adaptive prior with its regression's reference (format version 4).
+"$sb" fit --data $data/cli_train.csv --prior adaptive --model "$tmp/adaptive.sbm" >/dev/null
+payload "$tmp/adaptive.sbm" "$out/model/adaptive_payload"
 
 # views.json: with and without cameras and optional files.
 cat > "$out/views/plain.json" <<'JSON'

@@ -43,16 +43,27 @@ double nearest_squared(const RowMatrix& ref, const double* z, Index skip) {
   return best;
 }
 
+// The largest standardised value a query takes, and the largest coefficient a prior holds
+// (PriorMean::validate): with both, every logit is finite, however a file sets the scales.
+// Far below either, nothing fitted changes: a fitted coefficient is of order 1 to 1e3.
+constexpr double kZLimit = 1e100;
+constexpr double kCoefficientLimit = 1e100;
+
 // Row i of x on the prior's standardised features, into z.
 void standardise(const PriorMean& m, const Eigen::Ref<const RowMatrix>& x, Index i, double* z) {
   for (std::size_t k = 0; k < m.features.size(); ++k) {
     const auto j = static_cast<Index>(k);
-    z[k] = (x(i, m.features[k]) - m.center(j)) / m.scale(j);
+    z[k] = std::clamp((x(i, m.features[k]) - m.center(j)) / m.scale(j), -kZLimit, kZLimit);
   }
 }
 
+// exp(-(d / reach)^2 / 2) for squared = d^2. A reach whose square is 0 or infinite (only a
+// file can hold one) takes the slower form, which is 1 at d = 0 and 0 for an infinite ratio.
 double trust_at(double squared, double reach) {
-  return std::exp(-0.5 * squared / (reach * reach));
+  const double r2 = reach * reach;
+  if (r2 > 0.0 && std::isfinite(r2)) return std::exp(-0.5 * squared / r2);
+  const double t = std::sqrt(squared) / reach;
+  return std::exp(-0.5 * t * t);
 }
 
 // base + g (p - base) (p itself without a base), floored and summing to 1, into p (M values).
@@ -362,6 +373,8 @@ void PriorMean::validate(Index dims, Index classes) const {
   }
   if (!coefficients.allFinite() || !std::isfinite(lambda) || lambda < 0.0)
     throw std::invalid_argument("prior mean: its coefficients and penalty must be finite");
+  if (coefficients.size() > 0 && coefficients.cwiseAbs().maxCoeff() > kCoefficientLimit)
+    throw std::invalid_argument("prior mean: a coefficient is larger than 1e100 in magnitude");
   if (reference.rows() == 0) return;
   if (reference.cols() != q || base.size() != classes)
     throw std::invalid_argument("prior mean: its reference needs " + std::to_string(q) +

@@ -285,6 +285,31 @@ TEST(AdaptivePrior, TheRegressionIsTrustedNearItsTrials) {
   EXPECT_THROW(bad.validate(3, 2), std::invalid_argument);
 }
 
+// A prior a file could hold but no fit makes: a scale of 1e-313, a reach whose square is 0.
+// Its means stay finite, in (0, 1) and summing to 1; a coefficient past 1e100 is refused.
+TEST(AdaptivePrior, ExtremeValuesOfAFileGiveFiniteMeans) {
+  PriorMean m;
+  m.features = {0, 1};
+  m.center = (VectorXd(2) << 0.5, 0.5).finished();
+  m.scale = (VectorXd(2) << 0.3, 2.25e-313).finished();
+  m.coefficients = (RowMatrix(1, 3) << 0.7, 1.5, -1.1).finished();
+  m.base = (VectorXd(2) << 0.6, 0.4).finished();
+  m.reference = (RowMatrix(2, 2) << 0.0, 0.0, 1.0, -1.0).finished();
+  for (const double reach : {1e-200, 1.0, 1e200}) {
+    m.reach = reach;
+    m.validate(2, 2);
+    const RowMatrix x = (RowMatrix(3, 2) << 0.0, 0.0, 0.5, 0.5, 1e300, -1e300).finished();
+    const RowMatrix p = m.mean(x);
+    for (Index i = 0; i < 3; ++i) {
+      EXPECT_TRUE(p.row(i).allFinite()) << reach << " " << i;
+      EXPECT_GT(p.row(i).minCoeff(), 0.0);
+      EXPECT_NEAR(p.row(i).sum(), 1.0, 1e-15);
+    }
+  }
+  m.coefficients(0, 1) = 1e101;
+  EXPECT_THROW(m.validate(2, 2), std::invalid_argument);
+}
+
 // Past kPriorReferenceRows trials the reference is that many of them, evenly spaced.
 TEST(AdaptivePrior, TheReferenceKeepsAtMostItsRows) {
   const Data d = trend(kPriorReferenceRows * 2 + 3, 2, 31);
