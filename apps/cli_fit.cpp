@@ -72,7 +72,8 @@ FitSettings settings_from(const FitArgs& args) {
     s.bandwidth.strength_lower = parse_positive_option("--min-strength", args.min_strength);
     if (s.bandwidth.strength_lower > s.bandwidth.prior_upper)
       throw std::invalid_argument("--min-strength must be at most " +
-                                  std::to_string(s.bandwidth.prior_upper) + ", the largest strength");
+                                  std::to_string(s.bandwidth.prior_upper) +
+                                  ", the largest strength");
   }
   s.bandwidth.held_out = parse_integer_option("--held-out", args.held_out, kSubsetTrials);
   s.bandwidth.warm_start_trials =

@@ -209,7 +209,8 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
       ->type_name("NAME");
   cmd->add_option("--min-strength", args.min_strength,
                   "grasp-transfer: with --prior adaptive, its least strength, as fit's "
-                  "--min-strength (" + format_number(transfer.strength_lower) + ")")
+                  "--min-strength (" +
+                      format_number(transfer.strength_lower) + ")")
       ->type_name("R");
   cmd->add_flag("--balance-classes", args.balance_classes,
                 "grasp-transfer: weight that loss so that successes and failures count for the "
@@ -286,7 +287,8 @@ void run_grasp_experiment(const ExperimentArgs& args,
                               : parse_named_option("--prior", args.prior, parse_prior_mode);
   if (args.name != "grasp-transfer" &&
       (!args.loss.empty() || args.balance_classes || !args.min_strength.empty()))
-    throw std::invalid_argument("--loss, --balance-classes and --min-strength apply to grasp-transfer");
+    throw std::invalid_argument(
+        "--loss, --balance-classes and --min-strength apply to grasp-transfer");
   if (args.name == "cornell") {
     run_cornell_experiment(args, options, stride, prior);
     return;
@@ -334,7 +336,8 @@ void run_grasp_experiment(const ExperimentArgs& args,
     g.balance_classes = args.balance_classes;
     if (!args.min_strength.empty()) {
       if (prior != PriorMode::kAdaptive)
-        throw std::invalid_argument("--min-strength bounds the adaptive prior: add --prior adaptive");
+        throw std::invalid_argument(
+            "--min-strength bounds the adaptive prior: add --prior adaptive");
       g.strength_lower = parse_positive_option("--min-strength", args.min_strength);
     }
     if (stride) g.stride = *stride;

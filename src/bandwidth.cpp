@@ -272,9 +272,10 @@ void BandwidthOptions::validate(Index dims) const {
   positive_range(prior_lower, prior_upper, "prior");
   positive_range(weight_lower, weight_upper, "weight");
   if (!(strength_lower > 0.0 && strength_lower <= prior_upper))
-    throw std::invalid_argument("BandwidthOptions::strength_lower must be > 0 and at most "
-                                "prior_upper, not " +
-                                std::to_string(strength_lower));
+    throw std::invalid_argument(
+        "BandwidthOptions::strength_lower must be > 0 and at most "
+        "prior_upper, not " +
+        std::to_string(strength_lower));
 }
 
 const char* to_string(PriorMode mode) noexcept {
@@ -393,8 +394,9 @@ BandwidthSummary learn_adaptive(const SmoothedDirichlet& engine, bool binary,
   // staged search's final loss is over a subset.
   const bool exact = !staged || engine.size() <= options.final_exact_limit;
   std::optional<internal::LooProblem> loss_problem;
-  if (exact) loss_problem.emplace(engine, options.loss, binary, std::vector<Index>{},
-                                options.balance_classes);
+  if (exact)
+    loss_problem.emplace(engine, options.loss, binary, std::vector<Index>{},
+                         options.balance_classes);
   BandwidthSummary summary = staged ? internal::search_staged(engine, binary, options, mean, start)
                                     : internal::search_exact(*loss_problem, options, mean, start);
   // The regression again on the features kept (the same fit if all were), and its strength
@@ -466,8 +468,7 @@ BandwidthSummary learn_precision(SmoothedBeta& model, const BandwidthOptions& op
 std::string BandwidthSummary::brief_report() const {
   std::ostringstream out;
   out << (balanced ? "class-balanced " : "") << to_string(loss_kind) << " loss "
-      << std::setprecision(6) << loss << " (start "
-      << initial_loss << ") after " << iterations
+      << std::setprecision(6) << loss << " (start " << initial_loss << ") after " << iterations
       << (iterations == 1 ? " evaluation" : " evaluations");
   if (start_losses.size() > 1)
     out << " (" << evaluations << " over " << start_losses.size() << " starts)";

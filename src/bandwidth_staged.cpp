@@ -86,8 +86,8 @@ BandwidthSummary search_staged(const SmoothedDirichlet& engine, bool binary,
         m.row(static_cast<Index>(r)) = row_mean->row(warm_rows[r]);
       warm_mean = std::make_shared<const RowMatrix>(std::move(m));
     }
-    summary = search_exact(LooProblem(warm, options.loss, binary, {}, options.balance_classes), options,
-                           warm_mean, strength);
+    summary = search_exact(LooProblem(warm, options.loss, binary, {}, options.balance_classes),
+                           options, warm_mean, strength);
   }
   summary.method = SearchMethod::kStaged;
   summary.warm_start_trials = static_cast<Index>(warm_rows.size());

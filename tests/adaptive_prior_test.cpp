@@ -263,8 +263,7 @@ TEST(AdaptivePrior, TheRegressionIsTrustedNearItsTrials) {
     const double e = m.coefficients(0, 0) + m.coefficients(0, 1) * z(off, q, 0) +
                      m.coefficients(0, 2) * z(off, q, 1);
     const double plain = 1.0 / (1.0 + std::exp(-e));
-    EXPECT_NEAR(m.mean(off)(q, 0), std::max(m.base(0) + g(q) * (plain - m.base(0)), 1e-12),
-                1e-12);
+    EXPECT_NEAR(m.mean(off)(q, 0), std::max(m.base(0) + g(q) * (plain - m.base(0)), 1e-12), 1e-12);
   }
   EXPECT_GT(g.minCoeff(), -1e-300);
   EXPECT_LT(g.minCoeff(), 1e-3);  // some of the queries are far

@@ -232,7 +232,8 @@ TEST(LooLoss, BalancedRowsWeighEachClassAlike) {
       const double h = 1e-5 * std::max(1.0, v(k));
       up(k) += h;
       down(k) -= h;
-      const double fd = (balanced.evaluate(up, nullptr) - balanced.evaluate(down, nullptr)) / (2 * h);
+      const double fd =
+          (balanced.evaluate(up, nullptr) - balanced.evaluate(down, nullptr)) / (2 * h);
       EXPECT_LT(std::abs(g(k) - fd), 1e-6 * std::max(1.0, std::abs(fd))) << to_string(loss) << k;
     }
   }

@@ -179,13 +179,12 @@ void bind_bandwidth(py::module_& m) {
            [](const BandwidthSummary& s) { return "<BandwidthSummary: " + s.brief_report() + ">"; })
       .def(py::pickle(
           [](const BandwidthSummary& s) {
-            return py::make_tuple(s.precision, s.loss, s.initial_loss, s.evaluations, s.iterations,
-                                  s.termination, s.active, s.start_losses,
-                                  std::string(to_string(s.loss_kind)),
-                                  std::string(to_string(s.method)), s.loss_rows, s.held_out,
-                                  s.warm_start_trials, s.held_out_loss, s.entered,
-                                  std::string(to_string(s.prior_mode)), s.prior, s.count_weight,
-                                  s.balanced);
+            return py::make_tuple(
+                s.precision, s.loss, s.initial_loss, s.evaluations, s.iterations, s.termination,
+                s.active, s.start_losses, std::string(to_string(s.loss_kind)),
+                std::string(to_string(s.method)), s.loss_rows, s.held_out, s.warm_start_trials,
+                s.held_out_loss, s.entered, std::string(to_string(s.prior_mode)), s.prior,
+                s.count_weight, s.balanced);
           },
           [](const py::tuple& t) {
             // 9 entries: pickled before the staged search (issue 14), an exact search; 15:
