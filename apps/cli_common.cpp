@@ -34,6 +34,17 @@ double parse_positive_option(const std::string& option, const std::string& text)
   return value;
 }
 
+double parse_min_strength(const std::string& text, PriorMode prior) {
+  if (prior != PriorMode::kAdaptive)
+    throw std::invalid_argument("--min-strength bounds the adaptive prior: add --prior adaptive");
+  const double value = parse_positive_option("--min-strength", text);
+  const double upper = BandwidthOptions{}.prior_upper;
+  if (value > upper)
+    throw std::invalid_argument("--min-strength must be at most " + std::to_string(upper) +
+                                ", the largest strength");
+  return value;
+}
+
 std::int64_t parse_integer_option(const std::string& option, const std::string& text,
                                   std::int64_t min, std::int64_t max) {
   std::int64_t value = 0;

@@ -195,6 +195,9 @@ void run_session(const SessionArgs& args);
 double parse_double_option(const std::string& option, const std::string& text);
 // A finite value > 0.
 double parse_positive_option(const std::string& option, const std::string& text);
+// --min-strength: the adaptive prior's least strength, in (0, BandwidthOptions' prior_upper];
+// refused unless `prior` is adaptive.
+double parse_min_strength(const std::string& text, PriorMode prior);
 // A base-10 integer in [min, max].
 std::int64_t parse_integer_option(const std::string& option, const std::string& text,
                                   std::int64_t min, std::int64_t max);

@@ -66,15 +66,8 @@ FitSettings settings_from(const FitArgs& args) {
   if (!s.learn && s.bandwidth.prior != PriorMode::kFixed)
     throw std::invalid_argument("--prior " + args.prior +
                                 " is learned with the precisions: leave out --precision");
-  if (!args.min_strength.empty()) {
-    if (s.bandwidth.prior != PriorMode::kAdaptive)
-      throw std::invalid_argument("--min-strength bounds the adaptive prior: add --prior adaptive");
-    s.bandwidth.strength_lower = parse_positive_option("--min-strength", args.min_strength);
-    if (s.bandwidth.strength_lower > s.bandwidth.prior_upper)
-      throw std::invalid_argument("--min-strength must be at most " +
-                                  std::to_string(s.bandwidth.prior_upper) +
-                                  ", the largest strength");
-  }
+  if (!args.min_strength.empty())
+    s.bandwidth.strength_lower = parse_min_strength(args.min_strength, s.bandwidth.prior);
   s.bandwidth.held_out = parse_integer_option("--held-out", args.held_out, kSubsetTrials);
   s.bandwidth.warm_start_trials =
       parse_integer_option("--warm-start", args.warm_start, kSubsetTrials);

@@ -334,12 +334,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
     g.prior = prior;
     if (!args.loss.empty()) g.loss = parse_named_option("--loss", args.loss, parse_loss);
     g.balance_classes = args.balance_classes;
-    if (!args.min_strength.empty()) {
-      if (prior != PriorMode::kAdaptive)
-        throw std::invalid_argument(
-            "--min-strength bounds the adaptive prior: add --prior adaptive");
-      g.strength_lower = parse_positive_option("--min-strength", args.min_strength);
-    }
+    if (!args.min_strength.empty()) g.strength_lower = parse_min_strength(args.min_strength, prior);
     if (stride) g.stride = *stride;
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, kTransferTrialsBounds);
     if (!args.control_sigma.empty()) {
