@@ -41,13 +41,14 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
       std::to_string(ControllerOptions::kDefaultQueries) + " trials in epochs of " +
       std::to_string(controller.epoch) +
       "), grasp-active (Sec. 6.3.1, Table 2, Fig. 8), grasp-single (Sec. 6.3.2, Fig. 10) and "
-      "grasp-transfer (Table 3, Figs. 11-12) on folders of views (docs/DATASET.md), and cornell "
+      "grasp-transfer (Table 3, Figs. 11-12) on folders of views (docs/DATASET.md), "
+      "grasp-ceiling (strong learners trained on all the ground truth of other views), and cornell "
       "(the model on the real RGB-D photographs of the Cornell Grasping Dataset). The "
       "numbers go to CSV files in the --out folder, the figures to PNG files drawn from them "
       "by experiments/plots/<name>.py (Debian's python3-matplotlib); docs/RESULTS.md "
       "describes every file.");
   cmd->add_option("name", args.name,
-                  "sine, controller, grasp-active, grasp-single, grasp-transfer or cornell")
+                  "sine, controller, grasp-active, grasp-single, grasp-transfer, grasp-ceiling or cornell")
       ->required()
       ->type_name("NAME");
   cmd->add_option("--runs", args.runs,

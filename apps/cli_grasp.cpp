@@ -11,6 +11,7 @@
 #include "cli_render.hpp"
 #include "cornell.hpp"
 #include "grasp_active.hpp"
+#include "grasp_ceiling.hpp"
 #include "grasp_single.hpp"
 #include "grasp_transfer.hpp"
 #include "oracle.hpp"
@@ -142,24 +143,25 @@ void print_table2(const std::string& object,
 
 bool is_grasp_experiment(const std::string& name) {
   return name == "grasp-active" || name == "grasp-single" || name == "grasp-transfer" ||
-         name == "cornell";
+         name == "grasp-ceiling" || name == "cornell";
 }
 
 void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
   cmd->add_option("--views", args.views,
-                  "grasp-active, grasp-single: a folder of views (docs/DATASET.md); outcomes "
-                  "are drawn from its labels")
+                  "grasp-active, grasp-single, grasp-ceiling: a folder of views "
+                  "(docs/DATASET.md); outcomes are drawn from its labels")
       ->type_name("DIR");
   cmd->add_option("--object", args.object,
-                  "grasp-active, grasp-single: an object of the simulated world (a name from "
+                  "grasp-active, grasp-single, grasp-ceiling: an object of the simulated world (a "
+                  "name from "
                   "'smoothbeta render --list', or an MJCF file .xml), rendered into <out>/views "
                   "and tried by the simulated hand")
       ->type_name("NAME");
   cmd->add_option("--train", args.train,
-                  "grasp-transfer: training objects, comma-separated view folders, object names "
-                  "or MJCF files")
+                  "grasp-transfer, grasp-ceiling: training objects, comma-separated view "
+                  "folders, object names or MJCF files")
       ->type_name("LIST");
-  cmd->add_option("--test", args.test, "grasp-transfer: novel objects, as --train")
+  cmd->add_option("--test", args.test, "grasp-transfer, grasp-ceiling: novel objects, as --train")
       ->type_name("LIST");
   cmd->add_option("--cache", args.cache, "ground-truth cache of rendered objects (as render's)")
       ->type_name("DIR");
@@ -167,6 +169,7 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
   const experiments::GraspActiveOptions active;
   const experiments::GraspSingleOptions single;
   const experiments::GraspTransferOptions transfer;
+  const experiments::GraspCeilingOptions ceiling;
   const RenderArgs render;
   const auto list = [](const std::vector<std::string>& names) { return join(names, ","); };
   cmd->add_option("--width", args.width,
@@ -183,7 +186,9 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
   cmd->add_option("--trials", args.trials,
                   "grasp-single: active grasps (" + std::to_string(single.trials) + ")" +
                       kSingleTrialsBounds.help() + "; grasp-transfer: batch trials (" +
-                      std::to_string(transfer.trials) + ")" + kTransferTrialsBounds.help())
+                      std::to_string(transfer.trials) + ")" + kTransferTrialsBounds.help() +
+                      "; grasp-ceiling: the model's trials per fold, 0 to leave it out (" +
+                      std::to_string(ceiling.model_trials) + ")" + kCeilingTrialsBounds.help())
       ->type_name("N");
   cmd->add_option("--stride", args.stride,
                   "grasp-*: candidates every K-th pixel (" + std::to_string(active.stride) + ")" +
@@ -195,7 +200,7 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
       ->type_name("LIST")
       ->each([&args](const std::string&) { args.criteria_given = true; });
   cmd->add_option("--control-sigma", args.control_sigma,
-                  "grasp-transfer: the robot's positioning error in pixels (" +
+                  "grasp-transfer, grasp-ceiling: the robot's positioning error in pixels (" +
                       format_number(transfer.control_sigma) + ")")
       ->type_name("PX");
   cmd->add_option("--prior", args.prior,
@@ -226,7 +231,8 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
       ->type_name("SET");
   cmd->add_option("--folds", args.folds,
                   "cornell: cross-validation folds, split by blocks of consecutive ids (" +
-                      std::to_string(cornell.folds) + ")")
+                      std::to_string(cornell.folds) + "); grasp-ceiling: folds of one object's "
+                      "views, view i in fold i mod N (" + std::to_string(ceiling.folds) + ")")
       ->type_name("N");
   cmd->add_option("--ids", args.ids, "cornell: only the images whose ids lie in FIRST-LAST")
       ->type_name("FIRST-LAST");
@@ -268,6 +274,59 @@ void run_cornell_experiment(const ExperimentArgs& args,
   experiments::run_cornell(options, c);
 }
 
+void print_ceiling(const std::vector<experiments::CeilingScore>& scores) {
+  std::size_t width = 6;
+  for (const auto& s : scores) width = std::max(width, s.rule.size() + 2);
+  std::cout << "grasp-ceiling: strict hits (a true grasp point, p >= 0.5, on the object) of "
+               "the graspable held-out views\n";
+  std::cout << "rule" << std::string(width - 4, ' ') << "strict\n";
+  for (const auto& s : scores) {
+    std::ostringstream hits;
+    hits << s.strict;
+    std::cout << s.rule << std::string(width - s.rule.size(), ' ') << hits.str() << "/"
+              << s.graspable << "\n";
+  }
+}
+
+// grasp-ceiling: one object (--views or --object) judged fold by fold, or novel objects
+// (--train and --test) judged from the training objects' views.
+void run_ceiling_experiment(const ExperimentArgs& args,
+                            const experiments::ExperimentOptions& options,
+                            std::optional<int> stride) {
+  if (!args.epochs.empty() || !args.criteria.empty() || !args.relearn.empty() ||
+      !args.runs.empty() || !args.prior.empty() || !args.data.empty() ||
+      !args.feature_set.empty() || !args.ids.empty() || args.no_learners)
+    throw std::invalid_argument(
+        "grasp-ceiling takes --views or --object, or --train and --test, and --folds, "
+        "--trials, --stride and --control-sigma");
+  const bool one_object = !args.views.empty() || !args.object.empty();
+  const bool novel = !args.train.empty() || !args.test.empty();
+  if (one_object == novel || (!args.views.empty() && !args.object.empty()) ||
+      (novel && (args.train.empty() || args.test.empty())))
+    throw std::invalid_argument(
+        "grasp-ceiling needs either --views DIR or --object NAME (one object, judged fold by "
+        "fold), or both --train and --test (novel objects)");
+  experiments::GraspCeilingOptions g;
+  if (stride) g.stride = *stride;
+  if (!args.trials.empty()) g.model_trials = integer("--trials", args.trials, kCeilingTrialsBounds);
+  if (!args.control_sigma.empty()) {
+    g.control_sigma = parse_double_option("--control-sigma", args.control_sigma);
+    if (g.control_sigma < 0.0) throw std::invalid_argument("--control-sigma must be >= 0");
+  }
+  if (!args.folds.empty()) {
+    if (novel) throw std::invalid_argument("--folds applies to one object, not to --train/--test");
+    g.folds = integer("--folds", args.folds, Bounds{2, 100'000});
+  }
+  if (one_object) {
+    const std::string source = args.views.empty() ? args.object : args.views;
+    print_ceiling(experiments::run_grasp_ceiling(view_set_of(source, args, options), options, g));
+  } else {
+    const auto training = read_view_sets("--train", args.train, args, options);
+    const auto test = read_view_sets("--test", args.test, args, options);
+    print_ceiling(experiments::run_grasp_ceiling(training, test, options, g));
+  }
+}
+
 }  // namespace
 
 void run_grasp_experiment(const ExperimentArgs& args,
@@ -291,6 +350,10 @@ void run_grasp_experiment(const ExperimentArgs& args,
         "--loss, --balance-classes and --min-strength apply to grasp-transfer");
   if (args.name == "cornell") {
     run_cornell_experiment(args, options, stride, prior);
+    return;
+  }
+  if (args.name == "grasp-ceiling") {
+    run_ceiling_experiment(args, options, stride);
     return;
   }
   if (args.name == "grasp-active" || args.name == "grasp-single") {

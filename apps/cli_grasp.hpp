@@ -15,6 +15,7 @@ inline constexpr Bounds kEpochsBounds{1, 100'000};
 inline constexpr Bounds kSingleTrialsBounds{1, 100'000};
 inline constexpr Bounds kTransferTrialsBounds{2, 10'000'000};
 inline constexpr Bounds kGraspStrideBounds{1, 4096};
+inline constexpr Bounds kCeilingTrialsBounds{0, 100'000};
 
 bool is_grasp_experiment(const std::string& name);
 void add_grasp_options(CLI::App* cmd, ExperimentArgs& args);

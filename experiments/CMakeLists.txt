@@ -3,7 +3,7 @@
 # plotting scripts are, with the smoothbeta binary.
 add_library(smoothbeta_experiments STATIC experiment.cpp sine.cpp controller.cpp
   grasp_common.cpp grasp_baselines.cpp oracle.cpp grasp_active.cpp grasp_single.cpp
-  grasp_transfer.cpp cornell_data.cpp cornell.cpp)
+  grasp_transfer.cpp grasp_ceiling.cpp learners.cpp cornell_data.cpp cornell.cpp)
 target_include_directories(smoothbeta_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # OpenCV's machine-learning module: the standard learners the Cornell benchmark shows beside
 # the model (boosted trees, logistic regression, k nearest neighbours).

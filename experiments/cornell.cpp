@@ -8,7 +8,6 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/ml.hpp>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -17,6 +16,7 @@
 #include <vector>
 
 #include "cornell_data.hpp"
+#include "learners.hpp"
 #include "smoothbeta/acquisition.hpp"
 #include "smoothbeta/active.hpp"
 #include "smoothbeta/beta.hpp"
@@ -133,76 +133,6 @@ RowMatrix standardised(const RowMatrix& raw, const vision::FeatureScaler& scaler
     for (Index c = 0; c < raw.cols(); ++c) out(i, c) = *p++;
   return out;
 }
-
-cv::Mat as_float(const RowMatrix& x) {
-  cv::Mat out(static_cast<int>(x.rows()), static_cast<int>(x.cols()), CV_32F);
-  for (Index i = 0; i < x.rows(); ++i)
-    for (Index c = 0; c < x.cols(); ++c)
-      out.at<float>(static_cast<int>(i), static_cast<int>(c)) = static_cast<float>(x(i, c));
-  return out;
-}
-
-// The three learners of the ceiling study, each giving a score per candidate (larger: more
-// likely a success). OpenCV's: deterministic, and already a dependency.
-struct Learners {
-  cv::Ptr<cv::ml::Boost> boost;
-  cv::Ptr<cv::ml::LogisticRegression> logistic;
-  cv::Ptr<cv::ml::KNearest> knn;
-  int k = 15;
-
-  Learners(const cv::Mat& x, const std::vector<int>& labels) {
-    cv::Mat y(static_cast<int>(labels.size()), 1, CV_32S);
-    cv::Mat yf(static_cast<int>(labels.size()), 1, CV_32F);
-    for (std::size_t i = 0; i < labels.size(); ++i) {
-      y.at<int>(static_cast<int>(i)) = labels[i];
-      yf.at<float>(static_cast<int>(i)) = static_cast<float>(labels[i]);
-    }
-    boost = cv::ml::Boost::create();
-    boost->setBoostType(cv::ml::Boost::GENTLE);
-    boost->setWeakCount(200);
-    boost->setMaxDepth(2);
-    boost->setUseSurrogates(false);
-    boost->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y));
-    logistic = cv::ml::LogisticRegression::create();
-    logistic->setLearningRate(0.01);
-    logistic->setIterations(2000);
-    logistic->setRegularization(cv::ml::LogisticRegression::REG_L2);
-    logistic->setTrainMethod(cv::ml::LogisticRegression::BATCH);
-    logistic->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, yf));
-    knn = cv::ml::KNearest::create();
-    k = std::min(k, x.rows);
-    knn->setDefaultK(k);
-    knn->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, yf));
-  }
-
-  std::map<std::string, VectorXd> scores(const cv::Mat& x) const {
-    std::map<std::string, VectorXd> out;
-    cv::Mat raw;
-    boost->predict(x, raw, cv::ml::StatModel::RAW_OUTPUT);
-    out["boosted_trees"] = column(raw);
-    // The weights give the decision value; its sigmoid orders candidates as the probability.
-    const cv::Mat theta = logistic->get_learnt_thetas();  // 1 x (d + 1): bias first
-    VectorXd lr(x.rows);
-    for (int i = 0; i < x.rows; ++i) {
-      double s = theta.at<float>(0, 0);
-      for (int c = 0; c < x.cols; ++c) s += theta.at<float>(0, c + 1) * x.at<float>(i, c);
-      lr(i) = s;
-    }
-    out["logistic_regression"] = lr;
-    cv::Mat results, neighbours;
-    knn->findNearest(x, k, results, neighbours);
-    VectorXd share(x.rows);
-    for (int i = 0; i < x.rows; ++i) share(i) = cv::mean(neighbours.row(i))[0];
-    out["knn"] = share;
-    return out;
-  }
-
-  static VectorXd column(const cv::Mat& m) {
-    VectorXd v(m.rows);
-    for (int i = 0; i < m.rows; ++i) v(i) = m.at<float>(i, 0);
-    return v;
-  }
-};
 
 // The object's pixel farthest from its outline (the first in row order on ties): the middle of
 // its widest part, where a parallel gripper straddles it most easily.
@@ -539,13 +469,13 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
     report(options, "cornell: fold " + std::to_string(f + 1) + " of " +
                         std::to_string(cornell.folds) + ": " + std::to_string(n) + " trials, " +
                         std::to_string(summary.active.size()) + " active features");
-    std::unique_ptr<Learners> learners, ceiling;
+    std::unique_ptr<ReferenceLearners> learners, ceiling;
     if (cornell.learners) {
-      learners = std::make_unique<Learners>(as_float(x), labels);
+      learners = std::make_unique<ReferenceLearners>(as_float(x), labels);
       std::vector<int> dense_labels;
       const cv::Mat dense = dense_truth(images, prepared, fold, f, scaler, cornell.stride,
                                         options.seed, dense_labels);
-      ceiling = std::make_unique<Learners>(dense, dense_labels);
+      ceiling = std::make_unique<ReferenceLearners>(dense, dense_labels);
     }
 
     vision::ImagePoolOptions pool_options;

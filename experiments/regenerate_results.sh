@@ -130,9 +130,11 @@ say "adaptive prior far from the trials; losses"
 PRIOR=adaptive MIN_STRENGTH=0.001 experiments/table3_seeds.sh "$BIN" 3 "$WORK/floor/adaptive_0.001"
 LOSS=pseudo-likelihood experiments/table3_seeds.sh "$BIN" 3 "$WORK/loss_study/pseudo_likelihood"
 BALANCE=1 experiments/table3_seeds.sh "$BIN" 3 "$WORK/loss_study/balanced"
+LOSS=pseudo-likelihood BALANCE=1 experiments/table3_seeds.sh "$BIN" 3 "$WORK/loss_study/balanced_pl"
 "$PY" experiments/table3_compare.py "fixed prior, least squares (the paper's)=committed" \
   "fixed prior, pseudo-likelihood=$WORK/loss_study/pseudo_likelihood" \
   "fixed prior, class-balanced least squares=$WORK/loss_study/balanced" \
+  "fixed prior, class-balanced pseudo-likelihood=$WORK/loss_study/balanced_pl" \
   "adaptive prior, strength >= 0.001=$WORK/floor/adaptive_0.001" \
   "adaptive prior, strength >= 1 (default)=$WORK/prior_seeds/transfer_adaptive" \
   >"$DOCS/grasp-transfer/configurations.md"

@@ -203,6 +203,75 @@ expect_error "grasp-transfer without --test" "$WORK/none" "--test" experiment gr
 expect_error "grasp-single with --train" "$WORK/none" "grasp-transfer" \
   experiment grasp-single --views "$WORK/views" --train "$WORK/views" --out "$WORK/none"
 
+# --- grasp-ceiling: learners trained on the ground truth of other views -------------------------
+expect_ok "grasp-ceiling" experiment grasp-ceiling --views "$WORK/views" --folds 3 --trials 120 \
+  --seed 4 --out "$WORK/gc"
+grep -q "^baseline:upper_bound  *18/18$" "$OUT" || fail "grasp-ceiling prints no upper bound: $(cat "$OUT")"
+CEILING_HEADER="fold,object,view,graspable,rule,row,col,true,strict"
+# make_views.py's views have no segmentation: 3 learners, 3 model rules and the upper bound.
+shape "$WORK/gc/choices.csv" "$CEILING_HEADER" $((21 * 7))
+shape "$WORK/gc/training.csv" "fold,examples,grasp_points,model_trials,model_active" 3
+shape "$WORK/gc/ceiling.csv" "rule,strict,graspable,rate,standard_error" 7
+expect_ok "grasp-ceiling, novel objects" experiment grasp-ceiling --train "$WORK/views" \
+  --test "$WORK/views1" --trials 120 --out "$WORK/gct"
+shape "$WORK/gct/choices.csv" "$CEILING_HEADER" 7
+"$PY" - "$WORK/views" "$WORK/gc" "$WORK/views1" "$WORK/gct" <<'PYEOF' || fail "grasp-ceiling: the folds, the verdicts, the examples or the summary disagree with the views"
+import csv, json, os, sys
+import numpy as np
+def study(folder, out, test_folder, folds):
+    views = json.load(open(os.path.join(folder, "views.json")))["views"]
+    test_views = json.load(open(os.path.join(test_folder, "views.json")))["views"]
+    p_of = lambda d, v: np.load(os.path.join(d, v["probability"]))
+    choices = list(csv.DictReader(open(os.path.join(out, "choices.csv"))))
+    for r in choices:
+        v = test_views[int(r["view"])]
+        p = p_of(test_folder, v)[int(r["row"]), int(r["col"])]
+        assert abs(float(r["true"]) - p) < 1e-6, r
+        assert int(r["graspable"]) == v["graspable"], r
+        # No segmentation: the strict verdict asks only for a true grasp point.
+        assert float(r["strict"]) == float(v["graspable"] and p >= 0.5), r
+        assert int(r["row"]) % 2 == 0 and int(r["col"]) % 2 == 0, r  # on the stride-2 grid
+        if folds > 1:
+            assert int(r["fold"]) == int(r["view"]) % folds, r
+    # Each view's examples: up to 200 grasp points of the grid and 200 others (no
+    # segmentation, so none off the object); the model draws at most 120 of them.
+    count = lambda v: (min(int((p_of(folder, v)[::2, ::2] >= 0.5).sum()), 200),
+                       min(int((p_of(folder, v)[::2, ::2] < 0.5).sum()), 200))
+    for t in csv.DictReader(open(os.path.join(out, "training.csv"))):
+        f = int(t["fold"])
+        mine = [count(v) for v in views if folds == 1 or v["index"] % folds != f]
+        assert int(t["grasp_points"]) == sum(g for g, _ in mine), (t, mine)
+        assert int(t["examples"]) == sum(g + o for g, o in mine), (t, mine)
+        assert int(t["model_trials"]) == min(120, int(t["examples"])), t
+    for s in csv.DictReader(open(os.path.join(out, "ceiling.csv"))):
+        mine = [r for r in choices if r["rule"] == s["rule"] and r["graspable"] == "1"]
+        assert int(s["graspable"]) == len(mine), s
+        assert abs(float(s["strict"]) - sum(float(r["strict"]) for r in mine)) < 1e-9, s
+    return {s["rule"] for s in csv.DictReader(open(os.path.join(out, "ceiling.csv")))}
+rules = study(sys.argv[1], sys.argv[2], sys.argv[1], 3)
+assert rules == {"boosted_trees+object", "knn+object", "logistic_regression+object",
+                 "model:mean+object", "model:lower+object", "model:robust+object",
+                 "baseline:upper_bound"}, rules
+assert study(sys.argv[1], sys.argv[4], sys.argv[3], 1) == rules
+# The novel object's judged view is its first with a grasp point, as grasp-transfer's.
+assert {r["view"] for r in csv.DictReader(open(os.path.join(sys.argv[4], "choices.csv")))} == {"0"}
+PYEOF
+OMP_NUM_THREADS=1 expect_ok "grasp-ceiling, 1 thread" experiment grasp-ceiling --views "$WORK/views" \
+  --folds 3 --trials 120 --seed 4 --out "$WORK/gc1"
+for f in choices training ceiling; do
+  cmp -s "$WORK/gc/$f.csv" "$WORK/gc1/$f.csv" || fail "grasp-ceiling: $f.csv differs on 1 thread"
+done
+expect_error "grasp-ceiling --folds 1" "$WORK/none" "--folds" \
+  experiment grasp-ceiling --views "$WORK/views" --folds 1 --out "$WORK/none"
+expect_error "grasp-ceiling with --views and --train" "$WORK/none" "either --views" \
+  experiment grasp-ceiling --views "$WORK/views" --train "$WORK/views" --test "$WORK/views1" --out "$WORK/none"
+expect_error "grasp-ceiling --train without --test" "$WORK/none" "both --train and --test" \
+  experiment grasp-ceiling --train "$WORK/views" --out "$WORK/none"
+expect_error "grasp-ceiling --prior" "$WORK/none" "grasp-ceiling takes" \
+  experiment grasp-ceiling --views "$WORK/views" --prior learned --out "$WORK/none"
+expect_error "grasp-ceiling --folds with --train" "$WORK/none" "--folds applies to one object" \
+  experiment grasp-ceiling --train "$WORK/views" --test "$WORK/views1" --folds 3 --out "$WORK/none"
+
 expect_error "grasp-active without --views" "$WORK/none" "--views" experiment grasp-active --out "$WORK/none"
 expect_error "grasp-active bad criterion" "$WORK/none" "--criteria" \
   experiment grasp-active --views "$WORK/views" --criteria ei,best --out "$WORK/none"
@@ -338,6 +407,30 @@ for r in table2:
     mine = [x for x in rows if x["criterion"] == r["criterion"] and x["graspable"] == "1"]
     assert int(r["graspable_on_object"]) == sum(x["correct"] == "1" and x["on_object"] == "1" for x in mine), r
     assert int(r["strict_correct"]) == sum(x["strict_correct"] == "1" for x in mine), r
+PYEOF
+  # grasp-ceiling on them: the strict verdict asks for the object too, and the baselines that
+  # need its pixels are there.
+  expect_ok "grasp-ceiling, rendered views" experiment grasp-ceiling --views "$WORK/sim" --folds 3 \
+    --trials 60 --out "$WORK/gcs"
+  "$PY" - "$WORK/sim" "$WORK/gcs" <<'PYEOF' || fail "grasp-ceiling on rendered views: the strict verdict or the baselines disagree with the view's arrays"
+import csv, json, os, sys
+import numpy as np
+d, out = sys.argv[1], sys.argv[2]
+views = {v["index"]: v for v in json.load(open(os.path.join(d, "views.json")))["views"]}
+rules = set()
+for r in csv.DictReader(open(os.path.join(out, "choices.csv"))):
+    v = views[int(r["view"])]
+    y, x = int(r["row"]), int(r["col"])
+    obj = np.round(np.load(os.path.join(d, v["segmentation"]))) == v["camera"]["object_body"]
+    p = np.load(os.path.join(d, v["probability"]))
+    rules.add(r["rule"])
+    if r["rule"] == "baseline:uniform_silhouette":  # the share of the object's grasp points
+        grid = obj[::2, ::2]
+        share = (p[::2, ::2][grid] >= 0.5).mean() if grid.any() else 0.0
+        assert abs(float(r["strict"]) - (share if v["graspable"] else 0.0)) < 1e-9, (r, share)
+    else:
+        assert float(r["strict"]) == float(v["graspable"] and obj[y, x] and p[y, x] >= 0.5), r
+assert {"baseline:centroid", "baseline:uniform_silhouette", "baseline:upper_bound"} <= rules, rules
 PYEOF
   expect_ok "grasp-single, simulated hand" experiment grasp-single --views "$WORK/sim" --trials 4 \
     --runs 1 --no-plots --out "$WORK/gsb"
