@@ -235,11 +235,15 @@ std::vector<CeilingScore> run_study(const std::vector<ViewRef>& views, int folds
   training.write(dir + "/training.csv");
   summary.write(dir + "/ceiling.csv");
   Table settings({"name", "value"});
-  std::string objects;
-  for (const ViewRef& r : views)
-    if (objects.find(std::filesystem::absolute(r.set->dir).string()) == std::string::npos)
-      objects += (objects.empty() ? "" : ";") + std::filesystem::absolute(r.set->dir).string();
-  settings.text("views").text(objects).end_row();
+  std::vector<std::string> folders;  // every view folder once, in the order of the study
+  for (const ViewRef& r : views) {
+    const std::string folder = std::filesystem::absolute(r.set->dir).string();
+    if (std::find(folders.begin(), folders.end(), folder) == folders.end())
+      folders.push_back(folder);
+  }
+  std::string joined;
+  for (const std::string& f : folders) joined += (joined.empty() ? "" : ";") + f;
+  settings.text("views").text(joined).end_row();
   settings.text("seed").text(std::to_string(options.seed)).end_row();
   settings.text("folds").integer(folds).end_row();
   settings.text("stride").integer(g.stride).end_row();

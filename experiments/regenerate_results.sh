@@ -111,7 +111,14 @@ for set in paper rgbd; do
     copy "$WORK/cornell/$set/$f" "$DOCS/cornell/$set/$f"
   done
 done
-$PY experiments/cornell_table.py "$DOCS/cornell/paper" "$DOCS/cornell/rgbd" >"$DOCS/cornell/table.md"
+# The adaptive prior (paper features), without the learners, which do not depend on the prior.
+"$BIN" experiment cornell --data "$CORNELL" --prior adaptive --no-learners --no-plots \
+  --out "$WORK/cornell/adaptive" >/dev/null
+for f in summary.csv hits.csv ranking.csv precisions.csv settings.csv; do
+  copy "$WORK/cornell/adaptive/$f" "$DOCS/cornell/adaptive/$f"
+done
+$PY experiments/cornell_table.py "$DOCS/cornell/paper" "$DOCS/cornell/rgbd" "$DOCS/cornell/adaptive" \
+  >"$DOCS/cornell/table.md"
 "$BIN" experiment cornell --data "$CORNELL" --no-learners --epochs 8 --no-plots \
   --out "$WORK/cornell/active" >/dev/null
 for f in active_summary.csv active_learning.csv active_hits.csv; do
@@ -138,5 +145,10 @@ LOSS=pseudo-likelihood BALANCE=1 experiments/table3_seeds.sh "$BIN" 3 "$WORK/los
   "adaptive prior, strength >= 0.001=$WORK/floor/adaptive_0.001" \
   "adaptive prior, strength >= 1 (default)=$WORK/prior_seeds/transfer_adaptive" \
   >"$DOCS/grasp-transfer/configurations.md"
+
+# The simulated world's ceiling study: learners given all the ground truth of other views.
+say "ceiling"
+experiments/grasp_ceiling.sh "$BIN" 1 "$WORK/grasp_ceiling"
+copy "$WORK/grasp_ceiling/ceiling.md" "$DOCS/grasp-ceiling/ceiling.md"
 
 say "done; compare with: git status docs/results"
