@@ -104,6 +104,13 @@ int integer(const std::string& option, const std::string& text, Bounds bounds) {
   return static_cast<int>(parse_integer_option(option, text, bounds));
 }
 
+// --control-sigma: the robot's positioning error in pixels, at least 0.
+double control_sigma_of(const std::string& text) {
+  const double sigma = parse_double_option("--control-sigma", text);
+  if (sigma < 0.0) throw std::invalid_argument("--control-sigma must be >= 0");
+  return sigma;
+}
+
 void print_table2(const std::string& object,
                   const std::vector<experiments::CriterionScore>& scores) {
   const bool on_object = std::all_of(scores.begin(), scores.end(),
@@ -258,7 +265,7 @@ void run_cornell_experiment(const ExperimentArgs& args,
   if (!args.feature_set.empty()) c.feature_set = args.feature_set;
   if (!args.folds.empty()) c.folds = integer("--folds", args.folds, Bounds{2, 100});
   if (!args.control_sigma.empty())
-    c.control_sigma = parse_double_option("--control-sigma", args.control_sigma);
+    c.control_sigma = control_sigma_of(args.control_sigma);
   if (!args.ids.empty()) {
     const std::size_t dash = args.ids.find('-');
     if (dash == std::string::npos)
@@ -281,7 +288,8 @@ void print_ceiling(const std::vector<experiments::CeilingScore>& scores) {
                "the graspable held-out views\n";
   std::cout << "rule" << std::string(width - 4, ' ') << "strict\n";
   for (const auto& s : scores) {
-    std::ostringstream hits;
+    std::ostringstream hits;  // a whole count, or the expected one of a uniform draw
+    hits.precision(3);
     hits << s.strict;
     std::cout << s.rule << std::string(width - s.rule.size(), ' ') << hits.str() << "/"
               << s.graspable << "\n";
@@ -309,10 +317,7 @@ void run_ceiling_experiment(const ExperimentArgs& args,
   experiments::GraspCeilingOptions g;
   if (stride) g.stride = *stride;
   if (!args.trials.empty()) g.model_trials = integer("--trials", args.trials, kCeilingTrialsBounds);
-  if (!args.control_sigma.empty()) {
-    g.control_sigma = parse_double_option("--control-sigma", args.control_sigma);
-    if (g.control_sigma < 0.0) throw std::invalid_argument("--control-sigma must be >= 0");
-  }
+  if (!args.control_sigma.empty()) g.control_sigma = control_sigma_of(args.control_sigma);
   if (!args.folds.empty()) {
     if (novel) throw std::invalid_argument("--folds applies to one object, not to --train/--test");
     g.folds = integer("--folds", args.folds, Bounds{2, 100'000});
@@ -400,10 +405,7 @@ void run_grasp_experiment(const ExperimentArgs& args,
     if (!args.min_strength.empty()) g.strength_lower = parse_min_strength(args.min_strength, prior);
     if (stride) g.stride = *stride;
     if (!args.trials.empty()) g.trials = integer("--trials", args.trials, kTransferTrialsBounds);
-    if (!args.control_sigma.empty()) {
-      g.control_sigma = parse_double_option("--control-sigma", args.control_sigma);
-      if (g.control_sigma < 0.0) throw std::invalid_argument("--control-sigma must be >= 0");
-    }
+    if (!args.control_sigma.empty()) g.control_sigma = control_sigma_of(args.control_sigma);
     const auto training = read_view_sets("--train", args.train, args, options);
     const auto test = read_view_sets("--test", args.test, args, options);
     experiments::run_grasp_transfer(training, test, oracle, options, g);
