@@ -1,13 +1,16 @@
 """The simulated world's ceiling study as one Markdown table (experiments/grasp_ceiling.sh):
 per rule, the strict hits over the graspable held-out views of each object (OUT/<object>/seed*/
 ceiling.csv) and of Table 3's novel objects (OUT/table3/seed*/ceiling.csv), summed over the
-seeds, with the rate. Usage: ceiling_table.py OUT"""
+seeds, with the rate. With --table2 RUNS (table2_seeds.sh's runs.csv), the rows of Table 2's own
+protocol follow: each criterion's strict count under the paper's rule on the same objects and
+seeds (so the same views), learned from its own trials on those views.
+Usage: ceiling_table.py OUT [--table2 RUNS]"""
 import csv
 import os
 import sys
 
 
-def main(out):
+def main(out, table2=None):
     columns = []  # (label, [ceiling.csv paths])
     for name in sorted(os.listdir(out)):
         folder = os.path.join(out, name)
@@ -42,9 +45,30 @@ def main(out):
             shown = ("%d" % hits) if hits == int(hits) else ("%.1f" % hits)
             row.append("%s/%d (%.0f %%)" % (shown, total, 100.0 * hits / total) if total else "-")
         print("| %s | %s |" % (rule, " | ".join(row)))
+    if table2 is None:
+        return
+    runs = list(csv.DictReader(open(table2)))
+    seeds_of = {label: {os.path.basename(os.path.dirname(p))[len("seed"):] for p in paths}
+                for label, paths in columns}
+    for criterion in dict.fromkeys(r["criterion"] for r in runs
+                                   if not r["criterion"].startswith("baseline")):
+        row = []
+        for label, _ in columns:
+            mine = [r for r in runs if r["object"] == label and r["criterion"] == criterion
+                    and r["seed"] in seeds_of[label]]
+            if len(mine) != len(seeds_of[label]):  # Table 3's column, or seeds Table 2 lacks
+                row.append("-")
+                continue
+            hits = sum(int(r["strict_correct"]) for r in mine)
+            total = sum(int(r["graspable_total"]) for r in mine)
+            row.append("%d/%d (%.0f %%)" % (hits, total, 100.0 * hits / total) if total else "-")
+        print("| Table 2's protocol: %s, paper's rule | %s |" % (criterion, " | ".join(row)))
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    if len(sys.argv) == 2:
+        main(sys.argv[1])
+    elif len(sys.argv) == 4 and sys.argv[2] == "--table2":
+        main(sys.argv[1], sys.argv[3])
+    else:
         sys.exit(__doc__)
-    main(sys.argv[1])

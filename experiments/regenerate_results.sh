@@ -148,7 +148,11 @@ LOSS=pseudo-likelihood BALANCE=1 experiments/table3_seeds.sh "$BIN" 3 "$WORK/los
 
 # The simulated world's ceiling study: learners given all the ground truth of other views.
 say "ceiling"
-experiments/grasp_ceiling.sh "$BIN" 1 "$WORK/grasp_ceiling"
-copy "$WORK/grasp_ceiling/ceiling.md" "$DOCS/grasp-ceiling/ceiling.md"
+# Seeds 1-3, beside Table 2's own runs of those seeds (above): 5-8 min per object and seed, 8
+# per Table 3 seed, with the ground truths cached (AMD EPYC, 2 cores, beside other runs).
+experiments/grasp_ceiling.sh "$BIN" 3 "$WORK/grasp_ceiling"
+mkdir -p "$DOCS/grasp-ceiling"
+"$PY" experiments/ceiling_table.py "$WORK/grasp_ceiling" --table2 "$WORK/table2_seeds/runs.csv" \
+  >"$DOCS/grasp-ceiling/ceiling.md"
 
 say "done; compare with: git status docs/results"
