@@ -265,8 +265,8 @@ TEST(AdaptivePrior, TheRegressionIsTrustedNearItsTrials) {
     const double plain = 1.0 / (1.0 + std::exp(-e));
     EXPECT_NEAR(m.mean(off)(q, 0), std::max(m.base(0) + g(q) * (plain - m.base(0)), 1e-12), 1e-12);
   }
-  EXPECT_GT(g.minCoeff(), -1e-300);
   EXPECT_LT(g.minCoeff(), 1e-3);  // some of the queries are far
+  EXPECT_GT(g.maxCoeff(), 0.1);   // and some near enough to keep part of the regression
   // Without a feature nothing is damped: the intercept is the base rate already.
   const PriorMeanFit flat = fit_prior_mean(d.x, d.counts, {}, Loss::kLeastSquares);
   EXPECT_EQ(flat.mean.reference.rows(), 0);
