@@ -40,9 +40,9 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
       std::to_string(ControllerOptions::kDefaultRuns) + " runs of " +
       std::to_string(ControllerOptions::kDefaultQueries) + " trials in epochs of " +
       std::to_string(controller.epoch) +
-      "), grasp-active (Sec. 6.3.1, Table 2, Fig. 8), grasp-single (Sec. 6.3.2, Fig. 10) and "
-      "grasp-transfer (Table 3, Figs. 11-12) on folders of views (docs/DATASET.md), "
-      "grasp-ceiling (strong learners trained on all the ground truth of other views), and cornell "
+      "), grasp-active (Sec. 6.3.1, Table 2, Fig. 8), grasp-single (Sec. 6.3.2, Fig. 10), "
+      "grasp-transfer (Table 3, Figs. 11-12) and grasp-ceiling (strong learners trained on all "
+      "the ground truth of other views) on folders of views (docs/DATASET.md), and cornell "
       "(the model on the real RGB-D photographs of the Cornell Grasping Dataset). The "
       "numbers go to CSV files in the --out folder, the figures to PNG files drawn from them "
       "by experiments/plots/<name>.py (Debian's python3-matplotlib); docs/RESULTS.md "
