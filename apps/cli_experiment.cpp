@@ -47,8 +47,9 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentArgs& args) {
       "numbers go to CSV files in the --out folder, the figures to PNG files drawn from them "
       "by experiments/plots/<name>.py (Debian's python3-matplotlib); docs/RESULTS.md "
       "describes every file.");
-  cmd->add_option("name", args.name,
-                  "sine, controller, grasp-active, grasp-single, grasp-transfer, grasp-ceiling or cornell")
+  cmd->add_option(
+         "name", args.name,
+         "sine, controller, grasp-active, grasp-single, grasp-transfer, grasp-ceiling or cornell")
       ->required()
       ->type_name("NAME");
   cmd->add_option("--runs", args.runs,

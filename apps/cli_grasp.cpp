@@ -238,8 +238,10 @@ void add_grasp_options(CLI::App* cmd, ExperimentArgs& args) {
       ->type_name("SET");
   cmd->add_option("--folds", args.folds,
                   "cornell: cross-validation folds, split by blocks of consecutive ids (" +
-                      std::to_string(cornell.folds) + "); grasp-ceiling: folds of one object's "
-                      "views, view i in fold i mod N (" + std::to_string(ceiling.folds) + ")")
+                      std::to_string(cornell.folds) +
+                      "); grasp-ceiling: folds of one object's "
+                      "views, view i in fold i mod N (" +
+                      std::to_string(ceiling.folds) + ")")
       ->type_name("N");
   cmd->add_option("--ids", args.ids, "cornell: only the images whose ids lie in FIRST-LAST")
       ->type_name("FIRST-LAST");
@@ -264,8 +266,7 @@ void run_cornell_experiment(const ExperimentArgs& args,
   if (stride) c.stride = *stride;
   if (!args.feature_set.empty()) c.feature_set = args.feature_set;
   if (!args.folds.empty()) c.folds = integer("--folds", args.folds, Bounds{2, 100});
-  if (!args.control_sigma.empty())
-    c.control_sigma = control_sigma_of(args.control_sigma);
+  if (!args.control_sigma.empty()) c.control_sigma = control_sigma_of(args.control_sigma);
   if (!args.ids.empty()) {
     const std::size_t dash = args.ids.find('-');
     if (dash == std::string::npos)

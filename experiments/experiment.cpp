@@ -147,8 +147,8 @@ void report(const ExperimentOptions& options, const std::string& line) {
 }
 
 std::vector<std::string> experiment_names() {
-  return {"sine", "controller", "grasp-active", "grasp-single", "grasp-transfer", "grasp-ceiling",
-          "cornell"};
+  return {"sine",           "controller",    "grasp-active", "grasp-single",
+          "grasp-transfer", "grasp-ceiling", "cornell"};
 }
 
 }  // namespace smoothbeta::experiments

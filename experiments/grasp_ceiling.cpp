@@ -279,8 +279,9 @@ std::vector<CeilingScore> run_grasp_ceiling(const ViewSet& views, const Experime
     throw std::invalid_argument("grasp-ceiling needs at least 2 views of the object");
   const int folds = std::min(g.folds, static_cast<int>(views.views.size()));
   if (folds < 2)
-    throw std::invalid_argument("grasp-ceiling: one object needs --folds >= 2, so that every "
-                                "view is judged from others");
+    throw std::invalid_argument(
+        "grasp-ceiling: one object needs --folds >= 2, so that every "
+        "view is judged from others");
   std::vector<ViewRef> refs;
   for (std::size_t i = 0; i < views.views.size(); ++i)
     refs.push_back({&views, i, object_of(views, 0), static_cast<int>(i % folds)});
@@ -304,7 +305,8 @@ std::vector<CeilingScore> run_grasp_ceiling(const std::vector<ViewSet>& training
     const auto& v = test[o].views;
     if (v.empty()) throw std::invalid_argument("grasp-ceiling: a test object has no views");
     // grasp-transfer's test view: the first with a grasp point, else the first.
-    const auto at = std::find_if(v.begin(), v.end(), [](const ViewRecord& r) { return r.graspable; });
+    const auto at =
+        std::find_if(v.begin(), v.end(), [](const ViewRecord& r) { return r.graspable; });
     const std::size_t index = at == v.end() ? 0 : static_cast<std::size_t>(at - v.begin());
     refs.push_back({&test[o], index, object_of(test[o], training.size() + o), 0});
   }

@@ -40,7 +40,7 @@ struct GraspCeilingOptions {
 
 // One judged point: a learner's or rule's choice on one held-out view.
 struct CeilingScore {
-  std::string rule;  // "knn+object", "model:lower+object", "baseline:centroid", ...
+  std::string rule;     // "knn+object", "model:lower+object", "baseline:centroid", ...
   double strict = 0.0;  // strict hits over the graspable held-out views (uniform: expected)
   int graspable = 0;    // graspable held-out views
 };
