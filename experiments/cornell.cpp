@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -537,8 +538,23 @@ void run_cornell(const ExperimentOptions& options, const CornellOptions& cornell
           choose(name, score, false);
           choose(name + "+object", score, true);
         }
-        for (const auto& [name, score] : ceiling->scores(rows))
-          choose("ceiling:" + name + "+object", score, true);
+        // The ceiling's rules keep to the object, so only its candidates are scored (its k-NN
+        // searches thousands of examples per candidate); the rest stay at -inf.
+        std::vector<int> object_rows;
+        for (Index k = 0; k < grid.size(); ++k)
+          if (on_object[static_cast<std::size_t>(k)]) object_rows.push_back(static_cast<int>(k));
+        cv::Mat subset;
+        for (const int k : object_rows) subset.push_back(rows.row(k));
+        const auto dense_scores = ceiling->scores(object_rows.empty() ? rows : subset);
+        for (const auto& [name, score] : dense_scores) {
+          VectorXd full = score;
+          if (!object_rows.empty()) {
+            full = VectorXd::Constant(grid.size(), -std::numeric_limits<double>::infinity());
+            for (std::size_t j = 0; j < object_rows.size(); ++j)
+              full(object_rows[j]) = score(static_cast<Index>(j));
+          }
+          choose("ceiling:" + name + "+object", full, true);
+        }
       }
       const cv::Point2d centre(p.colour.cols / 2.0, p.colour.rows / 2.0);
       record(f, image, "baseline:image_centre", centre, strict_hit(image, centre) ? 1.0 : 0.0);
