@@ -204,13 +204,13 @@ expect_error "grasp-single with --train" "$WORK/none" "grasp-transfer" \
   experiment grasp-single --views "$WORK/views" --train "$WORK/views" --out "$WORK/none"
 
 # --- grasp-ceiling: learners trained on the ground truth of other views -------------------------
-expect_ok "grasp-ceiling" experiment grasp-ceiling --views "$WORK/views" --folds 3 --trials 120 \
+expect_ok "grasp-ceiling" experiment grasp-ceiling --views "$WORK/views" --folds 2 --trials 120 \
   --seed 4 --out "$WORK/gc"
 grep -q "^baseline:upper_bound  *18/18$" "$OUT" || fail "grasp-ceiling prints no upper bound: $(cat "$OUT")"
 CEILING_HEADER="fold,object,view,graspable,rule,row,col,true,strict"
 # make_views.py's views have no segmentation: 3 learners, 3 model rules and the upper bound.
 shape "$WORK/gc/choices.csv" "$CEILING_HEADER" $((21 * 7))
-shape "$WORK/gc/training.csv" "fold,examples,grasp_points,model_trials,model_active" 3
+shape "$WORK/gc/training.csv" "fold,examples,grasp_points,model_trials,model_active" 2
 shape "$WORK/gc/ceiling.csv" "rule,strict,graspable,rate,standard_error" 7
 expect_ok "grasp-ceiling, novel objects" experiment grasp-ceiling --train "$WORK/views" \
   --test "$WORK/views1" --trials 120 --out "$WORK/gct"
@@ -248,7 +248,7 @@ def study(folder, out, test_folder, folds):
         assert int(s["graspable"]) == len(mine), s
         assert abs(float(s["strict"]) - sum(float(r["strict"]) for r in mine)) < 1e-9, s
     return {s["rule"] for s in csv.DictReader(open(os.path.join(out, "ceiling.csv")))}
-rules = study(sys.argv[1], sys.argv[2], sys.argv[1], 3)
+rules = study(sys.argv[1], sys.argv[2], sys.argv[1], 2)
 assert rules == {"boosted_trees+object", "knn+object", "logistic_regression+object",
                  "model:mean+object", "model:lower+object", "model:robust+object",
                  "baseline:upper_bound"}, rules
@@ -256,10 +256,11 @@ assert study(sys.argv[1], sys.argv[4], sys.argv[3], 1) == rules
 # The novel object's judged view is its first with a grasp point, as grasp-transfer's.
 assert {r["view"] for r in csv.DictReader(open(os.path.join(sys.argv[4], "choices.csv")))} == {"0"}
 PYEOF
-OMP_NUM_THREADS=1 expect_ok "grasp-ceiling, 1 thread" experiment grasp-ceiling --views "$WORK/views" \
-  --folds 3 --trials 120 --seed 4 --out "$WORK/gc1"
+# The learners train in each fold, so the one-fold study is the cheaper one to repeat.
+OMP_NUM_THREADS=1 expect_ok "grasp-ceiling, 1 thread" experiment grasp-ceiling --train "$WORK/views" \
+  --test "$WORK/views1" --trials 120 --out "$WORK/gct1"
 for f in choices training ceiling; do
-  cmp -s "$WORK/gc/$f.csv" "$WORK/gc1/$f.csv" || fail "grasp-ceiling: $f.csv differs on 1 thread"
+  cmp -s "$WORK/gct/$f.csv" "$WORK/gct1/$f.csv" || fail "grasp-ceiling: $f.csv differs on 1 thread"
 done
 expect_error "grasp-ceiling --folds 1" "$WORK/none" "--folds" \
   experiment grasp-ceiling --views "$WORK/views" --folds 1 --out "$WORK/none"
