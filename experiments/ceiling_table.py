@@ -19,7 +19,7 @@ def main(out, table2=None):
         runs = [os.path.join(folder, s, "ceiling.csv") for s in sorted(os.listdir(folder))
                 if s.startswith("seed") and os.path.exists(os.path.join(folder, s, "ceiling.csv"))]
         if runs:
-            label = "Table 3 (novel objects)" if name == "table3" else name
+            label = "Table 3's novel objects" if name == "table3" else name
             columns.append((label, runs))
     # Table 3's column last, the objects in alphabetical order before it.
     columns.sort(key=lambda c: (c[0].startswith("Table 3"), c[0]))
