@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <opencv2/core/eigen.hpp>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -52,20 +53,16 @@ Examples view_examples(const PreparedView& v, const CandidateTruth& truth, int p
   }
   std::mt19937_64 draw(seed);
   Examples out;
+  std::vector<Index> chosen;
   const std::pair<std::vector<Index>*, int> groups[] = {
       {&grasp, per_view}, {&other, per_view}, {&off, per_view / 2}};
   for (const auto& [group, cap] : groups) {
     std::shuffle(group->begin(), group->end(), draw);
     const std::size_t keep = std::min(group->size(), static_cast<std::size_t>(cap));
-    for (std::size_t i = 0; i < keep; ++i) {
-      const Index k = (*group)[i];
-      cv::Mat row(1, static_cast<int>(v.pool.cols()), CV_32F);
-      for (Index c = 0; c < v.pool.cols(); ++c)
-        row.at<float>(0, static_cast<int>(c)) = static_cast<float>(v.pool(k, c));
-      out.x.push_back(row);
-      out.labels.push_back(group == &grasp ? 1 : 0);
-    }
+    chosen.insert(chosen.end(), group->begin(), group->begin() + static_cast<long>(keep));
+    out.labels.insert(out.labels.end(), keep, group == &grasp ? 1 : 0);
   }
+  if (!chosen.empty()) out.x = as_float(v.pool(chosen, Eigen::all));
   return out;
 }
 
@@ -86,13 +83,12 @@ std::vector<CeilingScore> run_study(const std::vector<ViewRef>& views, int folds
   const auto trains_some_fold = [&](const ViewRef& r) {
     return r.fold < 0 || folds > 1;  // a held-out view trains the other folds, if any
   };
-  // The first training view fits the standardisation, as a robot's first image would.
+  if (std::none_of(views.begin(), views.end(), trains_some_fold))
+    throw std::invalid_argument("grasp-ceiling: no training views");
+  // The training examples of every view that some fold learns from, one view at a time. The
+  // first of them fits the standardisation (prepare_view, on an empty scaler), as a robot's
+  // first image would, before any held-out view is prepared.
   vision::FeatureScaler scaler;
-  const auto first = std::find_if(views.begin(), views.end(), trains_some_fold);
-  if (first == views.end()) throw std::invalid_argument("grasp-ceiling: no training views");
-  prepare_view(*first->set, first->index, g.stride, scaler);
-
-  // The training examples of every view that some fold learns from, one view at a time.
   std::vector<Examples> examples(views.size());
   for (std::size_t i = 0; i < views.size(); ++i) {
     if (!trains_some_fold(views[i])) continue;
@@ -135,15 +131,13 @@ std::vector<CeilingScore> run_study(const std::vector<ViewRef>& views, int folds
       std::shuffle(order.begin(), order.end(), draw);
       order.resize(std::min(order.size(), static_cast<std::size_t>(g.model_trials)));
       model_trials = static_cast<Index>(order.size());
-      RowMatrix rows(model_trials, x.cols);
-      VectorXd successes(model_trials), failures(model_trials);
-      for (Index t = 0; t < model_trials; ++t) {
-        const int e = order[static_cast<std::size_t>(t)];
-        for (int c = 0; c < x.cols; ++c) rows(t, c) = x.at<float>(e, c);
-        successes(t) = labels[static_cast<std::size_t>(e)];
-        failures(t) = 1.0 - successes(t);
-      }
-      model.emplace(rows, successes, failures, default_precision(x.cols));
+      RowMatrix all(x.rows, x.cols);  // cv2eigen fills a row-major matrix of the right size
+      cv::cv2eigen(x, all);
+      VectorXd successes(model_trials);
+      for (Index t = 0; t < model_trials; ++t)
+        successes(t) = labels[static_cast<std::size_t>(order[static_cast<std::size_t>(t)])];
+      model.emplace(all(order, Eigen::all), successes, VectorXd::Ones(model_trials) - successes,
+                    default_precision(x.cols));
       model->set_feature_names(names);
       BandwidthOptions b;
       b.max_evaluations = g.max_evaluations;
@@ -189,12 +183,7 @@ std::vector<CeilingScore> run_study(const std::vector<ViewRef>& views, int folds
         allowed.resize(static_cast<std::size_t>(v.pool.rows()));
         std::iota(allowed.begin(), allowed.end(), Index{0});
       }
-      cv::Mat rows(static_cast<int>(allowed.size()), static_cast<int>(v.pool.cols()), CV_32F);
-      for (std::size_t a = 0; a < allowed.size(); ++a)
-        for (Index c = 0; c < v.pool.cols(); ++c)
-          rows.at<float>(static_cast<int>(a), static_cast<int>(c)) =
-              static_cast<float>(v.pool(allowed[a], c));
-      for (const auto& [name, score] : learners.scores(rows)) {
+      for (const auto& [name, score] : learners.scores(as_float(v.pool(allowed, Eigen::all)))) {
         const Index k = best_of(score, allowed, tie);
         record(name + "+object", k, hit(k));
       }

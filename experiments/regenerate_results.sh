@@ -148,7 +148,7 @@ LOSS=pseudo-likelihood BALANCE=1 experiments/table3_seeds.sh "$BIN" 3 "$WORK/los
 
 # The simulated world's ceiling study: learners given all the ground truth of other views.
 say "ceiling"
-# Seeds 1-3, beside Table 2's own runs of those seeds (above): 5-8 min per object and seed, 8
+# Seeds 1-3, beside Table 2's own runs of those seeds (above): 4-8 min per object and seed, 5-8
 # per Table 3 seed, with the ground truths cached (AMD EPYC, 2 cores, beside other runs).
 experiments/grasp_ceiling.sh "$BIN" 3 "$WORK/grasp_ceiling"
 mkdir -p "$DOCS/grasp-ceiling"
